@@ -1,0 +1,22 @@
+# Usage examples and benchmarks, built by default. Each benchmark has a tiny CTest smoke run
+# (label "benchmark") so that it cannot rot.
+set(default_ct "${PROJECT_SOURCE_DIR}/../shared/data/cthead.nrrd")
+
+add_executable(minimal_render minimal_render.cpp)
+target_link_libraries(minimal_render PRIVATE volart volart_warnings)
+target_compile_definitions(minimal_render PRIVATE VOLART_DEFAULT_CT="${default_ct}")
+
+add_executable(bench_render bench_render.cpp)
+target_include_directories(bench_render PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_render PRIVATE volart volart_warnings)
+target_compile_definitions(bench_render PRIVATE VOLART_DEFAULT_CT="${default_ct}")
+
+if(VOLART_BUILD_TESTS)
+    set(env "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache")
+    add_test(NAME minimal_render_smoke
+             COMMAND minimal_render "${default_ct}" "${CMAKE_CURRENT_BINARY_DIR}/minimal.png")
+    add_test(NAME bench_render_smoke
+             COMMAND bench_render --width 48 --height 32 --iters 1 --warmup 0)
+    set_tests_properties(minimal_render_smoke bench_render_smoke PROPERTIES
+                         LABELS benchmark ENVIRONMENT "${env}")
+endif()

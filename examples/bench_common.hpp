@@ -1,0 +1,90 @@
+// Shared helpers of the benchmark executables: flags (--iters, --warmup, --device, ...), timing
+// (median and minimum of wall times with the device finished inside the timed region) and the one
+// parsable line per configuration that every benchmark prints.
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "volart/context.hpp"
+
+namespace volart::bench {
+
+class Flags {
+  public:
+    Flags(int argc, char** argv) {
+        for (int i = 1; i < argc; ++i) {
+            std::string key = argv[i];
+            if (key.rfind("--", 0) != 0) throw std::invalid_argument("unexpected argument " + key);
+            if (i + 1 >= argc) throw std::invalid_argument(key + " needs a value");
+            values_[key.substr(2)] = argv[++i];
+        }
+    }
+    std::string Get(const std::string& key, const std::string& fallback) {
+        used_.push_back(key);
+        auto it = values_.find(key);
+        return it == values_.end() ? fallback : it->second;
+    }
+    int Int(const std::string& key, int fallback) {
+        const int v = std::stoi(Get(key, std::to_string(fallback)));
+        if (v < 0) throw std::invalid_argument("--" + key + " must not be negative");
+        return v;
+    }
+    // Fails on flags nobody asked for (typos).
+    void CheckAllUsed() const {
+        for (const auto& [k, v] : values_)
+            if (std::find(used_.begin(), used_.end(), k) == used_.end())
+                throw std::invalid_argument("unknown flag --" + k);
+    }
+
+  private:
+    std::map<std::string, std::string> values_;
+    std::vector<std::string> used_;
+};
+
+struct Timing {
+    double median_ms = 0;
+    double min_ms = 0;
+};
+
+// Runs `work` `warmup` times untimed, then `iters` times timed; `work` must finish the device.
+inline Timing Measure(int warmup, int iters, const std::function<void()>& work) {
+    for (int i = 0; i < warmup; ++i) work();
+    std::vector<double> ms;
+    for (int i = 0; i < std::max(iters, 1); ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        work();
+        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::sort(ms.begin(), ms.end());
+    const std::size_t n = ms.size();
+    return {n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]), ms.front()};
+}
+
+// "model name" of /proc/cpuinfo and the hardware threads.
+inline std::string Machine() {
+    std::ifstream in("/proc/cpuinfo");
+    std::string line, model = "unknown cpu";
+    while (std::getline(in, line)) {
+        if (line.rfind("model name", 0) == 0) {
+            model = line.substr(line.find(':') + 2);
+            break;
+        }
+    }
+    return model + ", " + std::to_string(std::thread::hardware_concurrency()) + " threads";
+}
+
+inline void PrintHeader(const Context& ctx) {
+    std::printf("# machine: %s\n# device: %s (%s, %s)\n", Machine().c_str(), ctx.device().name.c_str(),
+                ctx.device().platform.c_str(), ctx.device().version.c_str());
+}
+
+}  // namespace volart::bench

@@ -1,0 +1,109 @@
+// Internal: the raw OpenCL objects behind Context and Buffer, and the one way the rest of the library
+// launches kernels (volart::detail::Kernel). Only host/core touches OpenCL API calls directly.
+#pragma once
+
+#define CL_HPP_TARGET_OPENCL_VERSION 120
+#define CL_HPP_MINIMUM_OPENCL_VERSION 120
+#define CL_HPP_ENABLE_EXCEPTIONS
+#include <CL/opencl.hpp>
+
+#include <array>
+#include <map>
+#include <string>
+#include <string_view>
+#include <type_traits>
+
+#include <glm/glm.hpp>
+
+#include "volart/context.hpp"
+#include "volart/error.hpp"
+
+namespace volart {
+
+struct Buffer::Impl {
+    cl::Buffer buffer;
+};
+
+struct Context::Impl {
+    cl::Context context;
+    cl::Device device;
+    cl::CommandQueue queue;
+    DeviceInfo info;
+    TransferStats stats;
+    std::map<std::string, cl::Program> programs;  // key: program name + '\n' + options
+    std::map<std::string, cl::Kernel> kernels;    // key: program key + '\n' + entry point
+
+    // The built program for embedded kernel `name` (kernels/<name>.cl) and `options`, built once.
+    const cl::Program& Program(const std::string& name, const std::string& options);
+};
+
+namespace detail {
+
+// The text of kernels/<name>.cl with its includes expanded; empty if there is no such kernel.
+std::string_view EmbeddedKernelSource(std::string_view name);
+
+// Rethrows the cl::Error in flight as OpenCLError (call `what`), or any other exception unchanged.
+[[noreturn]] void RethrowAsVolartError();
+
+// One kernel entry point of an embedded program, with its arguments bound by one variadic call:
+//   Kernel(ctx, "model/lookup", "lookup_classify").Args(geo, lut, n).Launch1D(n);
+class Kernel {
+  public:
+    Kernel(Context& context, const std::string& program, const std::string& entry,
+           const std::string& options = {});
+
+    template <class... A>
+    Kernel& Args(const A&... args) {
+        cl_uint index = 0;
+        (SetArg(index++, args), ...);
+        return *this;
+    }
+
+    // Global sizes are rounded up to multiples of the local size: every kernel has a bounds guard.
+    void Launch1D(std::size_t n, std::size_t local = 64);
+    void Launch2D(std::size_t width, std::size_t height, std::size_t local_x = 8,
+                  std::size_t local_y = 8);
+    void Launch3D(glm::ivec3 size, glm::ivec3 local = {16, 4, 1});
+
+  private:
+    void SetArg(cl_uint index, const Buffer& buffer);
+    template <class T>
+    void SetArg(cl_uint index, const T& value) {
+        static_assert(std::is_trivially_copyable_v<T>, "kernel arguments are plain values");
+        SetRaw(index, sizeof(T), &value);
+    }
+    void SetRaw(cl_uint index, std::size_t bytes, const void* value);
+    void Launch(int dims, std::array<std::size_t, 3> global, std::array<std::size_t, 3> local);
+
+    Context& context_;
+    cl::Kernel kernel_;
+    std::string name_;
+};
+
+}  // namespace detail
+}  // namespace volart
+
+namespace volart::detail {
+
+inline cl_float4 Float4(glm::vec3 v, float w = 0.0f) { return cl_float4{{v.x, v.y, v.z, w}}; }
+inline cl_float4 Float4(glm::vec4 v) { return cl_float4{{v.x, v.y, v.z, v.w}}; }
+inline cl_int4 Int4(glm::ivec3 v) { return cl_int4{{v.x, v.y, v.z, 0}}; }
+
+// The three rows of the affine part of `m` (glm is column-major: m[column][row]).
+inline std::array<cl_float4, 3> AffineRows(const glm::mat4& m) {
+    std::array<cl_float4, 3> rows;
+    for (int r = 0; r < 3; ++r) rows[r] = cl_float4{{m[0][r], m[1][r], m[2][r], m[3][r]}};
+    return rows;
+}
+
+// Rows of the map taking an index-space gradient to a world-space gradient: the transpose of the
+// linear part of world -> index.
+inline std::array<cl_float4, 3> GradientToWorldRows(const glm::mat4& world_to_index) {
+    std::array<cl_float4, 3> rows;
+    for (int r = 0; r < 3; ++r) {
+        rows[r] = cl_float4{{world_to_index[r][0], world_to_index[r][1], world_to_index[r][2], 0}};
+    }
+    return rows;
+}
+
+}  // namespace volart::detail

@@ -1,0 +1,100 @@
+// Volume objects: geometry checks, channels and downloads.
+#include "volart/volume.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "volart/error.hpp"
+
+namespace volart {
+
+Volume::Volume(Context& context, const VolumeGeometry& geometry)
+    : context_(&context), geometry_(geometry) {
+    const auto& g = geometry;
+    if (g.size.x < 1 || g.size.y < 1 || g.size.z < 1) {
+        throw InvalidArgument("volume size must be at least 1 on every axis, got " +
+                              std::to_string(g.size.x) + " x " + std::to_string(g.size.y) +
+                              " x " + std::to_string(g.size.z));
+    }
+    for (int a = 0; a < 3; ++a) {
+        if (!std::isfinite(g.spacing[a]) || g.spacing[a] <= 0.0f) {
+            throw InvalidArgument("volume spacing must be finite and positive, got " +
+                                  std::to_string(g.spacing[a]) + " on axis " + std::to_string(a));
+        }
+        if (!std::isfinite(g.origin[a])) throw InvalidArgument("volume origin is not finite");
+    }
+    if (!std::isfinite(glm::determinant(g.axes)) || std::abs(glm::determinant(g.axes)) < 1e-6f) {
+        throw InvalidArgument("volume axes are degenerate (determinant ~ 0)");
+    }
+}
+
+void Volume::set_transform(const glm::mat4& transform) {
+    const float det = glm::determinant(transform);
+    if (!std::isfinite(det) || std::abs(det) < 1e-12f) {
+        throw InvalidArgument("object transform is singular or not finite");
+    }
+    transform_ = transform;
+}
+
+Bounds Volume::WorldBounds() const {
+    const glm::mat4 m = IndexToWorld();
+    Bounds b{glm::vec3(std::numeric_limits<float>::max()),
+             glm::vec3(std::numeric_limits<float>::lowest())};
+    for (int c = 0; c < 8; ++c) {
+        const glm::vec3 corner((c & 1) ? geometry_.size.x - 0.5f : -0.5f,
+                               (c & 2) ? geometry_.size.y - 0.5f : -0.5f,
+                               (c & 4) ? geometry_.size.z - 0.5f : -0.5f);
+        const glm::vec3 w = glm::vec3(m * glm::vec4(corner, 1.0f));
+        b.min = glm::min(b.min, w);
+        b.max = glm::max(b.max, w);
+    }
+    return b;
+}
+
+float Volume::MinWorldSpacing() const {
+    const glm::mat4 m = IndexToWorld();
+    return std::min({glm::length(glm::vec3(m[0])), glm::length(glm::vec3(m[1])),
+                     glm::length(glm::vec3(m[2]))});
+}
+
+bool Volume::HasChannel(const std::string& name) const { return channels_.count(name) != 0; }
+
+const Buffer& Volume::channel(const std::string& name) const {
+    auto it = channels_.find(name);
+    if (it == channels_.end()) {
+        std::string have;
+        for (const auto& [n, b] : channels_) have += (have.empty() ? "" : ", ") + n;
+        throw InvalidArgument("volume has no channel '" + name + "' (channels: " +
+                              (have.empty() ? "none" : have) + ")");
+    }
+    return it->second;
+}
+
+Buffer& Volume::channel(const std::string& name) {
+    return const_cast<Buffer&>(static_cast<const Volume*>(this)->channel(name));
+}
+
+Buffer& Volume::AddChannel(const std::string& name) {
+    if (name.empty()) throw InvalidArgument("a channel needs a name");
+    Buffer b = context_->Allocate(voxel_count() * sizeof(float));
+    return channels_.insert_or_assign(name, std::move(b)).first->second;
+}
+
+std::vector<std::string> Volume::ChannelNames() const {
+    std::vector<std::string> names;
+    for (const auto& [n, b] : channels_) names.push_back(n);
+    return names;
+}
+
+std::vector<float> Volume::Download(const std::string& name) const {
+    std::vector<float> out(voxel_count());
+    context_->Download(channel(name), out.data(), out.size() * sizeof(float));
+    return out;
+}
+
+HostVolume Volume::DownloadHost(const std::string& name) const {
+    return HostVolume::FromFloat(geometry_, Download(name));
+}
+
+}  // namespace volart

@@ -1,0 +1,13 @@
+# volart_io: host-side volume types and file formats. Needs no OpenCL, so tools and tests that only
+# read or write files link this alone.
+add_library(volart_io STATIC
+    ${PROJECT_SOURCE_DIR}/host/core/error.cpp
+    atomic_file.cpp
+    file_util.cpp
+    host_volume.cpp
+    nrrd.cpp
+    raw.cpp
+)
+target_include_directories(volart_io PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(volart_io PUBLIC glm::glm PRIVATE ZLIB::ZLIB volart_warnings)
+set_target_properties(volart_io PROPERTIES POSITION_INDEPENDENT_CODE ON)

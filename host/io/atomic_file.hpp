@@ -1,0 +1,22 @@
+// Writing a file so that readers never see it half written: the content goes to a temporary file in
+// the same folder, which is renamed over the target only once it is complete. Used by every writer
+// of volart (volumes now, images later).
+#pragma once
+
+#include <filesystem>
+#include <functional>
+
+namespace volart {
+
+// The temporary name WriteFileAtomically uses for `path`: a hidden file in the same folder that
+// keeps the extension, e.g. "dir/.out.png.partial-1a2b3c.png", so writers that choose the format by
+// extension still see the right one. Unique within and across processes.
+std::filesystem::path AtomicTempPath(const std::filesystem::path& path);
+
+// Calls write(temp_path), then renames temp_path to `path` (replacing an existing file). If write
+// throws, or the rename fails, the temporary file is removed and `path` is left as it was; the
+// exception from write propagates, a failed rename throws IoError naming `path`.
+void WriteFileAtomically(const std::filesystem::path& path,
+                         const std::function<void(const std::filesystem::path& temp_path)>& write);
+
+}  // namespace volart

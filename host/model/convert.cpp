@@ -1,0 +1,51 @@
+// Volume::FromHost: upload in the stored type (smaller than float for most scans) and convert to a
+// float channel on the device.
+#include "host/core/cl.hpp"
+#include "volart/volume.hpp"
+
+namespace volart {
+namespace {
+
+const char* OpenCLTypeName(VoxelType type) {
+    switch (type) {
+        case VoxelType::kInt8: return "char";
+        case VoxelType::kUInt8: return "uchar";
+        case VoxelType::kInt16: return "short";
+        case VoxelType::kUInt16: return "ushort";
+        case VoxelType::kInt32: return "int";
+        case VoxelType::kUInt32: return "uint";
+        case VoxelType::kFloat: return "float";
+        case VoxelType::kDouble: return nullptr;
+    }
+    return nullptr;
+}
+
+}  // namespace
+
+Volume Volume::FromHost(Context& context, const HostVolume& host, const std::string& channel) {
+    Volume volume(context, host.geometry);
+    const std::size_t count = host.geometry.VoxelCount();
+    const std::size_t want_bytes = count * VoxelTypeSize(host.type);
+    if (host.data.size() != want_bytes) {
+        throw InvalidArgument("HostVolume holds " + std::to_string(host.data.size()) +
+                              " bytes, its geometry and type need " + std::to_string(want_bytes));
+    }
+    Buffer& dst = volume.AddChannel(channel);
+    if (host.type == VoxelType::kFloat) {
+        context.Write(dst, host.data.data(), want_bytes);
+    } else if (host.type == VoxelType::kDouble) {
+        const std::vector<float> values = host.ToFloat();
+        context.Write(dst, values.data(), values.size() * sizeof(float));
+    } else {
+        Buffer src = context.Upload(host.data.data(), want_bytes);
+        detail::Kernel(context, "model/convert", "convert_to_float",
+                       std::string("-DSRC_T=") + OpenCLTypeName(host.type))
+            .Args(src, dst, cl_ulong(count))
+            .Launch1D(count, 256);
+        // `src` is released here while the kernel may still run: OpenCL keeps a buffer alive
+        // until the commands that use it have completed.
+    }
+    return volume;
+}
+
+}  // namespace volart

@@ -1,0 +1,149 @@
+// Image buffers on the device, and writing them as PNG (colour) or one multi-channel EXR through
+// OpenImageIO, always to a temporary name first.
+#include "volart/image.hpp"
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "host/io/atomic_file.hpp"
+#include "volart/error.hpp"
+
+namespace volart {
+namespace {
+
+constexpr BufferKind kAllKinds[] = {BufferKind::kColor, BufferKind::kDepth, BufferKind::kNormal,
+                                    BufferKind::kShade, BufferKind::kMask, BufferKind::kSamples};
+
+std::vector<std::string> ChannelNames(BufferKind kind) {
+    switch (kind) {
+        case BufferKind::kColor: return {"R", "G", "B", "A"};
+        case BufferKind::kDepth: return {"Z"};
+        case BufferKind::kNormal: return {"N.X", "N.Y", "N.Z"};
+        case BufferKind::kShade: return {"shade"};
+        case BufferKind::kMask: return {"mask"};
+        case BufferKind::kSamples: return {"samples"};
+    }
+    return {};
+}
+
+void WriteImage(const std::filesystem::path& path, const OIIO::ImageSpec& spec,
+                OIIO::TypeDesc pixel_type, const void* pixels) {
+    WriteFileAtomically(path, [&](const std::filesystem::path& temp) {
+        auto out = OIIO::ImageOutput::create(temp.string());
+        if (!out) {
+            throw IoError(path.string() + ": cannot write this image format (" +
+                          OIIO::geterror() + ")");
+        }
+        if (!out->open(temp.string(), spec) || !out->write_image(pixel_type, pixels) ||
+            !out->close()) {
+            throw IoError(path.string() + ": writing the image failed: " + out->geterror());
+        }
+    });
+}
+
+}  // namespace
+
+const char* BufferName(BufferKind kind) {
+    switch (kind) {
+        case BufferKind::kColor: return "color";
+        case BufferKind::kDepth: return "depth";
+        case BufferKind::kNormal: return "normal";
+        case BufferKind::kShade: return "shade";
+        case BufferKind::kMask: return "mask";
+        case BufferKind::kSamples: return "samples";
+    }
+    return "?";
+}
+
+int BufferChannels(BufferKind kind) { return int(ChannelNames(kind).size()); }
+
+BufferKind ParseBufferKind(const std::string& name) {
+    for (BufferKind k : kAllKinds)
+        if (name == BufferName(k)) return k;
+    throw InvalidArgument("unknown image buffer '" + name +
+                          "' (expected color, depth, normal, shade, mask or samples)");
+}
+
+ImageBuffers::ImageBuffers(Context& context, int width, int height)
+    : context_(&context), width_(width), height_(height) {
+    if (width < 1 || height < 1 || width > 65536 || height > 65536) {
+        throw InvalidArgument("image size must be 1 to 65536 pixels per side, got " +
+                              std::to_string(width) + " x " + std::to_string(height));
+    }
+}
+
+Buffer& ImageBuffers::Add(BufferKind kind) {
+    auto it = buffers_.find(kind);
+    if (it != buffers_.end()) return it->second;
+    const std::size_t bytes =
+        std::size_t(width_) * std::size_t(height_) * BufferChannels(kind) * sizeof(float);
+    return buffers_.emplace(kind, context_->Allocate(bytes)).first->second;
+}
+
+const Buffer& ImageBuffers::Get(BufferKind kind) const {
+    auto it = buffers_.find(kind);
+    if (it == buffers_.end()) {
+        throw InvalidArgument(std::string("image buffer '") + BufferName(kind) +
+                              "' was not rendered (add it to the render settings' buffers)");
+    }
+    return it->second;
+}
+
+std::vector<BufferKind> ImageBuffers::Kinds() const {
+    std::vector<BufferKind> kinds;
+    for (BufferKind k : kAllKinds)
+        if (Has(k)) kinds.push_back(k);
+    return kinds;
+}
+
+std::vector<float> ImageBuffers::Download(BufferKind kind) const {
+    const Buffer& b = Get(kind);
+    std::vector<float> out(b.bytes() / sizeof(float));
+    context_->Download(b, out.data(), b.bytes());
+    return out;
+}
+
+void WritePng(const std::filesystem::path& path, const ImageBuffers& buffers) {
+    const std::vector<float> rgba = buffers.Download(BufferKind::kColor);
+    const std::size_t pixels = std::size_t(buffers.width()) * buffers.height();
+    std::vector<unsigned char> rgb(pixels * 3);
+    for (std::size_t i = 0; i < pixels; ++i) {
+        for (int c = 0; c < 3; ++c) {
+            const float v = rgba[i * 4 + c];
+            rgb[i * 3 + c] =
+                (unsigned char)std::lround(std::clamp(std::isnan(v) ? 0.0f : v, 0.0f, 1.0f) * 255);
+        }
+    }
+    OIIO::ImageSpec spec(buffers.width(), buffers.height(), 3, OIIO::TypeDesc::UINT8);
+    WriteImage(path, spec, OIIO::TypeDesc::UINT8, rgb.data());
+}
+
+void WriteExr(const std::filesystem::path& path, const ImageBuffers& buffers) {
+    std::vector<std::string> names;
+    std::vector<std::vector<float>> planes;
+    std::vector<int> widths;
+    for (BufferKind k : buffers.Kinds()) {
+        for (const auto& n : ChannelNames(k)) names.push_back(n);
+        planes.push_back(buffers.Download(k));
+        widths.push_back(BufferChannels(k));
+    }
+    const std::size_t pixels = std::size_t(buffers.width()) * buffers.height();
+    const std::size_t channels = names.size();
+    std::vector<float> interleaved(pixels * channels);
+    for (std::size_t i = 0; i < pixels; ++i) {
+        std::size_t c = 0;
+        for (std::size_t b = 0; b < planes.size(); ++b)
+            for (int k = 0; k < widths[b]; ++k) interleaved[i * channels + c++] = planes[b][i * widths[b] + k];
+    }
+    OIIO::ImageSpec spec(buffers.width(), buffers.height(), int(channels), OIIO::TypeDesc::FLOAT);
+    spec.channelnames = names;
+    spec.alpha_channel = buffers.Has(BufferKind::kColor) ? 3 : -1;
+    auto z = std::find(names.begin(), names.end(), "Z");
+    spec.z_channel = z == names.end() ? -1 : int(z - names.begin());
+    spec.attribute("compression", "zip");
+    WriteImage(path, spec, OIIO::TypeDesc::FLOAT, interleaved.data());
+}
+
+}  // namespace volart

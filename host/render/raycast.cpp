@@ -1,0 +1,184 @@
+// Render: validates the settings, builds (once, through the program cache) the ray-casting kernel
+// specialised for the mode, and launches it over the image.
+#include <cmath>
+#include <sstream>
+
+#include "host/core/cl.hpp"
+#include "volart/render.hpp"
+
+namespace volart {
+namespace {
+
+// Must match RenderParams in kernels/render/raycast.cl.
+struct RenderParams {
+    cl_float4 light_vec[RenderSettings::kMaxLights];
+    cl_float4 light_color[RenderSettings::kMaxLights];
+    cl_float4 ambient;
+    cl_float4 material;
+    cl_float4 eye, forward, right, up;
+    cl_float4 w2i[3];
+    cl_float4 grad_to_world[3];
+    cl_float4 background;
+    cl_float4 surface_color;
+    cl_int4 size;
+    cl_int width, height, light_count, lut_size;
+    cl_float step, opacity_exponent, iso, early_termination;
+    cl_float depth_threshold, lut_lo, lut_inv_range;
+    cl_uint seed;
+    cl_int jitter, pad0, pad1, pad2;
+};
+static_assert(sizeof(RenderParams) == 16 * (2 * RenderSettings::kMaxLights + 2 + 4 + 6 + 2 + 1 + 4));
+
+bool Finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+void Require(bool ok, const std::string& what) {
+    if (!ok) throw InvalidArgument("render settings: " + what);
+}
+
+void Validate(const Volume& volume, const DeviceTransferFunction* tf, const Camera& camera,
+              const RenderSettings& s) {
+    Require(s.width >= 1 && s.height >= 1 && s.width <= 16384 && s.height <= 16384,
+            "width and height must be 1 to 16384");
+    Require(std::isfinite(s.step) && s.step >= 0.01f && s.step <= 64.0f,
+            "step must be 0.01 to 64 voxels");
+    Require(std::isfinite(s.iso), "iso is not finite");
+    Require(s.early_termination > 0.0f && s.early_termination <= 1.0f,
+            "early_termination must be in (0, 1]");
+    Require(s.depth_threshold > 0.0f && s.depth_threshold <= 1.0f,
+            "depth_threshold must be in (0, 1]");
+    Require(Finite(s.background) && Finite(s.surface_color) && Finite(s.ambient_light),
+            "colours must be finite");
+    const Material& m = s.material;
+    Require(m.ambient >= 0 && m.diffuse >= 0 && m.specular >= 0 && m.shininess >= 1 &&
+                std::isfinite(m.ambient + m.diffuse + m.specular + m.shininess),
+            "material terms must be finite, non-negative, shininess >= 1");
+    Require(s.lights.size() <= std::size_t(RenderSettings::kMaxLights),
+            "at most " + std::to_string(RenderSettings::kMaxLights) + " lights");
+    for (std::size_t i = 0; i < s.lights.size(); ++i) {
+        const Light& l = s.lights[i];
+        const std::string where = "lights[" + std::to_string(i) + "]";
+        Require(Finite(l.color) && std::isfinite(l.intensity) && l.intensity >= 0,
+                where + ": colour and intensity must be finite, intensity >= 0");
+        if (l.type == Light::Type::kDirectional)
+            Require(Finite(l.direction) && glm::length(l.direction) > 1e-12f,
+                    where + ".direction must be a non-zero vector");
+        else
+            Require(Finite(l.position), where + ".position must be finite");
+    }
+    Require(Finite(camera.eye) && Finite(camera.target) && Finite(camera.up),
+            "camera eye, target and up must be finite");
+    Require(glm::length(camera.target - camera.eye) > 1e-12f, "camera eye equals its target");
+    Require(glm::length(glm::cross(camera.target - camera.eye, camera.up)) > 1e-12f *
+                glm::length(camera.target - camera.eye),
+            "camera up is parallel to the viewing direction");
+    if (camera.projection == Camera::Projection::kPerspective)
+        Require(camera.fov_y > 0.0f && camera.fov_y < 180.0f, "camera fov must be in (0, 180)");
+    else
+        Require(camera.ortho_height > 0.0f && std::isfinite(camera.ortho_height),
+                "camera height must be positive");
+    if (s.mode == RenderMode::kDvr && s.classification == Classification::kPost)
+        Require(tf != nullptr, "DVR with per-sample classification needs a transfer function");
+    volume.channel("geo");  // throws naming the channels if missing
+    if (s.mode == RenderMode::kDvr && s.classification == Classification::kPre) {
+        for (const char* c : {"opacity", "red", "green", "blue"}) {
+            if (!volume.HasChannel(c)) {
+                throw InvalidArgument(std::string("render settings: pre-classified DVR needs channel '") +
+                                      c + "': run Classify on the volume first");
+            }
+        }
+    }
+}
+
+}  // namespace
+
+ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, const Camera& camera,
+                    const RenderSettings& s) {
+    Validate(volume, tf, camera, s);
+    Context& context = volume.context();
+
+    RenderParams p{};
+    const glm::vec3 forward = glm::normalize(camera.target - camera.eye);
+    const glm::vec3 right = glm::normalize(glm::cross(forward, camera.up));
+    const glm::vec3 up = glm::cross(right, forward);
+    const float aspect = float(s.width) / float(s.height);
+    const float half_h = camera.projection == Camera::Projection::kPerspective
+                             ? std::tan(glm::radians(camera.fov_y) * 0.5f)
+                             : 0.5f * camera.ortho_height;
+    p.eye = detail::Float4(camera.eye);
+    p.forward = detail::Float4(forward);
+    p.right = detail::Float4(right * half_h * aspect);
+    p.up = detail::Float4(up * half_h);
+    p.light_count = cl_int(s.lights.size());
+    for (std::size_t i = 0; i < s.lights.size(); ++i) {
+        const Light& l = s.lights[i];
+        p.light_vec[i] = l.type == Light::Type::kDirectional
+                             ? detail::Float4(-glm::normalize(l.direction), 0.0f)
+                             : detail::Float4(l.position, 1.0f);
+        p.light_color[i] = detail::Float4(l.color * l.intensity);
+    }
+    p.ambient = detail::Float4(s.ambient_light);
+    p.material = cl_float4{{s.material.ambient, s.material.diffuse, s.material.specular,
+                            s.material.shininess}};
+    const glm::mat4 w2i = volume.WorldToIndex();
+    const auto rows = detail::AffineRows(w2i);
+    const auto grad = detail::GradientToWorldRows(w2i);
+    for (int r = 0; r < 3; ++r) {
+        p.w2i[r] = rows[r];
+        p.grad_to_world[r] = grad[r];
+    }
+    p.background = detail::Float4(s.background, 1.0f);
+    p.surface_color = detail::Float4(s.surface_color, 1.0f);
+    p.size = detail::Int4(volume.geometry().size);
+    p.width = s.width;
+    p.height = s.height;
+    const float voxel = volume.MinWorldSpacing();
+    p.step = s.step * voxel;
+    p.opacity_exponent = s.step;  // the table's opacity is per voxel; a step is `step` voxels
+    p.iso = s.iso;
+    p.early_termination = s.early_termination;
+    p.depth_threshold = s.depth_threshold;
+    p.seed = s.seed;
+    p.jitter = s.jitter ? 1 : 0;
+    if (tf) {
+        p.lut_size = DeviceTransferFunction::kTableSize;
+        p.lut_lo = tf->lo();
+        p.lut_inv_range = tf->inv_range();
+    }
+
+    ImageBuffers out(context, s.width, s.height);
+    out.Add(BufferKind::kColor);
+    int mask = 0;
+    for (BufferKind k : s.buffers) {
+        out.Add(k);
+        if (k == BufferKind::kDepth) mask |= 1;
+        if (k == BufferKind::kNormal) mask |= 2;
+        if (k == BufferKind::kShade) mask |= 4;
+        if (k == BufferKind::kMask) mask |= 8;
+        if (k == BufferKind::kSamples) mask |= 16;
+    }
+    const bool pre = s.mode == RenderMode::kDvr && s.classification == Classification::kPre;
+    std::ostringstream options;
+    options << "-DMODE=" << int(s.mode) << " -DPRE_CLASSIFIED=" << (pre ? 1 : 0)
+            << " -DHAS_LUT=" << (tf ? 1 : 0) << " -DSHADING=" << (s.shading ? 1 : 0)
+            << " -DBUFFERS=" << mask << " -DPERSPECTIVE="
+            << (camera.projection == Camera::Projection::kPerspective ? 1 : 0);
+
+    // Unused arguments are bound to a buffer that is never read, since OpenCL 1.2 has no null
+    // buffer arguments.
+    const Buffer& geo = volume.channel("geo");
+    const Buffer& color = out.Get(BufferKind::kColor);
+    auto or_color = [&](BufferKind k) -> const Buffer& { return out.Has(k) ? out.Get(k) : color; };
+    const Buffer& opacity = pre ? volume.channel("opacity") : geo;
+    const Buffer& red = pre ? volume.channel("red") : geo;
+    const Buffer& green = pre ? volume.channel("green") : geo;
+    const Buffer& blue = pre ? volume.channel("blue") : geo;
+    detail::Kernel(context, "render/raycast", "raycast", options.str())
+        .Args(geo, opacity, red, green, blue, tf ? tf->table() : geo, p, color,
+              or_color(BufferKind::kDepth), or_color(BufferKind::kNormal),
+              or_color(BufferKind::kShade), or_color(BufferKind::kMask),
+              or_color(BufferKind::kSamples))
+        .Launch2D(std::size_t(s.width), std::size_t(s.height), 8, 8);
+    return out;
+}
+
+}  // namespace volart

@@ -1,0 +1,569 @@
+// Scene files: JSON parsing with key-path errors, the built-in default scene, and running a scene's
+// pipeline (sources -> objects -> filter chains -> render) on the device.
+#include "volart/scene.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <initializer_list>
+#include <sstream>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <nlohmann/json.hpp>
+
+#include "volart/error.hpp"
+#include "volart/io.hpp"
+
+namespace volart {
+namespace {
+
+using nlohmann::json;
+
+// A JSON value with the key path that led to it, so every error names where it is.
+class Node {
+  public:
+    Node(const json& value, std::string path, const std::string& origin)
+        : value_(&value), path_(std::move(path)), origin_(&origin) {}
+
+    [[noreturn]] void Fail(const std::string& message) const {
+        throw InvalidArgument(*origin_ + ": " + (path_.empty() ? "(top level)" : path_) + ": " +
+                              message);
+    }
+    const json& value() const { return *value_; }
+
+    bool Has(const std::string& key) const { return value_->contains(key); }
+    Node At(const std::string& key) const {
+        if (!Has(key)) Fail("missing key '" + key + "'");
+        return Child(key);
+    }
+    std::optional<Node> Get(const std::string& key) const {
+        if (!Has(key)) return std::nullopt;
+        return Child(key);
+    }
+    // Objects only; unknown keys are errors, so a typo never passes silently.
+    void Object(std::initializer_list<const char*> allowed) const {
+        if (!value_->is_object()) Fail("expected an object");
+        for (const auto& [key, v] : value_->items()) {
+            bool ok = false;
+            for (const char* a : allowed) ok = ok || key == a;
+            if (!ok) {
+                std::string list;
+                for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+                Child(key).Fail("unknown key (expected one of: " + list + ")");
+            }
+        }
+    }
+    std::vector<std::pair<std::string, Node>> Items() const {
+        if (!value_->is_object()) Fail("expected an object");
+        std::vector<std::pair<std::string, Node>> out;
+        for (const auto& [key, v] : value_->items()) out.emplace_back(key, Child(key));
+        return out;
+    }
+    std::vector<Node> Array() const {
+        if (!value_->is_array()) Fail("expected an array");
+        std::vector<Node> out;
+        for (std::size_t i = 0; i < value_->size(); ++i)
+            out.emplace_back((*value_)[i], path_ + "[" + std::to_string(i) + "]", *origin_);
+        return out;
+    }
+    double Number() const {
+        if (!value_->is_number()) Fail("expected a number");
+        const double d = value_->get<double>();
+        if (!std::isfinite(d)) Fail("expected a finite number");
+        return d;
+    }
+    float Float() const { return float(Number()); }
+    float Float(double lo, double hi) const {
+        const double d = Number();
+        if (d < lo || d > hi) Fail("expected a number in [" + Str(lo) + ", " + Str(hi) + "]");
+        return float(d);
+    }
+    int Int(long lo, long hi) const {
+        if (!value_->is_number_integer()) Fail("expected an integer");
+        const long v = value_->get<long>();
+        if (v < lo || v > hi) Fail("expected an integer in [" + Str(lo) + ", " + Str(hi) + "]");
+        return int(v);
+    }
+    bool Bool() const {
+        if (!value_->is_boolean()) Fail("expected true or false");
+        return value_->get<bool>();
+    }
+    std::string String() const {
+        if (!value_->is_string()) Fail("expected a string");
+        return value_->get<std::string>();
+    }
+    template <int N>
+    glm::vec<N, float> Vec() const {
+        if (!value_->is_array() || value_->size() != std::size_t(N)) Fail(NumbersMessage(N));
+        glm::vec<N, float> v;
+        for (int i = 0; i < N; ++i) {
+            const json& e = (*value_)[std::size_t(i)];
+            if (!e.is_number() || !std::isfinite(e.get<double>())) Fail(NumbersMessage(N));
+            v[i] = e.get<float>();
+        }
+        return v;
+    }
+    glm::vec3 Color() const {
+        const glm::vec3 c = Vec<3>();
+        for (int i = 0; i < 3; ++i)
+            if (c[i] < 0.0f) Fail("colour components must be >= 0");
+        return c;
+    }
+    template <class T>
+    T Choice(std::initializer_list<std::pair<const char*, T>> options) const {
+        const std::string s = String();
+        std::string list;
+        for (const auto& [name, v] : options) {
+            if (s == name) return v;
+            list += (list.empty() ? "" : ", ") + std::string(name);
+        }
+        Fail("unknown value '" + s + "' (expected one of: " + list + ")");
+    }
+
+  private:
+    Node Child(const std::string& key) const {
+        return Node((*value_)[key], path_.empty() ? key : path_ + "." + key, *origin_);
+    }
+    static std::string NumbersMessage(int n) { return "expected " + std::to_string(n) + " numbers"; }
+    template <class T>
+    static std::string Str(T v) {
+        std::ostringstream s;
+        s << v;
+        return s.str();
+    }
+
+    const json* value_;
+    std::string path_;
+    const std::string* origin_;
+};
+
+VolumeGeometry ParseGeometry(const Node& n) {
+    VolumeGeometry g;
+    const Node size = n.At("size");
+    const auto dims = size.Array();
+    if (dims.size() != 3) size.Fail("expected 3 integers");
+    for (int a = 0; a < 3; ++a) g.size[a] = dims[a].Int(1, 4096);
+    if (double(g.size.x) * g.size.y * g.size.z > double(1u << 31))
+        size.Fail("more than 2^31 voxels");
+    if (auto s = n.Get("spacing")) {
+        g.spacing = s->Vec<3>();
+        for (int a = 0; a < 3; ++a)
+            if (!(g.spacing[a] > 0.0f)) s->Fail("spacings must be positive");
+    }
+    if (auto o = n.Get("origin")) g.origin = o->Vec<3>();
+    else g.origin = -0.5f * glm::vec3(g.size - 1) * g.spacing;  // centred on the world origin
+    return g;
+}
+
+VolumeSource ParseSource(const Node& n, const std::filesystem::path& base_dir) {
+    VolumeSource src;
+    if (n.Has("file")) {
+        n.Object({"file"});
+        const std::filesystem::path file = n.At("file").String();
+        src.file = file.is_absolute() ? file : base_dir / file;
+        return src;
+    }
+    if (!n.Has("procedure")) n.Fail("a volume needs 'file' or 'procedure'");
+    Procedure p;
+    p.kind = n.At("procedure").Choice<Procedure::Kind>({{"sphere", Procedure::Kind::kSphere},
+                                                         {"torus", Procedure::Kind::kTorus},
+                                                         {"blobs", Procedure::Kind::kBlobs}});
+    switch (p.kind) {
+        case Procedure::Kind::kSphere:
+            n.Object({"procedure", "size", "spacing", "origin", "center", "radius"});
+            p.radius = n.At("radius").Float(1e-9, 1e9);
+            break;
+        case Procedure::Kind::kTorus:
+            n.Object({"procedure", "size", "spacing", "origin", "center", "major", "minor", "axis"});
+            p.major = n.At("major").Float(1e-9, 1e9);
+            p.minor = n.At("minor").Float(1e-9, 1e9);
+            if (auto a = n.Get("axis")) {
+                p.axis = a->Vec<3>();
+                if (glm::length(p.axis) == 0.0f) a->Fail("axis must be non-zero");
+            }
+            break;
+        case Procedure::Kind::kBlobs: {
+            n.Object({"procedure", "size", "spacing", "origin", "blobs"});
+            const Node blobs = n.At("blobs");
+            const auto list = blobs.Array();
+            if (list.empty() || list.size() > std::size_t(Procedure::kMaxBlobs))
+                blobs.Fail("expected 1 to " + std::to_string(Procedure::kMaxBlobs) + " blobs");
+            for (const auto& b : list) {
+                const glm::vec4 v = b.Vec<4>();
+                if (!(v.w > 0.0f)) b.Fail("blob radius (4th number) must be positive");
+                p.blobs.push_back(v);
+            }
+            break;
+        }
+    }
+    if (auto c = n.Get("center")) p.center = c->Vec<3>();
+    src.geometry = ParseGeometry(n);
+    src.procedure = p;
+    return src;
+}
+
+TransferFunction ParseTransferFunction(const Node& n) {
+    n.Object({"color", "opacity"});
+    std::vector<ColorPoint> color;
+    std::vector<OpacityPoint> opacity;
+    for (const auto& p : n.At("color").Array()) {
+        const glm::vec4 v = p.Vec<4>();
+        for (int i = 1; i < 4; ++i)
+            if (v[i] < 0.0f || v[i] > 1.0f) p.Fail("colour components must be in [0, 1]");
+        if (!color.empty() && v.x < color.back().value) p.Fail("values must not decrease");
+        color.push_back({v.x, glm::vec3(v.y, v.z, v.w)});
+    }
+    for (const auto& p : n.At("opacity").Array()) {
+        const glm::vec2 v = p.Vec<2>();
+        if (v.y < 0.0f || v.y > 1.0f) p.Fail("opacity must be in [0, 1]");
+        if (!opacity.empty() && v.x < opacity.back().value) p.Fail("values must not decrease");
+        opacity.push_back({v.x, v.y});
+    }
+    if (color.empty()) n.At("color").Fail("expected at least one [value, r, g, b] point");
+    if (opacity.empty()) n.At("opacity").Fail("expected at least one [value, opacity] point");
+    return TransferFunction(std::move(color), std::move(opacity));
+}
+
+glm::mat4 ParseTransform(const Node& n) {
+    n.Object({"translate", "rotate", "scale", "matrix"});
+    if (auto m = n.Get("matrix")) {
+        if (n.Has("translate") || n.Has("rotate") || n.Has("scale"))
+            n.Fail("give either 'matrix' or translate/rotate/scale, not both");
+        const auto rows = m->Array();
+        if (rows.size() != 4) m->Fail("expected 4 rows of 4 numbers");
+        glm::mat4 out;
+        for (int r = 0; r < 4; ++r) {
+            const glm::vec4 row = rows[r].Vec<4>();
+            for (int c = 0; c < 4; ++c) out[c][r] = row[c];
+        }
+        return out;
+    }
+    // Applied to the object in the order scale, rotate, translate.
+    glm::mat4 t(1.0f);
+    if (auto tr = n.Get("translate")) t = glm::translate(t, tr->Vec<3>());
+    if (auto r = n.Get("rotate")) {
+        const glm::vec4 v = r->Vec<4>();
+        if (glm::length(glm::vec3(v.y, v.z, v.w)) == 0.0f) r->Fail("rotation axis must be non-zero");
+        t = glm::rotate(t, glm::radians(v.x), glm::vec3(v.y, v.z, v.w));
+    }
+    if (auto s = n.Get("scale")) {
+        const glm::vec3 v = s->Vec<3>();
+        if (v.x == 0.0f || v.y == 0.0f || v.z == 0.0f) s->Fail("scale factors must be non-zero");
+        t = glm::scale(t, v);
+    }
+    return t;
+}
+
+FilterSpec ParseFilter(const Node& n) {
+    FilterSpec f;
+    f.kind = n.At("type").Choice<FilterSpec::Kind>({{"lookup", FilterSpec::Kind::kLookup}});
+    n.Object({"type", "transfer_function", "source"});
+    f.transfer_function = n.At("transfer_function").String();
+    if (auto s = n.Get("source")) f.source = s->String();
+    return f;
+}
+
+void ParseRender(const Node& n, Scene& scene) {
+    n.Object({"object", "transfer_function", "mode", "classification", "width", "height", "step",
+              "iso", "shading", "jitter", "seed", "background", "early_termination",
+              "depth_threshold", "surface_color", "material", "buffers"});
+    RenderSettings& s = scene.settings;
+    scene.render_object = n.At("object").String();
+    if (auto v = n.Get("transfer_function")) scene.render_transfer_function = v->String();
+    if (auto v = n.Get("mode"))
+        s.mode = v->Choice<RenderMode>(
+            {{"dvr", RenderMode::kDvr}, {"iso", RenderMode::kIso}, {"mip", RenderMode::kMip}});
+    if (auto v = n.Get("classification"))
+        s.classification = v->Choice<Classification>(
+            {{"post", Classification::kPost}, {"pre", Classification::kPre}});
+    if (auto v = n.Get("width")) s.width = v->Int(1, 16384);
+    if (auto v = n.Get("height")) s.height = v->Int(1, 16384);
+    if (auto v = n.Get("step")) s.step = v->Float(0.01, 64);
+    if (auto v = n.Get("iso")) s.iso = v->Float();
+    if (auto v = n.Get("shading")) s.shading = v->Bool();
+    if (auto v = n.Get("jitter")) s.jitter = v->Bool();
+    if (auto v = n.Get("seed")) s.seed = std::uint32_t(v->Int(0, 4294967295L));
+    if (auto v = n.Get("background")) s.background = v->Color();
+    if (auto v = n.Get("early_termination")) s.early_termination = v->Float(1e-6, 1);
+    if (auto v = n.Get("depth_threshold")) s.depth_threshold = v->Float(1e-6, 1);
+    if (auto v = n.Get("surface_color")) s.surface_color = v->Color();
+    if (auto m = n.Get("material")) {
+        m->Object({"ambient", "diffuse", "specular", "shininess"});
+        if (auto v = m->Get("ambient")) s.material.ambient = v->Float(0, 100);
+        if (auto v = m->Get("diffuse")) s.material.diffuse = v->Float(0, 100);
+        if (auto v = m->Get("specular")) s.material.specular = v->Float(0, 100);
+        if (auto v = m->Get("shininess")) s.material.shininess = v->Float(1, 10000);
+    }
+    if (auto b = n.Get("buffers")) {
+        s.buffers.clear();
+        for (const auto& e : b->Array()) {
+            try {
+                s.buffers.push_back(ParseBufferKind(e.String()));
+            } catch (const InvalidArgument& ex) {
+                e.Fail(ex.what());
+            }
+        }
+    }
+}
+
+CameraSpec ParseCamera(const Node& n) {
+    n.Object({"projection", "eye", "target", "up", "fov", "height", "azimuth", "elevation", "fill"});
+    CameraSpec c;
+    Camera& cam = c.camera;
+    if (auto v = n.Get("projection"))
+        cam.projection = v->Choice<Camera::Projection>(
+            {{"perspective", Camera::Projection::kPerspective},
+             {"orthographic", Camera::Projection::kOrthographic}});
+    if (auto v = n.Get("fov")) cam.fov_y = v->Float(0.01, 179.9);
+    if (auto v = n.Get("height")) cam.ortho_height = v->Float(1e-9, 1e9);
+    const bool explicit_eye = n.Has("eye");
+    if (explicit_eye && (n.Has("azimuth") || n.Has("elevation") || n.Has("fill")))
+        n.Fail("give either eye/target/up or azimuth/elevation/fill, not both");
+    c.framing = !explicit_eye;
+    if (explicit_eye) {
+        cam.eye = n.At("eye").Vec<3>();
+        cam.target = n.At("target").Vec<3>();
+        if (auto v = n.Get("up")) cam.up = v->Vec<3>();
+        else cam.up = glm::vec3(0, 0, 1);
+    } else {
+        if (n.Has("target") || n.Has("up")) n.Fail("'target' and 'up' need 'eye'");
+        if (auto v = n.Get("azimuth")) c.azimuth = v->Float(-36000, 36000);
+        if (auto v = n.Get("elevation")) c.elevation = v->Float(-90, 90);
+        if (auto v = n.Get("fill")) c.fill = v->Float(0.01, 100);
+    }
+    return c;
+}
+
+std::vector<Light> ParseLights(const Node& n) {
+    std::vector<Light> lights;
+    const auto list = n.Array();
+    if (list.size() > std::size_t(RenderSettings::kMaxLights))
+        n.Fail("at most " + std::to_string(RenderSettings::kMaxLights) + " lights");
+    for (const auto& e : list) {
+        Light l;
+        l.type = e.At("type").Choice<Light::Type>(
+            {{"directional", Light::Type::kDirectional}, {"point", Light::Type::kPoint}});
+        if (l.type == Light::Type::kDirectional) {
+            e.Object({"type", "direction", "color", "intensity"});
+            l.direction = e.At("direction").Vec<3>();
+            if (glm::length(l.direction) == 0.0f) e.At("direction").Fail("must be non-zero");
+        } else {
+            e.Object({"type", "position", "color", "intensity"});
+            l.position = e.At("position").Vec<3>();
+        }
+        if (auto v = e.Get("color")) l.color = v->Color();
+        if (auto v = e.Get("intensity")) l.intensity = v->Float(0, 1e6);
+        lights.push_back(l);
+    }
+    return lights;
+}
+
+void CheckReferences(const Node& root, const Scene& scene) {
+    for (const auto& [name, obj] : scene.objects) {
+        if (!scene.volumes.count(obj.volume))
+            root.At("objects").At(name).At("volume").Fail("no volume named '" + obj.volume + "'");
+        for (std::size_t i = 0; i < obj.filters.size(); ++i) {
+            if (!scene.transfer_functions.count(obj.filters[i].transfer_function)) {
+                root.At("objects").At(name).At("filters").Array()[i].At("transfer_function").Fail(
+                    "no transfer function named '" + obj.filters[i].transfer_function + "'");
+            }
+        }
+    }
+    const Node render = root.At("render");
+    if (!scene.objects.count(scene.render_object))
+        render.At("object").Fail("no object named '" + scene.render_object + "'");
+    if (!scene.render_transfer_function.empty() &&
+        !scene.transfer_functions.count(scene.render_transfer_function)) {
+        render.At("transfer_function")
+            .Fail("no transfer function named '" + scene.render_transfer_function + "'");
+    }
+    if (scene.settings.mode == RenderMode::kDvr &&
+        scene.settings.classification == Classification::kPost &&
+        scene.render_transfer_function.empty()) {
+        render.Fail("DVR with post-classification needs 'transfer_function'");
+    }
+    if (scene.settings.mode == RenderMode::kDvr &&
+        scene.settings.classification == Classification::kPre) {
+        bool classified = false;
+        for (const auto& f : scene.objects.at(scene.render_object).filters)
+            classified = classified || f.kind == FilterSpec::Kind::kLookup;
+        if (!classified)
+            render.At("classification").Fail("'pre' needs a lookup filter on the rendered object");
+    }
+}
+
+const char* const kDefaultSceneJson = R"json({
+  "volumes": {
+    "blobs": {
+      "procedure": "blobs",
+      "size": [160, 160, 160],
+      "spacing": [0.0125, 0.0125, 0.0125],
+      "blobs": [
+        [0.0, 0.0, 0.0, 0.42],
+        [0.620, 0.000, -0.18, 0.24], [0.310, 0.537, 0.18, 0.24], [-0.310, 0.537, -0.18, 0.24],
+        [-0.620, 0.000, 0.18, 0.24], [-0.310, -0.537, -0.18, 0.24], [0.310, -0.537, 0.18, 0.24],
+        [0.0, 0.0, 0.66, 0.2], [0.0, 0.0, -0.66, 0.2]
+      ]
+    }
+  },
+  "transfer_functions": {
+    "shells": {
+      "color": [[0.2, 0.15, 0.35, 0.85], [0.45, 0.2, 0.75, 0.8], [0.75, 0.95, 0.75, 0.3],
+                [1.0, 0.95, 0.35, 0.15]],
+      "opacity": [[0.25, 0.0], [0.32, 0.08], [0.4, 0.0], [0.6, 0.0], [0.7, 0.45], [0.8, 0.0],
+                  [0.9, 0.0], [0.95, 0.9]]
+    }
+  },
+  "objects": {
+    "blobs": { "volume": "blobs" }
+  },
+  "render": {
+    "object": "blobs",
+    "transfer_function": "shells",
+    "mode": "dvr",
+    "width": 512,
+    "height": 512,
+    "step": 0.5,
+    "background": [0.07, 0.07, 0.09]
+  },
+  "camera": { "azimuth": 30, "elevation": 25, "fov": 30, "fill": 1.3 },
+  "lights": [
+    { "type": "directional", "direction": [-0.4, 0.6, -0.7], "intensity": 0.9 },
+    { "type": "directional", "direction": [0.6, -0.2, 0.3], "color": [0.6, 0.7, 1.0], "intensity": 0.3 }
+  ],
+  "output": { "name": "default" }
+}
+)json";
+
+}  // namespace
+
+Scene ParseScene(const std::string& json_text, const std::filesystem::path& base_dir,
+                 const std::string& origin) {
+    json doc;
+    try {
+        doc = json::parse(json_text);
+    } catch (const json::parse_error& e) {
+        throw InvalidArgument(origin + ": not valid JSON: " + e.what());
+    }
+    const Node root(doc, "", origin);
+    root.Object({"volumes", "transfer_functions", "objects", "render", "camera", "lights",
+                 "ambient", "output"});
+    Scene scene;
+    for (const auto& [name, n] : root.At("volumes").Items())
+        scene.volumes.emplace(name, ParseSource(n, base_dir));
+    if (auto tfs = root.Get("transfer_functions")) {
+        for (const auto& [name, n] : tfs->Items()) {
+            try {
+                scene.transfer_functions.emplace(name, ParseTransferFunction(n));
+            } catch (const InvalidArgument& e) {
+                const std::string msg = e.what();
+                // Node errors already carry their path; others come from TransferFunction.
+                if (msg.rfind(origin + ":", 0) == 0) throw;
+                n.Fail(msg);
+            }
+        }
+    }
+    for (const auto& [name, n] : root.At("objects").Items()) {
+        n.Object({"volume", "transform", "filters"});
+        ObjectSpec obj;
+        obj.volume = n.At("volume").String();
+        if (auto t = n.Get("transform")) obj.transform = ParseTransform(*t);
+        if (auto f = n.Get("filters"))
+            for (const auto& e : f->Array()) obj.filters.push_back(ParseFilter(e));
+        scene.objects.emplace(name, std::move(obj));
+    }
+    ParseRender(root.At("render"), scene);
+    if (auto c = root.Get("camera")) scene.camera = ParseCamera(*c);
+    if (auto l = root.Get("lights")) scene.settings.lights = ParseLights(*l);
+    if (auto a = root.Get("ambient")) {
+        if (a->value().is_number()) scene.settings.ambient_light = glm::vec3(a->Float(0, 100));
+        else scene.settings.ambient_light = a->Color();
+    }
+    if (auto o = root.Get("output")) {
+        o->Object({"name", "png", "exr"});
+        if (auto v = o->Get("name")) {
+            scene.output.name = v->String();
+            if (scene.output.name.empty() ||
+                scene.output.name.find_first_of("/\\") != std::string::npos)
+                v->Fail("expected a file name without folders");
+        }
+        if (auto v = o->Get("png")) scene.output.png = v->Bool();
+        if (auto v = o->Get("exr")) scene.output.exr = v->Bool();
+    }
+    CheckReferences(root, scene);
+    return scene;
+}
+
+Scene LoadScene(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw IoError(path.string() + ": cannot open the scene file");
+    std::stringstream text;
+    text << in.rdbuf();
+    if (in.bad()) throw IoError(path.string() + ": reading the scene file failed");
+    return ParseScene(text.str(), path.parent_path(), path.filename().string());
+}
+
+const std::string& DefaultSceneJson() {
+    static const std::string text = kDefaultSceneJson;
+    return text;
+}
+
+Scene DefaultScene() { return ParseScene(DefaultSceneJson(), ".", "default scene"); }
+
+ImageBuffers RenderScene(Context& context, const Scene& scene) {
+    const ObjectSpec& obj = scene.objects.at(scene.render_object);
+    const VolumeSource& src = scene.volumes.at(obj.volume);
+    std::optional<Volume> volume;
+    if (src.procedure) {
+        volume.emplace(context, src.geometry);
+        volume->set_transform(obj.transform);
+        Generate(*volume, *src.procedure);
+    } else {
+        volume.emplace(Volume::FromHost(context, ReadVolumeFile(src.file)));
+        volume->set_transform(obj.transform);
+    }
+    std::map<std::string, DeviceTransferFunction> tables;
+    auto table = [&](const std::string& name) -> const DeviceTransferFunction& {
+        auto it = tables.find(name);
+        if (it == tables.end())
+            it = tables.emplace(name, DeviceTransferFunction(context, scene.transfer_functions.at(name)))
+                     .first;
+        return it->second;
+    };
+    for (const FilterSpec& f : obj.filters) {
+        switch (f.kind) {
+            case FilterSpec::Kind::kLookup: Classify(*volume, table(f.transfer_function), f.source); break;
+        }
+    }
+    Camera camera = scene.camera.camera;
+    if (scene.camera.framing) {
+        const Camera framed = Camera::Framing(volume->WorldBounds(), scene.camera.azimuth,
+                                              scene.camera.elevation, camera.fov_y,
+                                              scene.camera.fill);
+        camera.eye = framed.eye;
+        camera.target = framed.target;
+        camera.up = framed.up;
+        camera.ortho_height = framed.ortho_height;
+    }
+    const DeviceTransferFunction* tf =
+        scene.render_transfer_function.empty() ? nullptr : &table(scene.render_transfer_function);
+    return Render(*volume, tf, camera, scene.settings);
+}
+
+std::vector<std::filesystem::path> WriteSceneOutputs(const Scene& scene, const ImageBuffers& images,
+                                                     const std::filesystem::path& directory) {
+    std::error_code ec;
+    std::filesystem::create_directories(directory, ec);
+    if (ec) throw IoError(directory.string() + ": cannot create the output folder: " + ec.message());
+    std::vector<std::filesystem::path> written;
+    if (scene.output.png) {
+        written.push_back(directory / (scene.output.name + ".png"));
+        WritePng(written.back(), images);
+    }
+    if (scene.output.exr) {
+        written.push_back(directory / (scene.output.name + ".exr"));
+        WriteExr(written.back(), images);
+    }
+    return written;
+}
+
+}  // namespace volart

@@ -1,0 +1,106 @@
+// The OpenCL context of volart: one device, one in-order queue, the program cache, and counters of
+// everything moved between host and device. Every pass of the library runs in a Context.
+//
+// Passes enqueue on the in-order queue and return without waiting, so a chain of passes runs on the
+// device back to back; only an explicit download (or Finish) waits. TransferStats lets a caller (and
+// the tests) prove that a chain of passes made no host round trip.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace volart {
+
+struct DeviceInfo {
+    std::string platform;
+    std::string name;
+    std::string vendor;
+    std::string version;      // e.g. "OpenCL 1.2 PoCL ..."
+    std::string type;         // "cpu", "gpu", "accelerator" or "other"
+    std::uint64_t global_memory = 0;
+    std::uint64_t max_allocation = 0;
+    std::uint32_t compute_units = 0;
+    std::size_t max_work_group_size = 0;
+};
+
+// Every OpenCL device of every platform. Throws Error naming the package to install when the system
+// has no OpenCL platform at all.
+std::vector<DeviceInfo> ListDevices();
+
+struct TransferStats {
+    std::uint64_t bytes_up = 0;    // host -> device
+    std::uint64_t bytes_down = 0;  // device -> host
+    std::uint64_t uploads = 0;
+    std::uint64_t downloads = 0;
+    std::uint64_t kernel_launches = 0;
+};
+
+class Context;
+
+// Move-only owner of one device buffer.
+class Buffer {
+  public:
+    Buffer();
+    ~Buffer();
+    Buffer(Buffer&&) noexcept;
+    Buffer& operator=(Buffer&&) noexcept;
+    Buffer(const Buffer&) = delete;
+    Buffer& operator=(const Buffer&) = delete;
+
+    std::size_t bytes() const { return bytes_; }
+    bool empty() const { return bytes_ == 0; }
+
+    struct Impl;
+    Impl* impl() const { return impl_.get(); }
+
+  private:
+    friend class Context;
+    std::unique_ptr<Impl> impl_;
+    std::size_t bytes_ = 0;
+};
+
+// Destroying a Context waits for its outstanding work. Keep Contexts out of static storage: at process
+// exit the OpenCL driver's own statics may already be gone while queued work still runs.
+class Context {
+  public:
+    // `selector` picks the device: "cpu", "gpu", or a substring of a device name (case-insensitive).
+    // Empty means the VOLART_DEVICE environment variable, and if that is unset, the first GPU, else
+    // the first CPU device. Throws Error when nothing matches (listing the devices there are).
+    explicit Context(const std::string& selector = {});
+    ~Context();
+    Context(Context&&) noexcept;
+    Context& operator=(Context&&) noexcept;
+    Context(const Context&) = delete;
+    Context& operator=(const Context&) = delete;
+
+    const DeviceInfo& device() const;
+    TransferStats stats() const;
+
+    // Uninitialised device memory. Throws OpenCLError (naming "out of memory") when the device
+    // cannot hold it, and InvalidArgument for 0 bytes or more than the device's largest allocation.
+    Buffer Allocate(std::size_t bytes);
+    // A new buffer holding `bytes` of `data`; counted as an upload.
+    Buffer Upload(const void* data, std::size_t bytes);
+    // Writes `bytes` of `data` into `buffer` at `offset`; counted as an upload.
+    void Write(Buffer& buffer, const void* data, std::size_t bytes, std::size_t offset = 0);
+    // Blocking read of `bytes` from `buffer` at `offset`; counted as a download.
+    void Download(const Buffer& buffer, void* data, std::size_t bytes,
+                  std::size_t offset = 0) const;
+    // Device-side copy and fill: no host transfer.
+    Buffer Clone(const Buffer& buffer);
+    void FillFloat(Buffer& buffer, float value);
+
+    // Waits for every enqueued pass.
+    void Finish() const;
+
+    struct Impl;
+    Impl& impl() const { return *impl_; }
+
+  private:
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace volart

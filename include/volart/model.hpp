@@ -1,0 +1,49 @@
+// Modelling-space passes on volume objects (paper section 3): classification by transfer-function
+// lookup, procedural volumes generated on the device, and probing a channel at world points.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "volart/transfer_function.hpp"
+#include "volart/volume.hpp"
+
+namespace volart {
+
+// f_lookup(X, C_LUT): writes channels "opacity", "red", "green" and "blue" of `volume` from the
+// transfer function applied to channel `source`. Runs on the device; no host transfer.
+void Classify(Volume& volume, const DeviceTransferFunction& tf, const std::string& source = "geo");
+
+// Built-in procedural scalar fields, evaluated at voxel centres in the grid's own space
+// (origin + axes * index * spacing, before the object transform), so a transform moves the shape.
+struct Procedure {
+    enum class Kind {
+        kSphere,  // radius - |p - center|: positive inside, 0 on the sphere (world units)
+        kTorus,   // minor - distance to the ring of radius `major` around `axis` through `center`
+        kBlobs,   // sum of exp(-|p - c_i|^2 / r_i^2) over the blobs (c_i, r_i): a metaball density
+    };
+    Kind kind = Kind::kSphere;
+    glm::vec3 center{0.0f};
+    float radius = 1.0f;       // sphere
+    float major = 1.0f;        // torus ring radius
+    float minor = 0.25f;       // torus tube radius
+    glm::vec3 axis{0, 0, 1};   // torus axis
+    std::vector<glm::vec4> blobs;  // (x, y, z, radius), at most kMaxBlobs
+    static constexpr int kMaxBlobs = 32;
+};
+
+// Fills channel `channel` of `volume` with `procedure` (created if missing). Throws InvalidArgument
+// for impossible parameters (non-positive radii, no blobs, too many blobs, zero axis).
+void Generate(Volume& volume, const Procedure& procedure, const std::string& channel = "geo");
+
+// Trilinear samples of channel `channel` at world points (clamped to the grid's edge), and gradients
+// by central differences of that trilinear field (one voxel apart, in world units). Both run on the
+// device and download the result: these are for inspection and tests, not for chains of passes.
+std::vector<float> ProbeSamples(const Volume& volume, const std::string& channel,
+                                const std::vector<glm::vec3>& world_points);
+std::vector<glm::vec3> ProbeGradients(const Volume& volume, const std::string& channel,
+                                      const std::vector<glm::vec3>& world_points);
+
+}  // namespace volart

@@ -1,0 +1,233 @@
+// The ray caster: one work-item per pixel. Specialised at build time by
+//   MODE            0 direct volume rendering, 1 direct surface rendering (iso), 2 MIP
+//   PRE_CLASSIFIED  1: colour and opacity from the volume's classified channels, else table lookup
+//   HAS_LUT         1: a transfer-function table is bound
+//   SHADING         1: Blinn-Phong
+//   BUFFERS         bit mask of the optional image buffers to write (colour is always written)
+// Rays are generated in world space, clipped to the grid's box in index space (voxel centres at
+// integers, the box at -0.5 .. n - 0.5), and marched with a world-space step, so depth is a world
+// distance and anisotropic spacing and the object's transform are honoured.
+#include "common/volume.clh"
+#include "common/transfer.clh"
+#include "common/random.clh"
+#include "common/shading.clh"
+
+#define BUF_DEPTH 1
+#define BUF_NORMAL 2
+#define BUF_SHADE 4
+#define BUF_MASK 8
+#define BUF_SAMPLES 16
+
+// Must match RenderParams in host/render/raycast.cpp.
+typedef struct {
+    float4 light_vec[VOLART_MAX_LIGHTS];
+    float4 light_color[VOLART_MAX_LIGHTS];
+    float4 ambient;        // rgb ambient light
+    float4 material;       // ambient, diffuse, specular, shininess
+    float4 eye;            // perspective: eye; orthographic: centre of the image plane
+    float4 forward;        // unit viewing direction
+    float4 right;          // half the view's width: per unit distance (perspective) or world
+    float4 up;             // half the view's height, likewise
+    float4 w2i[3];         // world -> index, affine rows
+    float4 grad_to_world[3];  // index-space gradient -> world-space gradient, rows
+    float4 background;
+    float4 surface_color;
+    int4 size;
+    int width, height, light_count, lut_size;
+    float step, opacity_exponent, iso, early_termination;
+    float depth_threshold, lut_lo, lut_inv_range;
+    uint seed;
+    int jitter, pad0, pad1, pad2;
+} RenderParams;
+
+// Ray-box slab test; returns the parametric interval, empty when t_near >= t_far.
+inline float2 intersect_box(float3 o, float3 d, float3 lo, float3 hi) {
+    const float3 safe_d = select(d, (float3)(1e-30f), fabs(d) < (float3)(1e-30f));
+    const float3 inv = 1.0f / safe_d;
+    const float3 ta = (lo - o) * inv;
+    const float3 tb = (hi - o) * inv;
+    const float3 tmin = fmin(ta, tb);
+    const float3 tmax = fmax(ta, tb);
+    return (float2)(fmax(fmax(tmin.x, tmin.y), tmin.z), fmin(fmin(tmax.x, tmax.y), tmax.z));
+}
+
+// Unit world-space normal at index point p, facing the viewer (towards -dir); 0 where flat.
+inline float3 surface_normal(__global const float* geo, const RenderParams* P, float3 p,
+                             float3 dir) {
+    const float3 gi = gradient_central(geo, P->size, p);
+    const float3 gw = affine_vector(P->grad_to_world[0], P->grad_to_world[1],
+                                    P->grad_to_world[2], gi);
+    const float len = length(gw);
+    if (!(len > 1e-20f)) return (float3)(0.0f);
+    float3 n = -gw / len;  // from dense towards sparse: outwards
+    return dot(n, dir) > 0.0f ? -n : n;
+}
+
+inline Shaded shade_sample(const RenderParams* P, float3 base, float3 n, float3 dir, float3 x) {
+#if SHADING
+    if (dot(n, n) > 0.0f) {
+        return shade_blinn_phong(base, n, -dir, x, P->light_vec, P->light_color, P->light_count,
+                                 P->ambient.xyz, P->material);
+    }
+#endif
+    Shaded s;
+    s.color = base;
+    s.intensity = 1.0f;
+    return s;
+}
+
+inline float4 classify_sample(__global const float* geo, __global const float* opacity,
+                              __global const float* red, __global const float* green,
+                              __global const float* blue, __global const float4* lut,
+                              const RenderParams* P, float3 p) {
+#if PRE_CLASSIFIED
+    return (float4)(sample_trilinear(red, P->size, p), sample_trilinear(green, P->size, p),
+                    sample_trilinear(blue, P->size, p), sample_trilinear(opacity, P->size, p));
+#elif HAS_LUT
+    return tf_lookup(lut, P->lut_size, P->lut_lo, P->lut_inv_range,
+                     sample_trilinear(geo, P->size, p));
+#else
+    return (float4)(P->surface_color.xyz, 1.0f);
+#endif
+}
+
+__kernel void raycast(__global const float* geo, __global const float* opacity,
+                      __global const float* red, __global const float* green,
+                      __global const float* blue, __global const float4* lut,
+                      const RenderParams params, __global float4* color_out,
+                      __global float* depth_out, __global float* normal_out,
+                      __global float* shade_out, __global float* mask_out,
+                      __global float* samples_out) {
+    const int px = get_global_id(0);
+    const int py = get_global_id(1);
+    const RenderParams* P = &params;
+    if (px >= P->width || py >= P->height) return;
+    const size_t pixel = (size_t)py * (size_t)P->width + (size_t)px;
+
+    // Pixel centre on the image plane, x to the right, y up (row 0 is the top).
+    const float u = ((float)px + 0.5f) / (float)P->width * 2.0f - 1.0f;
+    const float v = 1.0f - ((float)py + 0.5f) / (float)P->height * 2.0f;
+#if PERSPECTIVE
+    const float3 origin = P->eye.xyz;
+    const float3 dir = normalize(P->forward.xyz + u * P->right.xyz + v * P->up.xyz);
+#else
+    const float3 origin = P->eye.xyz + u * P->right.xyz + v * P->up.xyz;
+    const float3 dir = P->forward.xyz;
+#endif
+    const float3 o_i = affine_point(P->w2i[0], P->w2i[1], P->w2i[2], origin);
+    const float3 d_i = affine_vector(P->w2i[0], P->w2i[1], P->w2i[2], dir);
+    const float2 span = intersect_box(o_i, d_i, (float3)(-0.5f),
+                                      convert_float3(P->size.xyz) - 0.5f);
+    const float t_near = fmax(span.x, 0.0f);
+    const float t_far = span.y;
+
+    float4 acc = (float4)(0.0f);
+    float depth = INFINITY;
+    float3 normal = (float3)(0.0f);
+    float shade = 0.0f;
+    int samples = 0;  // volume samples taken (the SAMPLES buffer); folded away when not written
+
+    if (t_near < t_far) {
+        const float dt = P->step;
+        const float t_start =
+            t_near + (P->jitter ? random3((uint)px, (uint)py, P->seed) * dt : 0.0f);
+#if MODE == 0
+        for (float t = t_start; t <= t_far; t += dt) {
+            const float3 p = o_i + t * d_i;
+            const float4 c = classify_sample(geo, opacity, red, green, blue, lut, P, p);
+            ++samples;
+            if (!(c.w > 0.0f)) continue;
+            // Opacity correction: the table holds opacity per voxel of thickness.
+            const float a = 1.0f - pow(1.0f - fmin(c.w, 1.0f), P->opacity_exponent);
+            const bool crossing = isinf(depth) && acc.w + (1.0f - acc.w) * a >= P->depth_threshold;
+            float3 rgb = c.xyz;
+#if SHADING
+            const bool need_normal = true;
+#else
+            const bool need_normal = crossing && (BUFFERS & (BUF_NORMAL | BUF_SHADE));
+#endif
+            if (need_normal) {
+                const float3 x = origin + t * dir;
+                const float3 n = surface_normal(geo, P, p, dir);
+                const Shaded s = shade_sample(P, c.xyz, n, dir, x);
+                rgb = s.color;
+                if (crossing) {
+                    normal = n;
+                    shade = s.intensity;
+                }
+            }
+            if (crossing) depth = t;
+            acc.xyz += (1.0f - acc.w) * a * rgb;
+            acc.w += (1.0f - acc.w) * a;
+            if (acc.w >= P->early_termination) break;
+        }
+#elif MODE == 1
+        // First crossing of the iso-value, refined by bisection to 1/256 of a step.
+        float t_prev = t_near;
+        const float f_first = sample_trilinear(geo, P->size, o_i + t_near * d_i) - P->iso;
+        float f_prev = f_first;
+        float t_hit = f_first >= 0.0f ? t_near : INFINITY;  // a grid that starts inside: cap
+        for (float t = t_start; isinf(t_hit); t += dt) {
+            const float tc = fmin(t, t_far);
+            const float f = sample_trilinear(geo, P->size, o_i + tc * d_i) - P->iso;
+            ++samples;
+            if ((f >= 0.0f) != (f_prev >= 0.0f)) {
+                float a = t_prev, b = tc, fa = f_prev;
+                for (int k = 0; k < 8; ++k) {
+                    const float m = 0.5f * (a + b);
+                    const float fm = sample_trilinear(geo, P->size, o_i + m * d_i) - P->iso;
+                    if ((fm >= 0.0f) == (fa >= 0.0f)) {
+                        a = m;
+                        fa = fm;
+                    } else {
+                        b = m;
+                    }
+                }
+                t_hit = 0.5f * (a + b);
+            }
+            t_prev = tc;
+            f_prev = f;
+            if (tc >= t_far) break;
+        }
+        if (!isinf(t_hit)) {
+            const float3 p = o_i + t_hit * d_i;
+            const float4 c = classify_sample(geo, opacity, red, green, blue, lut, P, p);
+            const float3 n = surface_normal(geo, P, p, dir);
+            const Shaded s = shade_sample(P, c.xyz, n, dir, origin + t_hit * dir);
+            acc = (float4)(s.color, 1.0f);
+            depth = t_hit;
+            normal = n;
+            shade = s.intensity;
+        }
+#else
+        float best = -INFINITY;
+        float t_best = INFINITY;
+        for (float t = t_start; t <= t_far; t += dt) {
+            const float f = sample_trilinear(geo, P->size, o_i + t * d_i);
+            ++samples;
+            if (f > best) {
+                best = f;
+                t_best = t;
+            }
+        }
+        if (!isinf(t_best)) {
+#if HAS_LUT
+            const float4 c = tf_lookup(lut, P->lut_size, P->lut_lo, P->lut_inv_range, best);
+#else
+            const float4 c = (float4)(P->surface_color.xyz, 1.0f);
+#endif
+            acc = (float4)(c.xyz * c.w, c.w);
+            depth = t_best;
+            normal = surface_normal(geo, P, o_i + t_best * d_i, dir);
+            shade = 1.0f;
+        }
+#endif
+    }
+
+    color_out[pixel] = (float4)(acc.xyz + (1.0f - acc.w) * P->background.xyz, acc.w);
+    if (BUFFERS & BUF_DEPTH) depth_out[pixel] = depth;
+    if (BUFFERS & BUF_NORMAL) vstore3(normal, pixel, normal_out);
+    if (BUFFERS & BUF_SHADE) shade_out[pixel] = shade;
+    if (BUFFERS & BUF_MASK) mask_out[pixel] = isinf(depth) ? 0.0f : 1.0f;
+    if (BUFFERS & BUF_SAMPLES) samples_out[pixel] = (float)samples;
+}

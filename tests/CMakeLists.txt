@@ -1,0 +1,48 @@
+# Test suites: one executable per area, every Catch2 test case registered with CTest and labelled.
+add_library(volart_test_main OBJECT support/catch_main.cpp)
+target_link_libraries(volart_test_main PUBLIC Catch2::Catch2)
+target_include_directories(volart_test_main PUBLIC ${PROJECT_SOURCE_DIR})
+
+
+# volart_add_test(NAME <exe> LABEL <label> [SLOW] SOURCES <file>...)
+# Every Catch2 test case becomes a CTest test. Its label comes from its tags: [error] cases are
+# labelled "error", [slow] ones "slow" (suites marked SLOW have some), the others <label>.
+function(volart_add_test)
+    cmake_parse_arguments(ARG "SLOW" "NAME;LABEL" "SOURCES" ${ARGN})
+    add_executable(${ARG_NAME} ${ARG_SOURCES})
+    target_include_directories(${ARG_NAME} PRIVATE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${ARG_NAME} PRIVATE volart volart_test_main Catch2::Catch2
+                                              OpenCL::OpenCL volart_warnings)
+    target_compile_options(${ARG_NAME} PRIVATE -Wno-deprecated-declarations -Wno-ignored-attributes)
+    target_compile_definitions(${ARG_NAME} PRIVATE
+        VOLART_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+        VOLART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    if(ARG_SLOW)
+        volart_discover_tests(${ARG_NAME} ${ARG_LABEL} SLOW)
+    else()
+        volart_discover_tests(${ARG_NAME} ${ARG_LABEL})
+    endif()
+endfunction()
+
+# volart_discover_tests(<target> <label> [SLOW]): the tag-to-label rule above for any Catch2 target.
+function(volart_discover_tests target label)
+    cmake_parse_arguments(ARG "SLOW" "" "" ${ARGN})
+    set(env "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache")
+    catch_discover_tests(${target} TEST_SPEC "[error]" PROPERTIES LABELS error ENVIRONMENT "${env}")
+    if(ARG_SLOW)
+        catch_discover_tests(${target} TEST_SPEC "[slow]" PROPERTIES LABELS slow ENVIRONMENT "${env}")
+    endif()
+    catch_discover_tests(${target} TEST_SPEC "~[error]~[slow]"
+                         PROPERTIES LABELS ${label} ENVIRONMENT "${env}")
+endfunction()
+
+volart_add_test(NAME test_core LABEL kernel SOURCES core/test_context.cpp)
+volart_add_test(NAME test_model LABEL kernel SOURCES
+    model/test_convert.cpp model/test_lookup.cpp model/test_procedural.cpp model/test_probe.cpp)
+volart_add_test(NAME test_render LABEL kernel SOURCES
+    render/test_raycast.cpp render/test_image_buffers.cpp)
+target_link_libraries(test_render PRIVATE OpenImageIO::OpenImageIO)
+volart_add_test(NAME test_pipeline LABEL pipeline SLOW SOURCES
+    pipeline/test_pipeline.cpp pipeline/test_scene.cpp)
+
+add_subdirectory(io)

@@ -1,0 +1,122 @@
+// Context: device choice, transfers and their counters, the program cache, kernel build errors and
+// launches over sizes that are not multiples of the work-group size.
+#include <cstdlib>
+#include <numeric>
+
+#include "host/core/cl.hpp"
+#include "tests/support/compare.hpp"
+#include "tests/support/fixtures.hpp"
+#include "volart/error.hpp"
+
+using namespace volart;
+using Catch::Matchers::Contains;
+
+TEST_CASE("devices are listed and the CPU device can be chosen", "[kernel]") {
+    const auto devices = ListDevices();
+    REQUIRE_FALSE(devices.empty());
+    Context cpu("cpu");
+    CHECK(cpu.device().type == "cpu");
+    CHECK_FALSE(cpu.device().name.empty());
+    // A substring of the name (any case) picks the same device.
+    std::string part = cpu.device().name.substr(0, 6);
+    for (auto& c : part) c = char(std::toupper(static_cast<unsigned char>(c)));
+    CHECK(Context(part).device().name == cpu.device().name);
+}
+
+TEST_CASE("VOLART_DEVICE chooses the device and a bad selector names the devices", "[error]") {
+    ::setenv("VOLART_DEVICE", "no-such-device-anywhere", 1);
+    REQUIRE_THROWS_MATCHES(Context(), Error,
+                           Catch::Matchers::Predicate<Error>([](const Error& e) {
+                               const std::string m = e.what();
+                               return m.find("no-such-device-anywhere") != std::string::npos &&
+                                      m.find("VOLART_DEVICE") != std::string::npos &&
+                                      m.find("devices present") != std::string::npos;
+                           }));
+    ::setenv("VOLART_DEVICE", "cpu", 1);
+    CHECK(Context().device().type == "cpu");
+    ::unsetenv("VOLART_DEVICE");
+    REQUIRE_THROWS_WITH(Context("gpu-that-is-not-here"), Contains("the device argument"));
+}
+
+TEST_CASE("uploads and downloads round-trip and are counted", "[kernel]") {
+    Context& ctx = test::TestContext();
+    VOLART_SEEDED_RNG(rng);
+    std::vector<float> data(1000 + rng() % 1000);
+    std::uniform_real_distribution<float> u(-1e6f, 1e6f);
+    for (auto& v : data) v = u(rng);
+    const TransferStats before = ctx.stats();
+    Buffer b = ctx.Upload(data.data(), data.size() * sizeof(float));
+    Buffer copy = ctx.Clone(b);  // device-side: not a transfer
+    std::vector<float> back(data.size());
+    ctx.Download(copy, back.data(), back.size() * sizeof(float));
+    const TransferStats after = ctx.stats();
+    VOLART_CHECK_CLOSE(back, data, test::Tolerance{});
+    CHECK(after.bytes_up - before.bytes_up == data.size() * sizeof(float));
+    CHECK(after.bytes_down - before.bytes_down == data.size() * sizeof(float));
+    CHECK(after.uploads - before.uploads == 1);
+    CHECK(after.downloads - before.downloads == 1);
+
+    ctx.FillFloat(copy, 2.5f);
+    ctx.Download(copy, back.data(), back.size() * sizeof(float));
+    VOLART_CHECK_CLOSE(back, std::vector<float>(data.size(), 2.5f), test::Tolerance{});
+}
+
+TEST_CASE("impossible allocations and transfers are clear errors", "[error]") {
+    Context& ctx = test::TestContext();
+    CHECK_THROWS_AS(ctx.Allocate(0), InvalidArgument);
+    REQUIRE_THROWS_WITH(ctx.Allocate(ctx.device().max_allocation + 1),
+                        Contains("exceeds the largest buffer"));
+    Buffer b = ctx.Allocate(16);
+    float four[4] = {};
+    float eight[8] = {};
+    CHECK_NOTHROW(ctx.Write(b, four, sizeof four));
+    CHECK_THROWS_AS(ctx.Write(b, eight, sizeof eight), InvalidArgument);
+    CHECK_THROWS_AS(ctx.Download(b, eight, sizeof eight), InvalidArgument);
+}
+
+TEST_CASE("a kernel that fails to build reports program, device, options and log", "[error]") {
+    Context& ctx = test::TestContext();
+    try {
+        detail::Kernel(ctx, "model/convert", "convert_to_float", "-DSRC_T=not_a_type");
+        FAIL("the build should have failed");
+    } catch (const BuildError& e) {
+        const std::string m = e.what();
+        CHECK_THAT(m, Contains("model/convert.cl"));
+        CHECK_THAT(m, Contains(ctx.device().name));
+        CHECK_THAT(m, Contains("-DSRC_T=not_a_type"));
+        CHECK_THAT(e.log(), Contains("not_a_type"));
+    }
+    REQUIRE_THROWS_WITH(detail::Kernel(ctx, "model/no_such_pass", "x"),
+                        Contains("no embedded OpenCL kernel named 'model/no_such_pass'"));
+    REQUIRE_THROWS_AS(detail::Kernel(ctx, "model/convert", "no_such_entry", "-DSRC_T=uchar"),
+                      OpenCLError);
+}
+
+TEST_CASE("programs are built once per source and options", "[kernel]") {
+    Context ctx("cpu");
+    const auto count = [&] { return ctx.impl().programs.size(); };
+    detail::Kernel(ctx, "model/convert", "convert_to_float", "-DSRC_T=uchar");
+    detail::Kernel(ctx, "model/convert", "convert_to_float", "-DSRC_T=uchar");
+    CHECK(count() == 1);
+    detail::Kernel(ctx, "model/convert", "convert_to_float", "-DSRC_T=short");
+    CHECK(count() == 2);
+}
+
+TEST_CASE("launches cover sizes that are not multiples of the work-group size", "[kernel]") {
+    Context& ctx = test::TestContext();
+    for (std::size_t n : {std::size_t(1), std::size_t(255), std::size_t(257), std::size_t(100003)}) {
+        std::vector<unsigned char> src(n);
+        std::iota(src.begin(), src.end(), 0);
+        Buffer in = ctx.Upload(src.data(), n);
+        Buffer out = ctx.Allocate((n + 1) * sizeof(float));
+        ctx.FillFloat(out, -1.0f);  // the element past the end must stay untouched
+        detail::Kernel(ctx, "model/convert", "convert_to_float", "-DSRC_T=uchar")
+            .Args(in, out, cl_ulong(n))
+            .Launch1D(n, 256);
+        std::vector<float> got(n + 1);
+        ctx.Download(out, got.data(), got.size() * sizeof(float));
+        std::vector<float> want(src.begin(), src.end());
+        want.push_back(-1.0f);
+        VOLART_CHECK_CLOSE(got, want, test::Tolerance{});
+    }
+}

@@ -1,0 +1,180 @@
+// Tests of HostVolume and VolumeGeometry (types, index-to-space map, statistics, conversions) and
+// of the atomic file writer every volart writer goes through.
+#include <cmath>
+#include <cstring>
+#include <glm/gtc/matrix_transform.hpp>
+#include <limits>
+#include <stdexcept>
+
+#include "atomic_file.hpp"
+#include "compare.hpp"
+#include "io_test_util.hpp"
+#include "volart/error.hpp"
+#include "volart/host_volume.hpp"
+
+namespace volart {
+namespace {
+
+using test::MessageContains;
+using test::TempDir;
+
+TEST_CASE("VoxelTypeSize and VoxelTypeName cover every type", "[io][volume]") {
+    const std::size_t sizes[] = {1, 1, 2, 2, 4, 4, 4, 8};
+    const char* names[] = {"signed char", "unsigned char", "short", "unsigned short",
+                           "int",         "unsigned int",  "float", "double"};
+    for (int i = 0; i < 8; ++i) {
+        CHECK(VoxelTypeSize(test::kAllVoxelTypes[i]) == sizes[i]);
+        CHECK(std::string(VoxelTypeName(test::kAllVoxelTypes[i])) == names[i]);
+    }
+    CHECK_THROWS_AS(VoxelTypeSize(VoxelType(99)), InvalidArgument);
+}
+
+TEST_CASE("IndexToSpace is translate(origin) * axes * diag(spacing)", "[io][volume]") {
+    VolumeGeometry g;
+    g.size = {4, 5, 6};
+    g.spacing = {0.5f, 2.0f, 3.0f};
+    g.origin = {10.0f, -20.0f, 30.0f};
+    g.axes = glm::mat3(glm::rotate(glm::mat4(1.0f), 0.7f, glm::vec3(1.0f, 2.0f, 3.0f) / 3.741657f));
+    const glm::mat4 m = g.IndexToSpace();
+    const glm::ivec3 index{3, 1, 4};
+    const glm::vec3 want = g.origin + g.axes * (g.spacing * glm::vec3(index));
+    const glm::vec4 got = m * glm::vec4(glm::vec3(index), 1.0f);
+    VOLART_CHECK_CLOSE((std::vector<float>{got.x, got.y, got.z, got.w}),
+                       (std::vector<float>{want.x, want.y, want.z, 1.0f}),
+                       (test::Tolerance{1e-4, 1e-6}));
+    CHECK(VolumeGeometry{}.IndexToSpace() == glm::mat4(1.0f));
+}
+
+TEST_CASE("ValueAt reads every type and checks the index", "[io][volume]") {
+    HostVolume v;
+    v.geometry.size = {2, 1, 1};
+    v.type = VoxelType::kInt16;
+    const std::int16_t values[] = {-1234, 32767};
+    v.data.resize(sizeof values);
+    std::memcpy(v.data.data(), values, sizeof values);
+    CHECK(v.ValueAt(0) == -1234.0);
+    CHECK(v.ValueAt(1) == 32767.0);
+    CHECK_THROWS_AS(v.ValueAt(2), InvalidArgument);
+
+    v.type = VoxelType::kUInt32;
+    v.geometry.size = {1, 1, 1};
+    const std::uint32_t big = 4000000000u;
+    std::memcpy(v.data.data(), &big, 4);
+    CHECK(v.ValueAt(0) == 4000000000.0);
+}
+
+TEST_CASE("Stats on a float volume with NaNs excludes and counts them", "[io][volume]") {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    VolumeGeometry g;
+    g.size = {7, 1, 1};
+    const HostVolume v = HostVolume::FromFloat(g, {1.0f, nan, 3.0f, nan, -2.0f, nan, 4.0f});
+    const ValueStats s = v.Stats();
+    CHECK(s.nan_count == 3);
+    CHECK(s.min == -2.0);
+    CHECK(s.max == 4.0);
+    CHECK(s.mean == Approx(1.5));
+
+    g.size = {2, 1, 1};
+    const ValueStats all_nan = HostVolume::FromFloat(g, {nan, nan}).Stats();
+    CHECK(all_nan.nan_count == 2);
+    CHECK(std::isnan(all_nan.min));
+    CHECK(std::isnan(all_nan.mean));
+}
+
+TEST_CASE("Stats on integer and double volumes", "[io][volume]") {
+    HostVolume v;
+    v.geometry.size = {2, 2, 1};
+    v.type = VoxelType::kUInt8;
+    v.data = {std::byte(0), std::byte(255), std::byte(10), std::byte(15)};
+    ValueStats s = v.Stats();
+    CHECK(s.min == 0.0);
+    CHECK(s.max == 255.0);
+    CHECK(s.mean == 70.0);
+    CHECK(s.nan_count == 0);
+
+    v.type = VoxelType::kDouble;
+    v.geometry.size = {2, 1, 1};
+    const double values[] = {-1e300, std::numeric_limits<double>::quiet_NaN()};
+    v.data.resize(sizeof values);
+    std::memcpy(v.data.data(), values, sizeof values);
+    s = v.Stats();
+    CHECK(s.min == -1e300);
+    CHECK(s.max == -1e300);
+    CHECK(s.nan_count == 1);
+
+    v.data.pop_back();
+    CHECK_THROWS_AS(v.Stats(), InvalidArgument);
+    CHECK_THROWS_AS(v.ToFloat(), InvalidArgument);
+}
+
+TEST_CASE("ToFloat converts every type and FromFloat round-trips", "[io][volume]") {
+    HostVolume v;
+    v.geometry.size = {3, 1, 1};
+    v.type = VoxelType::kInt8;
+    v.data = {std::byte(0x80), std::byte(0x7f), std::byte(0xff)};
+    CHECK(v.ToFloat() == std::vector<float>{-128.0f, 127.0f, -1.0f});
+    v.type = VoxelType::kUInt8;
+    CHECK(v.ToFloat() == std::vector<float>{128.0f, 127.0f, 255.0f});
+
+    VolumeGeometry g;
+    g.size = {2, 3, 1};
+    g.spacing = {1.0f, 2.0f, 3.0f};
+    const std::vector<float> values{0.5f, -1.0f, 2.0f, 1e30f, -0.0f, 7.0f};
+    const HostVolume f = HostVolume::FromFloat(g, values);
+    CHECK(f.type == VoxelType::kFloat);
+    CHECK(f.geometry.spacing == g.spacing);
+    CHECK(f.data.size() == values.size() * 4);
+    CHECK(f.ToFloat() == values);
+}
+
+TEST_CASE("FromFloat rejects a value count that does not match the geometry",
+          "[io][volume][error]") {
+    VolumeGeometry g;
+    g.size = {2, 2, 2};
+    REQUIRE_THROWS_MATCHES(HostVolume::FromFloat(g, std::vector<float>(7)), InvalidArgument,
+                           MessageContains({"FromFloat", "7", "8"}));
+    g.size = {0, 2, 2};
+    CHECK_THROWS_AS(HostVolume::FromFloat(g, {}), InvalidArgument);
+}
+
+TEST_CASE("WriteFileAtomically writes through a temporary that keeps the extension",
+          "[io][atomic]") {
+    TempDir dir;
+    const std::filesystem::path target = dir / "out.png";
+    std::filesystem::path seen;
+    WriteFileAtomically(target, [&](const std::filesystem::path& temp) {
+        seen = temp;
+        CHECK(temp.parent_path() == target.parent_path());
+        CHECK(temp.extension() == ".png");
+        CHECK(temp.filename().string().rfind(".out.png.partial-", 0) == 0);
+        CHECK_FALSE(std::filesystem::exists(target));
+        test::WriteFile(temp, "new");
+    });
+    CHECK(test::ReadFile(target) == "new");
+    CHECK_FALSE(std::filesystem::exists(seen));
+    CHECK(AtomicTempPath(target) != AtomicTempPath(target));
+}
+
+TEST_CASE("WriteFileAtomically leaves nothing behind when writing fails", "[io][atomic][error]") {
+    TempDir dir;
+    const std::filesystem::path target = dir / "keep.nrrd";
+    test::WriteFile(target, "old");
+    CHECK_THROWS_WITH(WriteFileAtomically(target,
+                                          [&](const std::filesystem::path& temp) {
+                                              test::WriteFile(temp, "partial");
+                                              throw std::runtime_error("disk on fire");
+                                          }),
+                      "disk on fire");
+    CHECK(test::ReadFile(target) == "old");
+    CHECK(std::distance(std::filesystem::directory_iterator(dir.path()),
+                        std::filesystem::directory_iterator()) == 1);
+
+    // A writer that produced no file: the rename fails and names the target.
+    REQUIRE_THROWS_MATCHES(
+        WriteFileAtomically(dir / "never.nrrd", [](const std::filesystem::path&) {}), IoError,
+        MessageContains({"never.nrrd"}));
+    CHECK_FALSE(std::filesystem::exists(dir / "never.nrrd"));
+}
+
+}  // namespace
+}  // namespace volart

@@ -1,0 +1,205 @@
+// Cross-checks against Teem, the reference NRRD implementation (its `unu` tool): files that unu
+// makes (attached and detached, every type, raw, gzip and ascii, both byte orders, space geometry)
+// must read back to the voxels and geometry they were made from, and files WriteNrrd makes must
+// give unu the same voxels, value range and geometry.
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "compare.hpp"
+#include "io_test_util.hpp"
+#include "volart/error.hpp"
+#include "volart/io.hpp"
+
+namespace volart {
+namespace {
+
+namespace fs = std::filesystem;
+using test::AsString;
+using test::Quote;
+using test::TempDir;
+
+const std::string kUnu = VOLART_TEEM_UNU;
+const fs::path kSharedData = VOLART_SHARED_DATA;
+
+// Runs `command` in `dir` and requires it to succeed; returns its standard output.
+std::string RunIn(const TempDir& dir, const std::string& command) {
+    const std::string full =
+        "cd " + Quote(dir.path()) + " && { " + command + "; } 2>" + Quote(dir / "stderr.txt");
+    std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(full.c_str(), "r"), pclose);
+    REQUIRE(pipe);
+    std::string output;
+    char buffer[4096];
+    for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe.get())) > 0;) {
+        output.append(buffer, n);
+    }
+    const int status = pclose(pipe.release());
+    INFO("command: " << full << "\nstderr: " << test::ReadFile(dir / "stderr.txt"));
+    REQUIRE(status == 0);
+    return output;
+}
+
+const char* UnuEndian(Endian endian) { return endian == Endian::kBig ? "big" : "little"; }
+
+// The number after `label` in unu's output ("min: -12.5").
+double ValueAfter(const std::string& output, const std::string& label) {
+    const std::size_t at = output.find(label);
+    INFO("unu output: " << output);
+    REQUIRE(at != std::string::npos);
+    return std::strtod(output.c_str() + at + label.size(), nullptr);
+}
+
+// A volume whose values are ordinary numbers (random bytes would give NaNs to float types, which
+// unu minmax and ascii output treat differently).
+HostVolume RandomValues(VoxelType type, glm::ivec3 size, std::uint32_t seed) {
+    HostVolume volume = test::RandomVolume(type, size, seed);
+    std::mt19937 random(seed);
+    std::uniform_real_distribution<double> uniform(-1e6, 1e6);
+    const std::size_t count = volume.geometry.VoxelCount();
+    for (std::size_t i = 0; i < count; ++i) {
+        if (type == VoxelType::kFloat) {
+            const float v = float(uniform(random));
+            std::memcpy(volume.data.data() + i * 4, &v, 4);
+        } else if (type == VoxelType::kDouble) {
+            const double v = uniform(random);
+            std::memcpy(volume.data.data() + i * 8, &v, 8);
+        }
+    }
+    return volume;
+}
+
+TEST_CASE("Teem: attached files made by unu read back exactly", "[io][nrrd][teem]") {
+    TempDir dir;
+    const glm::ivec3 size{5, 3, 7};
+    std::uint32_t seed = 100;
+    for (VoxelType type : test::kAllVoxelTypes) {
+        for (const char* encoding : {"raw", "gzip"}) {
+            for (Endian endian : {Endian::kLittle, Endian::kBig}) {
+                ++seed;
+                INFO(VoxelTypeName(type) << " " << encoding << " " << UnuEndian(endian));
+                const HostVolume volume = test::RandomVolume(type, size, seed);
+                const std::string native = AsString(volume.data);
+                test::WriteFile(dir / "in.bin", endian == Endian::kBig
+                                                    ? test::Swapped(native, VoxelTypeSize(type))
+                                                    : native);
+                RunIn(dir, kUnu + " make -i in.bin -t '" + VoxelTypeName(type) +
+                               "' -s 5 3 7 -sp 0.5 1.5 2 -en " + UnuEndian(endian) + " -o - | " +
+                               kUnu + " save -f nrrd -e " + encoding + " -en " + UnuEndian(endian) +
+                               " -o out.nrrd");
+                const NrrdFile file = ReadNrrd(dir / "out.nrrd");
+                CHECK(file.volume.type == type);
+                CHECK(file.volume.geometry.size == size);
+                CHECK(file.volume.geometry.spacing == glm::vec3(0.5f, 1.5f, 2.0f));
+                CHECK(file.header.encoding == encoding);
+                if (VoxelTypeSize(type) > 1) CHECK(file.header.endian == endian);
+                CHECK(AsString(file.volume.data) == native);
+            }
+        }
+    }
+}
+
+TEST_CASE("Teem: detached headers made by unu make -h", "[io][nrrd][teem]") {
+    TempDir dir;
+    const HostVolume volume = test::RandomVolume(VoxelType::kUInt16, {4, 6, 3}, 7);
+    const std::string big = test::Swapped(AsString(volume.data), 2);
+    test::WriteFile(dir / "skip.raw", "a text line\n1234567" + big);
+    RunIn(dir, kUnu +
+                   " make -h -i skip.raw -t ushort -s 4 6 3 -sp 1 2 3 -en big -ls 1 -bs 7 "
+                   "-o skip.nhdr");
+    NrrdFile file = ReadNrrd(dir / "skip.nhdr");
+    CHECK(file.volume.data == volume.data);
+    CHECK(file.volume.geometry.spacing == glm::vec3(1.0f, 2.0f, 3.0f));
+    CHECK(file.header.data_file == dir / "skip.raw");
+
+    test::WriteFile(dir / "tail.raw", std::string(33, 'h') + big);
+    RunIn(dir, kUnu + " make -h -i tail.raw -t ushort -s 4 6 3 -en big -bs -1 -o tail.nhdr");
+    CHECK(ReadNrrd(dir / "tail.nhdr").volume.data == volume.data);
+
+    test::WriteFile(dir / "data.raw", big);
+    RunIn(dir, "gzip -c data.raw > data.raw.gz && " + kUnu +
+                   " make -h -i data.raw.gz -t ushort -s 4 6 3 -en big -e gzip "
+                   "-spc LPS -orig '(1.5,-2,3)' -dirs '(0,0.5,0) (2,0,0) (0,0,-3)' -o gz.nhdr");
+    file = ReadNrrd(dir / "gz.nhdr");
+    CHECK(file.volume.data == volume.data);
+    CHECK(file.header.encoding == "gzip");
+    const VolumeGeometry& g = file.volume.geometry;
+    CHECK(g.spacing == glm::vec3(0.5f, 2.0f, 3.0f));
+    CHECK(g.origin == glm::vec3(1.5f, -2.0f, 3.0f));
+    CHECK(g.axes == glm::mat3(0, 1, 0, 1, 0, 0, 0, 0, -1));
+
+    // The same data through unu's own reader: it must agree with ours on every voxel.
+    RunIn(dir, kUnu + " save -f nrrd -e raw -en little -i gz.nhdr -o again.nhdr");
+    CHECK(test::ReadFile(dir / "again.raw") == AsString(volume.data));
+}
+
+TEST_CASE("Teem: unu reads what WriteNrrd writes", "[io][nrrd][teem]") {
+    TempDir dir;
+    VolumeGeometry rotated;
+    rotated.spacing = {0.25f, 1.0f, 4.0f};
+    rotated.origin = {-3.0f, 0.125f, 100.0f};
+    rotated.axes = glm::mat3(0.6f, 0.8f, 0.0f, -0.8f, 0.6f, 0.0f, 0.0f, 0.0f, 1.0f);
+    std::uint32_t seed = 500;
+    for (VoxelType type : test::kAllVoxelTypes) {
+        for (NrrdEncoding encoding : {NrrdEncoding::kRaw, NrrdEncoding::kGzip}) {
+            for (Endian endian : {Endian::kLittle, Endian::kBig}) {
+                ++seed;
+                const bool plain = seed % 2 == 0;
+                INFO(VoxelTypeName(type) << " gzip " << (encoding == NrrdEncoding::kGzip) << " "
+                                         << UnuEndian(endian) << " plain " << plain);
+                HostVolume volume = RandomValues(type, {6, 5, 3}, seed);
+                if (plain) {
+                    volume.geometry.spacing = {1.0f, 0.5f, 2.0f};
+                } else {
+                    rotated.size = volume.geometry.size;
+                    volume.geometry = rotated;
+                }
+                WriteNrrd(dir / "ours.nrrd", volume, encoding, endian, {"made by volart"});
+
+                RunIn(dir, kUnu + " save -f nrrd -e raw -en little -i ours.nrrd -o back.nhdr");
+                CHECK(test::ReadFile(dir / "back.raw") == AsString(volume.data));
+                const VolumeGeometry g = ReadNrrd(dir / "back.nhdr").volume.geometry;
+                CHECK(g.size == volume.geometry.size);
+                VOLART_CHECK_CLOSE(
+                    (std::vector<float>{g.spacing.x, g.spacing.y, g.spacing.z, g.origin.x,
+                                        g.origin.y, g.origin.z}),
+                    (std::vector<float>{volume.geometry.spacing.x, volume.geometry.spacing.y,
+                                        volume.geometry.spacing.z, volume.geometry.origin.x,
+                                        volume.geometry.origin.y, volume.geometry.origin.z}),
+                    (test::Tolerance{1e-6, 1e-6}));
+                for (int c = 0; c < 3; ++c) {
+                    CHECK(glm::length(g.axes[c] - volume.geometry.axes[c]) < 1e-6f);
+                }
+
+                const std::string minmax = RunIn(dir, kUnu + " minmax ours.nrrd");
+                const ValueStats stats = volume.Stats();
+                VOLART_CHECK_CLOSE(
+                    (std::vector<double>{ValueAfter(minmax, "min: "), ValueAfter(minmax, "max: ")}),
+                    (std::vector<double>{stats.min, stats.max}), (test::Tolerance{0.0, 1e-6}));
+
+                RunIn(dir, kUnu + " save -f nrrd -e ascii -i ours.nrrd -o ascii.nrrd");
+                const NrrdFile ascii = ReadNrrd(dir / "ascii.nrrd");
+                CHECK(ascii.volume.type == type);
+                VOLART_CHECK_CLOSE(ascii.volume.ToFloat(), volume.ToFloat(),
+                                   (test::Tolerance{0.0, 1e-7}));
+            }
+        }
+    }
+}
+
+TEST_CASE("Teem: unu and ReadNrrd agree on the shared datasets", "[io][nrrd][teem][data]") {
+    TempDir dir;
+    for (const char* name : {"cthead.nrrd", "engine.nrrd", "colin27_t1.nrrd"}) {
+        INFO(name);
+        RunIn(dir, kUnu + " save -f nrrd -e raw -en little -i " + Quote(kSharedData / name) +
+                       " -o plain.nhdr");
+        CHECK(test::ReadFile(dir / "plain.raw") ==
+              AsString(ReadNrrd(kSharedData / name).volume.data));
+    }
+}
+
+}  // namespace
+}  // namespace volart

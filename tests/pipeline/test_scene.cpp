@@ -1,0 +1,91 @@
+// Scene files: what they mean, and bad ones rejected with the key path of the problem.
+#include "tests/support/fixtures.hpp"
+#include "volart/error.hpp"
+#include "volart/scene.hpp"
+
+using namespace volart;
+using Catch::Matchers::Contains;
+
+namespace {
+
+const char* const kGood = R"({
+  "volumes": { "ball": { "procedure": "sphere", "size": [8, 8, 8], "radius": 3 },
+               "ct": { "file": "data/head.nrrd" } },
+  "transfer_functions": { "t": { "color": [[0, 1, 1, 1]], "opacity": [[0, 0], [1, 1]] } },
+  "objects": { "b": { "volume": "ball", "transform": { "translate": [1, 2, 3] },
+                      "filters": [ { "type": "lookup", "transfer_function": "t" } ] },
+               "c": { "volume": "ct" } },
+  "render": { "object": "b", "transfer_function": "t", "width": 32, "height": 16 },
+  "lights": [ { "type": "directional", "direction": [0, 0, -1] },
+              { "type": "point", "position": [5, 5, 5], "intensity": 0.5 } ]
+})";
+
+Scene Parse(const std::string& text) { return ParseScene(text, "/scenes", "s.json"); }
+
+void ExpectError(const std::string& text, const std::string& message) {
+    INFO(text);
+    CHECK_THROWS_WITH(Parse(text), Contains("s.json: ") && Contains(message));
+}
+
+std::string Replace(std::string s, const std::string& from, const std::string& to) {
+    const auto at = s.find(from);
+    REQUIRE(at != std::string::npos);
+    return s.replace(at, from.size(), to);
+}
+
+}  // namespace
+
+TEST_CASE("a scene file describes sources, objects, filters, render and lights", "[pipeline]") {
+    const Scene s = Parse(kGood);
+    REQUIRE(s.volumes.size() == 2);
+    CHECK(s.volumes.at("ct").file == std::filesystem::path("/scenes/data/head.nrrd"));
+    REQUIRE(s.volumes.at("ball").procedure);
+    CHECK(s.volumes.at("ball").procedure->radius == 3.0f);
+    CHECK(s.objects.at("b").transform[3][1] == 2.0f);
+    REQUIRE(s.objects.at("b").filters.size() == 1);
+    CHECK(s.render_object == "b");
+    CHECK(s.settings.width == 32);
+    CHECK(s.settings.height == 16);
+    REQUIRE(s.settings.lights.size() == 2);
+    CHECK(s.settings.lights[1].type == Light::Type::kPoint);
+    CHECK(s.settings.lights[1].intensity == 0.5f);
+    CHECK(s.camera.framing);
+}
+
+TEST_CASE("bad scene files name the key path of the problem", "[error]") {
+    ExpectError("{", "not valid JSON");
+    ExpectError(Replace(kGood, R"("direction": [0, 0, -1])", R"("direction": [0, 1])"),
+                "lights[0].direction: expected 3 numbers");
+    ExpectError(Replace(kGood, R"("position": [5, 5, 5])", R"("position": [5, "a", 5])"),
+                "lights[1].position: expected 3 numbers");
+    ExpectError(Replace(kGood, R"("width": 32)", R"("width": 0)"),
+                "render.width: expected an integer in [1, 16384]");
+    ExpectError(Replace(kGood, R"("width": 32)", R"("widht": 32)"), "render.widht: unknown key");
+    ExpectError(Replace(kGood, R"("object": "b")", R"("object": "nope")"),
+                "render.object: no object named 'nope'");
+    ExpectError(Replace(kGood, R"("volume": "ball")", R"("volume": "nope")"),
+                "objects.b.volume: no volume named 'nope'");
+    ExpectError(Replace(kGood, R"("radius": 3)", R"("radius": -3)"), "volumes.ball.radius");
+    ExpectError(Replace(kGood, R"([0, 0], [1, 1])", R"([0, 0], [1, 2])"),
+                "transfer_functions.t.opacity[1]: opacity must be in [0, 1]");
+    ExpectError(Replace(kGood, R"([0, 0], [1, 1])", R"([1, 0], [0, 1])"),
+                "transfer_functions.t.opacity[1]: values must not decrease");
+    ExpectError(Replace(kGood, R"("type": "point")", R"("type": "spot")"),
+                "lights[1].type: unknown value 'spot' (expected one of: directional, point)");
+    ExpectError(Replace(kGood, R"("transfer_function": "t" } ])", R"("transfer_function": "u" } ])"),
+                "objects.b.filters[0].transfer_function: no transfer function named 'u'");
+    ExpectError(Replace(kGood, R"("size": [8, 8, 8])", R"("size": [8, 0, 8])"),
+                "volumes.ball.size[1]: expected an integer in [1, 4096]");
+    ExpectError(Replace(kGood, R"(, "transfer_function": "t", "width")", R"(, "width")"),
+                "render: DVR with post-classification needs 'transfer_function'");
+    ExpectError(R"({"volumes": {}, "objects": {}})", "(top level): missing key 'render'");
+}
+
+TEST_CASE("a scene whose volume file is missing fails at render time naming the file",
+          "[error]") {
+    Scene s = Parse(kGood);
+    s.render_object = "c";
+    Context ctx("cpu");
+    CHECK_THROWS_WITH(RenderScene(ctx, s), Contains("/scenes/data/head.nrrd"));
+    CHECK_THROWS_AS(LoadScene("/no/such/scene.json"), IoError);
+}

@@ -1,0 +1,209 @@
+// A CPU ray marcher written from the definitions in include/volart/render.hpp, in double precision:
+// the reference the device ray caster is checked against. It shares no code with the kernel.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "tests/reference/volume_ref.hpp"
+#include "volart/render.hpp"
+
+namespace volart::ref {
+
+struct RayImage {
+    int width = 0, height = 0;
+    std::vector<float> color;   // RGBA
+    std::vector<float> depth;
+    std::vector<float> normal;  // xyz
+    std::vector<float> shade;
+};
+
+// The jitter hash of the renderer ("lowbias32"), part of its definition: same seed, same image.
+inline std::uint32_t HashU32(std::uint32_t x) {
+    x ^= x >> 16;
+    x *= 0x7feb352dU;
+    x ^= x >> 15;
+    x *= 0x846ca68bU;
+    x ^= x >> 16;
+    return x;
+}
+inline double Random3(std::uint32_t a, std::uint32_t b, std::uint32_t seed) {
+    return double(HashU32(a ^ HashU32(b ^ HashU32(seed))) >> 8) / 16777216.0;
+}
+
+struct RayInputs {
+    Grid geo;
+    // Pre-classified channels (all four set) or none.
+    const Grid* opacity = nullptr;
+    const Grid *red = nullptr, *green = nullptr, *blue = nullptr;
+    glm::dmat4 world_to_index{1.0};
+    double voxel = 1.0;  // smallest world spacing
+    std::function<glm::dvec4(double)> tf;  // empty: surface colour, opacity 1
+};
+
+inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSettings& s) {
+    RayImage out;
+    out.width = s.width;
+    out.height = s.height;
+    const std::size_t n = std::size_t(s.width) * s.height;
+    out.color.assign(n * 4, 0.0f);
+    out.depth.assign(n, std::numeric_limits<float>::infinity());
+    out.normal.assign(n * 3, 0.0f);
+    out.shade.assign(n, 0.0f);
+
+    const glm::dvec3 fwd = glm::normalize(glm::dvec3(cam.target) - glm::dvec3(cam.eye));
+    const glm::dvec3 right = glm::normalize(glm::cross(fwd, glm::dvec3(cam.up)));
+    const glm::dvec3 up = glm::cross(right, fwd);
+    const bool persp = cam.projection == Camera::Projection::kPerspective;
+    const double half_h = persp ? std::tan(glm::radians(double(cam.fov_y)) / 2) : cam.ortho_height / 2;
+    const double half_w = half_h * s.width / s.height;
+    const glm::dmat3 lin(in.world_to_index);
+    const glm::dvec3 size(in.geo.size);
+    const double dt = s.step * in.voxel;
+
+    auto world_gradient = [&](glm::dvec3 p) { return glm::transpose(lin) * Gradient(in.geo, p); };
+    auto normal_at = [&](glm::dvec3 p, glm::dvec3 dir) {
+        const glm::dvec3 g = world_gradient(p);
+        if (glm::length(g) <= 1e-20) return glm::dvec3(0.0);
+        glm::dvec3 nn = -glm::normalize(g);
+        return glm::dot(nn, dir) > 0 ? -nn : nn;
+    };
+    auto shade = [&](glm::dvec3 base, glm::dvec3 nn, glm::dvec3 dir, glm::dvec3 x, double* intensity) {
+        if (!s.shading || glm::dot(nn, nn) == 0.0) {
+            *intensity = 1.0;
+            return base;
+        }
+        const Material& m = s.material;
+        glm::dvec3 diffuse = glm::dvec3(s.ambient_light) * double(m.ambient), spec(0.0);
+        *intensity = m.ambient * (s.ambient_light.x + s.ambient_light.y + s.ambient_light.z) / 3.0;
+        for (const Light& l : s.lights) {
+            const glm::dvec3 lv = l.type == Light::Type::kDirectional
+                                      ? -glm::normalize(glm::dvec3(l.direction))
+                                      : glm::normalize(glm::dvec3(l.position) - x);
+            const glm::dvec3 c = glm::dvec3(l.color) * double(l.intensity);
+            const double ndotl = std::max(glm::dot(nn, lv), 0.0);
+            diffuse += c * (m.diffuse * ndotl);
+            *intensity += m.diffuse * ndotl * (c.x + c.y + c.z) / 3.0;
+            if (ndotl > 0 && m.specular > 0) {
+                const glm::dvec3 h = glm::normalize(lv - dir);
+                spec += c * (m.specular * std::pow(std::max(glm::dot(nn, h), 0.0), double(m.shininess)));
+            }
+        }
+        return base * diffuse + spec;
+    };
+    auto classify = [&](glm::dvec3 p) -> glm::dvec4 {
+        if (in.opacity) {
+            return {Trilinear(*in.red, p), Trilinear(*in.green, p), Trilinear(*in.blue, p),
+                    Trilinear(*in.opacity, p)};
+        }
+        if (in.tf) return in.tf(Trilinear(in.geo, p));
+        return {glm::dvec3(s.surface_color), 1.0};
+    };
+
+    for (int py = 0; py < s.height; ++py) {
+        for (int px = 0; px < s.width; ++px) {
+            const std::size_t pix = std::size_t(py) * s.width + px;
+            const double u = (px + 0.5) / s.width * 2 - 1;
+            const double v = 1 - (py + 0.5) / s.height * 2;
+            glm::dvec3 origin = glm::dvec3(cam.eye), dir = fwd;
+            if (persp) dir = glm::normalize(fwd + u * half_w * right + v * half_h * up);
+            else origin += u * half_w * right + v * half_h * up;
+            const glm::dvec3 oi = glm::dvec3(in.world_to_index * glm::dvec4(origin, 1.0));
+            const glm::dvec3 di = lin * dir;
+            double t0 = -1e300, t1 = 1e300;
+            for (int a = 0; a < 3; ++a) {
+                if (std::abs(di[a]) < 1e-30) {
+                    if (oi[a] < -0.5 || oi[a] > size[a] - 0.5) t0 = 1e300;
+                    continue;
+                }
+                double ta = (-0.5 - oi[a]) / di[a], tb = (size[a] - 0.5 - oi[a]) / di[a];
+                if (ta > tb) std::swap(ta, tb);
+                t0 = std::max(t0, ta);
+                t1 = std::min(t1, tb);
+            }
+            t0 = std::max(t0, 0.0);
+            glm::dvec4 acc(0.0);
+            double depth = std::numeric_limits<double>::infinity(), sh = 0.0;
+            glm::dvec3 nrm(0.0);
+            if (t0 < t1) {
+                const double start = t0 + (s.jitter ? Random3(px, py, s.seed) * dt : 0.0);
+                auto at = [&](double t) { return oi + t * di; };
+                if (s.mode == RenderMode::kDvr) {
+                    for (double t = start; t <= t1; t += dt) {
+                        const glm::dvec4 c = classify(at(t));
+                        if (!(c.w > 0)) continue;
+                        const double a = 1 - std::pow(1 - std::min(c.w, 1.0), double(s.step));
+                        glm::dvec3 rgb(c);
+                        const bool crossing =
+                            std::isinf(depth) && acc.w + (1 - acc.w) * a >= s.depth_threshold;
+                        if (s.shading || crossing) {
+                            const glm::dvec3 nn = normal_at(at(t), dir);
+                            double intensity;
+                            const glm::dvec3 shaded = shade(rgb, nn, dir, origin + t * dir, &intensity);
+                            if (s.shading) rgb = shaded;
+                            if (crossing) {
+                                nrm = nn;
+                                sh = intensity;
+                                depth = t;
+                            }
+                        }
+                        acc += glm::dvec4(rgb * ((1 - acc.w) * a), (1 - acc.w) * a);
+                        if (acc.w >= s.early_termination) break;
+                    }
+                } else if (s.mode == RenderMode::kIso) {
+                    // First sign change of f - iso along the ray, then bisection to 1e-6 voxel.
+                    auto f = [&](double t) { return Trilinear(in.geo, at(t)) - s.iso; };
+                    double hit = f(t0) >= 0 ? t0 : std::numeric_limits<double>::infinity();
+                    double tp = t0, fp = f(t0);
+                    for (double t = start; std::isinf(hit); t += dt) {
+                        const double tc = std::min(t, t1), fc = f(tc);
+                        if ((fc >= 0) != (fp >= 0)) {
+                            double a = tp, b = tc, fa = fp;
+                            while (b - a > 1e-7 * in.voxel) {
+                                const double m = 0.5 * (a + b), fm = f(m);
+                                if ((fm >= 0) == (fa >= 0)) { a = m; fa = fm; } else { b = m; }
+                            }
+                            hit = 0.5 * (a + b);
+                        }
+                        tp = tc;
+                        fp = fc;
+                        if (tc >= t1) break;
+                    }
+                    if (!std::isinf(hit)) {
+                        const glm::dvec4 c = classify(at(hit));
+                        nrm = normal_at(at(hit), dir);
+                        acc = glm::dvec4(shade(glm::dvec3(c), nrm, dir, origin + hit * dir, &sh), 1.0);
+                        depth = hit;
+                    }
+                } else {
+                    double best = -1e300, tb = std::numeric_limits<double>::infinity();
+                    for (double t = start; t <= t1; t += dt) {
+                        const double val = Trilinear(in.geo, at(t));
+                        if (val > best) { best = val; tb = t; }
+                    }
+                    if (!std::isinf(tb)) {
+                        const glm::dvec4 c = in.tf ? in.tf(best) : glm::dvec4(glm::dvec3(s.surface_color), 1.0);
+                        acc = glm::dvec4(glm::dvec3(c) * c.w, c.w);
+                        depth = tb;
+                        nrm = normal_at(at(tb), dir);
+                        sh = 1.0;
+                    }
+                }
+            }
+            const glm::dvec3 rgb = glm::dvec3(acc) + (1 - acc.w) * glm::dvec3(s.background);
+            for (int c = 0; c < 3; ++c) out.color[pix * 4 + c] = float(rgb[c]);
+            out.color[pix * 4 + 3] = float(acc.w);
+            out.depth[pix] = float(depth);
+            for (int c = 0; c < 3; ++c) out.normal[pix * 3 + c] = float(nrm[c]);
+            out.shade[pix] = float(sh);
+        }
+    }
+    return out;
+}
+
+}  // namespace volart::ref

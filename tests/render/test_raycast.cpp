@@ -1,0 +1,348 @@
+// The ray caster against the CPU ray marcher (tests/reference/raycast_ref.hpp) on random volumes,
+// and direct surface rendering against analytic ray-sphere intersections.
+#include <cmath>
+#include <limits>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "tests/reference/raycast_ref.hpp"
+#include "tests/support/compare.hpp"
+#include "tests/support/fixtures.hpp"
+#include "volart/error.hpp"
+#include "volart/model.hpp"
+
+using namespace volart;
+using Catch::Matchers::Contains;
+
+namespace {
+
+// Random Gaussian bumps in [0, ~4000], faded to exactly 0 within 1.5 voxels of every face, so that
+// where a ray enters or leaves the box cannot matter.
+std::vector<float> SmoothField(glm::ivec3 n, std::mt19937& rng) {
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::vector<glm::vec4> bumps;
+    for (int i = 0; i < 6; ++i)
+        bumps.push_back({u(rng) * n.x, u(rng) * n.y, u(rng) * n.z, 2.0f + 4.0f * u(rng)});
+    std::vector<float> v(std::size_t(n.x) * n.y * n.z);
+    std::size_t i = 0;
+    for (int z = 0; z < n.z; ++z)
+        for (int y = 0; y < n.y; ++y)
+            for (int x = 0; x < n.x; ++x, ++i) {
+                double s = 0;
+                for (const auto& b : bumps) {
+                    const glm::dvec3 d = glm::dvec3(x, y, z) - glm::dvec3(b);
+                    s += 3000.0 * std::exp(-glm::dot(d, d) / (b.w * b.w));
+                }
+                const int edge = std::min({x, y, z, n.x - 1 - x, n.y - 1 - y, n.z - 1 - z});
+                v[i] = edge < 2 ? 0.0f : float(std::min(s, 4000.0) * std::min(1.0, (edge - 1) / 2.0));
+            }
+    return v;
+}
+
+// Control points at integers of [0, 4095] (the device table's nodes), transparent below 300.
+TransferFunction RandomTf(std::mt19937& rng) {
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::vector<ColorPoint> color{{0, {u(rng), u(rng), u(rng)}}};
+    std::vector<OpacityPoint> opacity{{0, 0}, {300, 0}};
+    for (float v : {900.0f, 1500.0f, 2200.0f, 3000.0f}) {
+        color.push_back({v, {u(rng), u(rng), u(rng)}});
+        opacity.push_back({v, 0.05f + 0.3f * u(rng)});
+    }
+    color.push_back({4095, {u(rng), u(rng), u(rng)}});
+    opacity.push_back({4095, 0.6f});
+    return TransferFunction(color, opacity);
+}
+
+struct Scene {
+    VolumeGeometry geometry;
+    glm::mat4 transform{1.0f};
+    std::vector<float> values;
+};
+
+Scene RandomScene(std::mt19937& rng) {
+    Scene s;
+    s.geometry.size = {23, 19, 17};
+    s.geometry.spacing = {1.0f, 1.3f, 0.8f};
+    s.geometry.origin = {-11.0f, -12.0f, -6.0f};
+    s.transform = glm::rotate(glm::mat4(1.0f), 0.4f, glm::vec3(0.3f, 1.0f, 0.2f));
+    s.values = SmoothField(s.geometry.size, rng);
+    return s;
+}
+
+ref::RayInputs Inputs(const Volume& v, const std::vector<float>* values) {
+    ref::RayInputs in;
+    in.geo = {v.geometry().size, values};
+    in.world_to_index = glm::inverse(glm::dmat4(v.IndexToWorld()));
+    in.voxel = v.MinWorldSpacing();
+    return in;
+}
+
+RenderSettings SmallSettings() {
+    RenderSettings s;
+    s.width = 37;
+    s.height = 29;
+    s.step = 0.5f;
+    s.lights = {Light{}, Light{Light::Type::kPoint, {}, {40, -30, 50}, {1.0f, 0.8f, 0.6f}, 0.5f}};
+    return s;
+}
+
+void CompareImages(const ImageBuffers& got, const ref::RayImage& want, double color_tol) {
+    VOLART_CHECK_CLOSE(got.Download(BufferKind::kColor), want.color, (test::Tolerance{color_tol}));
+    // Depth, normal and shade are taken at one sample: where opacity crosses the threshold. A float
+    // and a double march may cross it one step apart, so those buffers are compared where the two
+    // crossing depths agree, and the disagreements must be rare and exactly one step.
+    const auto depth = got.Download(BufferKind::kDepth);
+    const auto normal = got.Download(BufferKind::kNormal);
+    const auto shade = got.Download(BufferKind::kShade);
+    const auto mask = got.Download(BufferKind::kMask);
+    std::size_t off = 0, compared = 0;
+    std::vector<float> gn, wn, gs, ws;
+    for (std::size_t i = 0; i < depth.size(); ++i) {
+        CHECK(mask[i] == (std::isinf(depth[i]) ? 0.0f : 1.0f));
+        if (std::isinf(depth[i]) != std::isinf(want.depth[i]) ||
+            std::abs(depth[i] - want.depth[i]) > 1e-3f) {
+            ++off;
+            continue;
+        }
+        ++compared;
+        for (int c = 0; c < 3; ++c) {
+            gn.push_back(normal[i * 3 + c]);
+            wn.push_back(want.normal[i * 3 + c]);
+        }
+        gs.push_back(shade[i]);
+        ws.push_back(want.shade[i]);
+    }
+    INFO(off << " of " << depth.size() << " pixels cross the depth threshold at another sample");
+    CHECK(off <= depth.size() / 100);
+    CHECK(compared > 0);
+    VOLART_CHECK_CLOSE(gn, wn, (test::Tolerance{2e-3}));
+    VOLART_CHECK_CLOSE(gs, ws, (test::Tolerance{2e-3}));
+}
+
+}  // namespace
+
+TEST_CASE("DVR with per-sample classification matches the CPU ray marcher", "[kernel]") {
+    VOLART_SEEDED_RNG(rng);
+    Context& ctx = test::TestContext();
+    const Scene sc = RandomScene(rng);
+    Volume v = Volume::FromHost(ctx, HostVolume::FromFloat(sc.geometry, sc.values));
+    v.set_transform(sc.transform);
+    const TransferFunction tf = RandomTf(rng);
+    DeviceTransferFunction table(ctx, tf);
+    ref::RayInputs in = Inputs(v, &sc.values);
+    in.tf = [&](double x) { return glm::dvec4(tf.Evaluate(float(x))); };
+    for (auto projection : {Camera::Projection::kPerspective, Camera::Projection::kOrthographic}) {
+        for (bool shading : {true, false}) {
+            for (bool jitter : {false, true}) {
+                RenderSettings s = SmallSettings();
+                s.shading = shading;
+                s.jitter = jitter;
+                s.seed = rng();
+                s.background = {0.1f, 0.2f, 0.3f};
+                Camera cam = Camera::Framing(v.WorldBounds(), 360.0f * (rng() % 1000) / 1000.0f, 20.0f);
+                cam.projection = projection;
+                INFO("projection " << int(projection) << " shading " << shading << " jitter " << jitter);
+                CompareImages(Render(v, &table, cam, s), ref::RayMarch(in, cam, s), 2e-3);
+            }
+        }
+    }
+}
+
+TEST_CASE("DVR of a pre-classified volume matches the CPU ray marcher", "[kernel]") {
+    VOLART_SEEDED_RNG(rng);
+    Context& ctx = test::TestContext();
+    const Scene sc = RandomScene(rng);
+    Volume v = Volume::FromHost(ctx, HostVolume::FromFloat(sc.geometry, sc.values));
+    const TransferFunction tf = RandomTf(rng);
+    Classify(v, DeviceTransferFunction(ctx, tf));
+    const auto opacity = v.Download("opacity"), red = v.Download("red"),
+               green = v.Download("green"), blue = v.Download("blue");
+    ref::RayInputs in = Inputs(v, &sc.values);
+    const ref::Grid go{sc.geometry.size, &opacity}, gr{sc.geometry.size, &red},
+        gg{sc.geometry.size, &green}, gb{sc.geometry.size, &blue};
+    in.opacity = &go;
+    in.red = &gr;
+    in.green = &gg;
+    in.blue = &gb;
+    RenderSettings s = SmallSettings();
+    s.classification = Classification::kPre;
+    const Camera cam = Camera::Framing(v.WorldBounds(), 120.0f, -30.0f);
+    CompareImages(Render(v, nullptr, cam, s), ref::RayMarch(in, cam, s), 2e-3);
+}
+
+TEST_CASE("MIP matches the CPU ray marcher", "[kernel]") {
+    VOLART_SEEDED_RNG(rng);
+    Context& ctx = test::TestContext();
+    const Scene sc = RandomScene(rng);
+    Volume v = Volume::FromHost(ctx, HostVolume::FromFloat(sc.geometry, sc.values));
+    v.set_transform(sc.transform);
+    const TransferFunction tf = RandomTf(rng);
+    ref::RayInputs in = Inputs(v, &sc.values);
+    in.tf = [&](double x) { return glm::dvec4(tf.Evaluate(float(x))); };
+    RenderSettings s = SmallSettings();
+    s.mode = RenderMode::kMip;
+    s.seed = rng();
+    const Camera cam = Camera::Framing(v.WorldBounds(), 45.0f, 10.0f);
+    DeviceTransferFunction table(ctx, tf);
+    VOLART_CHECK_CLOSE(Render(v, &table, cam, s).Download(BufferKind::kColor),
+                       ref::RayMarch(in, cam, s).color, (test::Tolerance{2e-3}));
+}
+
+TEST_CASE("iso-surface depth matches the analytic ray-sphere intersection", "[kernel]") {
+    Context& ctx = test::TestContext();
+    VOLART_SEEDED_RNG(rng);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    for (glm::vec3 spacing : {glm::vec3(1, 1, 1), glm::vec3(1, 1, 2), glm::vec3(0.7f, 1.1f, 1.6f)}) {
+        VolumeGeometry g;
+        g.spacing = spacing;
+        g.size = glm::ivec3(glm::ceil(glm::vec3(44.0f) / spacing));
+        g.origin = -0.5f * glm::vec3(g.size - 1) * spacing;
+        Volume v(ctx, g);
+        Procedure sphere;
+        sphere.center = {2 * u(rng), 2 * u(rng), 2 * u(rng)};
+        sphere.radius = 15.0f;
+        Generate(v, sphere);
+        for (auto projection : {Camera::Projection::kOrthographic, Camera::Projection::kPerspective}) {
+            Camera cam = Camera::Framing(v.WorldBounds(), 360 * (u(rng) + 1), 60 * u(rng));
+            cam.projection = projection;
+            RenderSettings s;
+            s.width = s.height = 48;
+            s.mode = RenderMode::kIso;
+            s.iso = 0.0f;
+            s.seed = rng();
+            const ImageBuffers img = Render(v, nullptr, cam, s);
+            const auto depth = img.Download(BufferKind::kDepth);
+            const auto normal = img.Download(BufferKind::kNormal);
+            // Rays as in the renderer, intersected with the sphere analytically.
+            const glm::dvec3 f = glm::normalize(glm::dvec3(cam.target - cam.eye));
+            const glm::dvec3 r = glm::normalize(glm::cross(f, glm::dvec3(cam.up)));
+            const glm::dvec3 up = glm::cross(r, f);
+            const double half = projection == Camera::Projection::kPerspective
+                                    ? std::tan(glm::radians(double(cam.fov_y)) / 2)
+                                    : cam.ortho_height / 2.0;
+            double worst = 0;
+            int hits = 0;
+            for (int py = 0; py < s.height; ++py) {
+                for (int px = 0; px < s.width; ++px) {
+                    const double x = (px + 0.5) / s.width * 2 - 1, y = 1 - (py + 0.5) / s.height * 2;
+                    glm::dvec3 o(cam.eye), d = f;
+                    if (projection == Camera::Projection::kPerspective)
+                        d = glm::normalize(f + x * half * r + y * half * up);
+                    else
+                        o += x * half * r + y * half * up;
+                    const glm::dvec3 oc = o - glm::dvec3(sphere.center);
+                    const double b = glm::dot(oc, d);
+                    const double impact = glm::length(oc - b * d);
+                    const std::size_t i = std::size_t(py) * s.width + px;
+                    if (impact < 0.95 * sphere.radius) REQUIRE(std::isfinite(depth[i]));
+                    // Depth is checked where rays meet the surface at under ~53 degrees; grazing
+                    // rays turn the field's interpolation error into a larger depth error.
+                    if (impact < 0.8 * sphere.radius) {
+                        const double t = -b - std::sqrt(sphere.radius * sphere.radius - impact * impact);
+                        worst = std::max(worst, std::abs(depth[i] - t));
+                        const glm::dvec3 want_n = glm::normalize(o + t * d - glm::dvec3(sphere.center));
+                        const glm::dvec3 got_n(normal[i * 3], normal[i * 3 + 1], normal[i * 3 + 2]);
+                        CHECK(glm::dot(got_n, want_n) > 0.995);
+                        ++hits;
+                    } else if (impact > 1.05 * sphere.radius) {
+                        CHECK(std::isinf(depth[i]));
+                    }
+                }
+            }
+            INFO("spacing " << spacing.x << " " << spacing.y << " " << spacing.z << ", projection "
+                            << int(projection) << ": worst depth error " << worst);
+            CHECK(hits > 60);
+            CHECK(worst < 0.1 * std::min({spacing.x, spacing.y, spacing.z}));
+        }
+    }
+}
+
+TEST_CASE("jitter is reproducible for a seed and changes with it", "[kernel]") {
+    VOLART_SEEDED_RNG(rng);
+    Context& ctx = test::TestContext();
+    const Scene sc = RandomScene(rng);
+    Volume v = Volume::FromHost(ctx, HostVolume::FromFloat(sc.geometry, sc.values));
+    DeviceTransferFunction table(ctx, RandomTf(rng));
+    RenderSettings s = SmallSettings();
+    s.step = 2.0f;  // coarse steps make the jitter visible
+    const Camera cam = Camera::Framing(v.WorldBounds(), 10.0f, 10.0f);
+    const auto a = Render(v, &table, cam, s).Download(BufferKind::kColor);
+    const auto b = Render(v, &table, cam, s).Download(BufferKind::kColor);
+    s.seed += 1;
+    const auto c = Render(v, &table, cam, s).Download(BufferKind::kColor);
+    VOLART_CHECK_CLOSE(a, b, test::Tolerance{});
+    CHECK(test::CompareArrays(a, c, test::Tolerance{1e-4}).bad > 0);
+}
+
+TEST_CASE("rays that miss the volume see the background", "[kernel]") {
+    Context& ctx = test::TestContext();
+    VolumeGeometry g;
+    g.size = {1, 1, 1};  // the smallest grid: one voxel, constant field
+    Volume v = Volume::FromHost(ctx, HostVolume::FromFloat(g, {5.0f}));
+    RenderSettings s;
+    s.width = 9;
+    s.height = 7;
+    s.mode = RenderMode::kIso;
+    s.iso = 1.0f;
+    s.background = {0.25f, 0.5f, 0.75f};
+    Camera cam;
+    cam.eye = {0, -3, 0};
+    cam.up = {0, 0, 1};
+    cam.fov_y = 60;
+    const ImageBuffers img = Render(v, nullptr, cam, s);
+    const auto color = img.Download(BufferKind::kColor);
+    const auto depth = img.Download(BufferKind::kDepth);
+    // The voxel's box is [-0.5, 0.5]^3, seen from 3 units away with 60 degrees: the centre pixel
+    // hits the box face (the grid starts inside the iso-surface: capped), the corners miss.
+    const std::size_t centre = 3 * 9 + 4, corner = 0;
+    CHECK(depth[centre] == Approx(2.5).margin(1e-4));
+    CHECK(std::isinf(depth[corner]));
+    CHECK(color[corner * 4 + 0] == 0.25f);
+    CHECK(color[corner * 4 + 2] == 0.75f);
+    CHECK(color[corner * 4 + 3] == 0.0f);
+    CHECK(color[centre * 4 + 3] == 1.0f);
+}
+
+TEST_CASE("only the requested buffers are rendered", "[kernel]") {
+    Context& ctx = test::TestContext();
+    VolumeGeometry g;
+    g.size = {4, 4, 4};
+    Volume v = Volume::FromHost(ctx, HostVolume::FromFloat(g, std::vector<float>(64, 1.0f)));
+    RenderSettings s;
+    s.width = s.height = 8;
+    s.mode = RenderMode::kMip;
+    s.buffers = {BufferKind::kDepth};
+    const ImageBuffers img = Render(v, nullptr, Camera::Framing(v.WorldBounds(), 0, 0), s);
+    CHECK(img.Has(BufferKind::kColor));
+    CHECK(img.Has(BufferKind::kDepth));
+    CHECK_FALSE(img.Has(BufferKind::kNormal));
+    CHECK_THROWS_WITH(img.Download(BufferKind::kNormal), Contains("'normal' was not rendered"));
+}
+
+TEST_CASE("impossible render settings are rejected before any device work", "[error]") {
+    Context& ctx = test::TestContext();
+    VolumeGeometry g;
+    g.size = {4, 4, 4};
+    Volume v = Volume::FromHost(ctx, HostVolume::FromFloat(g, std::vector<float>(64, 1.0f)));
+    DeviceTransferFunction table(ctx, TransferFunction({{0, {1, 1, 1}}}, {{0, 1}}));
+    const Camera cam = Camera::Framing(v.WorldBounds(), 0, 0);
+    const std::uint64_t launches = ctx.stats().kernel_launches;
+    auto bad = [&](auto&& change, const char* message) {
+        RenderSettings s;
+        Camera c = cam;
+        change(s, c);
+        CHECK_THROWS_WITH(Render(v, &table, c, s), Contains(message));
+    };
+    bad([](RenderSettings& s, Camera&) { s.width = 0; }, "width and height");
+    bad([](RenderSettings& s, Camera&) { s.step = 0; }, "step");
+    bad([](RenderSettings& s, Camera&) { s.iso = std::nanf(""); }, "iso is not finite");
+    bad([](RenderSettings& s, Camera&) { s.lights.assign(9, Light{}); }, "at most 8 lights");
+    bad([](RenderSettings& s, Camera&) { s.lights[0].direction = {0, 0, 0}; },
+        "lights[0].direction");
+    bad([](RenderSettings&, Camera& c) { c.eye = c.target; }, "eye equals its target");
+    bad([](RenderSettings&, Camera& c) { c.up = c.target - c.eye; }, "up is parallel");
+    bad([](RenderSettings& s, Camera&) { s.classification = Classification::kPre; },
+        "run Classify on the volume first");
+    CHECK_THROWS_WITH(Render(v, nullptr, cam, RenderSettings{}), Contains("needs a transfer function"));
+    CHECK(ctx.stats().kernel_launches == launches);
+}
