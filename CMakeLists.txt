@@ -78,3 +78,33 @@ endif()
 if(VOLART_BUILD_TESTS)
     add_subdirectory(tests)
 endif()
+
+# The command line, exercised as a user runs it: exit codes and messages.
+if(VOLART_BUILD_TESTS)
+    set(cli_env "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache")
+    set(shared_data "${PROJECT_SOURCE_DIR}/../shared/data")
+    add_test(NAME cli_info_cthead COMMAND volart_cli info "${shared_data}/cthead.nrrd")
+    set_tests_properties(cli_info_cthead PROPERTIES
+        PASS_REGULAR_EXPRESSION "sizes: +256 256 113.*type: +short.*spacing: +1 1 2.*encoding: +raw.*range: +0 \\.\\. 3272")
+    add_test(NAME cli_render_default COMMAND volart_cli render -o "${PROJECT_BINARY_DIR}/cli-out")
+    set_tests_properties(cli_render_default PROPERTIES
+        PASS_REGULAR_EXPRESSION "device: .*wrote .*default\\.png.*wrote .*default\\.exr")
+    add_test(NAME cli_devices COMMAND volart_cli devices)
+    set_tests_properties(cli_devices PROPERTIES PASS_REGULAR_EXPRESSION "\\[cpu\\]")
+    add_test(NAME cli_bad_scene_names_the_file COMMAND volart_cli render "${PROJECT_SOURCE_DIR}/no-such-scene.json")
+    set_tests_properties(cli_bad_scene_names_the_file PROPERTIES
+        PASS_REGULAR_EXPRESSION "volart: error: .*no-such-scene.json: cannot open the scene file")
+    add_test(NAME cli_usage_error COMMAND volart_cli render --bogus)
+    set_tests_properties(cli_usage_error PROPERTIES WILL_FAIL TRUE)
+    # With no OpenCL platform (ocl-icd finds no vendor file) the error names the package to install.
+    file(MAKE_DIRECTORY "${PROJECT_BINARY_DIR}/no-opencl-vendors")
+    add_test(NAME cli_no_opencl_platform COMMAND volart_cli devices)
+    set_tests_properties(cli_no_opencl_platform PROPERTIES
+        ENVIRONMENT "OCL_ICD_VENDORS=${PROJECT_BINARY_DIR}/no-opencl-vendors"
+        PASS_REGULAR_EXPRESSION "No OpenCL platform found.*pocl-opencl-icd")
+    set_tests_properties(cli_info_cthead cli_render_default cli_devices PROPERTIES
+                         LABELS "pipeline" ENVIRONMENT "${cli_env}")
+    set_tests_properties(cli_bad_scene_names_the_file cli_usage_error PROPERTIES
+                         LABELS "error" ENVIRONMENT "${cli_env}")
+    set_tests_properties(cli_no_opencl_platform PROPERTIES LABELS "error")
+endif()
