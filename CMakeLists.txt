@@ -52,11 +52,14 @@ add_library(volart
     host/model/probe.cpp
     host/render/camera.cpp
     host/render/image_buffers.cpp
+    host/render/gradient.cpp
+    host/render/occupancy.cpp
     host/render/raycast.cpp
     host/scene/scene.cpp
 )
 volart_embed_kernels(TARGET volart
-    KERNELS model/convert model/lookup model/procedural model/probe render/raycast
+    KERNELS model/convert model/lookup model/procedural model/probe render/gradient render/occupancy render/raycast
+            render/step_table
     HEADERS common/volume.clh common/transfer.clh common/random.clh common/shading.clh
 )
 target_include_directories(volart PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR})

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <fstream>
 #include <functional>
@@ -51,22 +52,37 @@ class Flags {
 };
 
 struct Timing {
-    double median_ms = 0;
+    double median_ms = 0;  // wall time
     double min_ms = 0;
+    // CPU time of the whole process (a CPU device's worker threads included), median: on a
+    // shared machine it varies much less with other load than wall time does.
+    double cpu_median_ms = 0;
 };
+
+inline double Median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+inline double ProcessCpuMs() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
 
 // Runs `work` `warmup` times untimed, then `iters` times timed; `work` must finish the device.
 inline Timing Measure(int warmup, int iters, const std::function<void()>& work) {
     for (int i = 0; i < warmup; ++i) work();
-    std::vector<double> ms;
+    std::vector<double> wall, cpu;
     for (int i = 0; i < std::max(iters, 1); ++i) {
+        const double c0 = ProcessCpuMs();
         const auto t0 = std::chrono::steady_clock::now();
         work();
-        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        wall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        cpu.push_back(ProcessCpuMs() - c0);
     }
-    std::sort(ms.begin(), ms.end());
-    const std::size_t n = ms.size();
-    return {n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]), ms.front()};
+    return {Median(wall), *std::min_element(wall.begin(), wall.end()), Median(cpu)};
 }
 
 // "model name" of /proc/cpuinfo and the hardware threads.

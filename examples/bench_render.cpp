@@ -2,9 +2,13 @@
 // 512x512 by default. Prints one parsable line per configuration:
 //   bench=render mode=... size=WxH median_ms=... min_ms=... msamples_per_s=... device="..."
 // Usage: bench_render [--volume FILE] [--width N] [--height N] [--iters N] [--warmup N]
-//                     [--device SELECTOR]
+//                     [--configs dvr_shaded,iso_shaded,dvr_unshaded,dvr_pre_shaded,mip]
+//                     [--png PREFIX] [--device SELECTOR]
+// --png writes each configuration's last frame to PREFIX<config>.png (examples/compare_vtk.py
+// uses it). The camera, lights and transfer function are printed in the header lines.
 #include <cstdio>
 #include <numeric>
+#include <optional>
 
 #include "examples/bench_common.hpp"
 #include "volart/io.hpp"
@@ -18,6 +22,8 @@ int main(int argc, char** argv) try {
     const std::string volume_path = flags.Get("volume", VOLART_DEFAULT_CT);
     const int width = flags.Int("width", 512), height = flags.Int("height", 512);
     const int iters = flags.Int("iters", 9), warmup = flags.Int("warmup", 2);
+    const std::string configs = "," + flags.Get("configs", "dvr_shaded,iso_shaded") + ",";
+    const std::string png_prefix = flags.Get("png", "");
     Context ctx(flags.Get("device", ""));
     flags.CheckAllUsed();
     bench::PrintHeader(ctx);
@@ -31,16 +37,31 @@ int main(int argc, char** argv) try {
                               {{0, 0}, {650, 0}, {800, 0.025f}, {1150, 0.025f}, {1300, 0},
                                {1400, 0}, {1600, 0.85f}, {3272, 0.95f}}));
     const Camera camera = Camera::Framing(head.WorldBounds(), 210.0f, 10.0f, 30.0f, 0.95f);
+    std::printf("# camera: eye=%.6g,%.6g,%.6g target=%.6g,%.6g,%.6g up=%.6g,%.6g,%.6g fov=%.6g\n",
+                camera.eye.x, camera.eye.y, camera.eye.z, camera.target.x, camera.target.y,
+                camera.target.z, camera.up.x, camera.up.y, camera.up.z, camera.fov_y);
 
     struct Config {
         const char* name;
         RenderMode mode;
+        bool shading;
+        Classification classification;
     };
-    for (const Config& c : {Config{"dvr_shaded", RenderMode::kDvr}, Config{"iso_shaded", RenderMode::kIso}}) {
+    const Config all[] = {{"dvr_shaded", RenderMode::kDvr, true, Classification::kPost},
+                          {"iso_shaded", RenderMode::kIso, true, Classification::kPost},
+                          {"dvr_unshaded", RenderMode::kDvr, false, Classification::kPost},
+                          {"dvr_pre_shaded", RenderMode::kDvr, true, Classification::kPre},
+                          {"mip", RenderMode::kMip, false, Classification::kPost}};
+    for (const Config& c : all) {
+        if (configs.find("," + std::string(c.name) + ",") == std::string::npos) continue;
+        if (c.classification == Classification::kPre && !head.HasChannel("opacity"))
+            Classify(head, tf);
         RenderSettings s;
         s.width = width;
         s.height = height;
         s.mode = c.mode;
+        s.shading = c.shading;
+        s.classification = c.classification;
         s.iso = 1500.0f;
         s.step = 0.5f;
         s.lights = {Light{Light::Type::kDirectional, {0.5f, -0.8f, -0.4f}, {}, {1, 1, 1}, 0.9f},
@@ -51,13 +72,15 @@ int main(int argc, char** argv) try {
         const auto per_pixel = Render(head, &tf, camera, counting).Download(BufferKind::kSamples);
         const double samples = std::accumulate(per_pixel.begin(), per_pixel.end(), 0.0);
         s.buffers = {BufferKind::kDepth};
+        std::optional<ImageBuffers> last;
         const bench::Timing t = bench::Measure(warmup, iters, [&] {
-            Render(head, &tf, camera, s);
+            last.emplace(Render(head, &tf, camera, s));
             ctx.Finish();
         });
+        if (!png_prefix.empty()) WritePng(png_prefix + c.name + ".png", *last);
         std::printf("bench=render mode=%s size=%dx%d step=0.5 median_ms=%.2f min_ms=%.2f "
-                    "samples=%.0f msamples_per_s=%.1f iters=%d device=\"%s\"\n",
-                    c.name, width, height, t.median_ms, t.min_ms, samples,
+                    "cpu_ms=%.1f samples=%.0f msamples_per_s=%.1f iters=%d device=\"%s\"\n",
+                    c.name, width, height, t.median_ms, t.min_ms, t.cpu_median_ms, samples,
                     samples / (t.median_ms * 1e3), iters, ctx.device().name.c_str());
     }
     return 0;

@@ -72,12 +72,33 @@ const Buffer& Volume::channel(const std::string& name) const {
 }
 
 Buffer& Volume::channel(const std::string& name) {
-    return const_cast<Buffer&>(static_cast<const Volume*>(this)->channel(name));
+    Buffer& b = const_cast<Buffer&>(static_cast<const Volume*>(this)->channel(name));
+    DropDerived(name);
+    return b;
+}
+
+void Volume::DropDerived(const std::string& channel) {
+    const std::string prefix = channel + '\n';
+    for (auto it = derived_.lower_bound(prefix);
+         it != derived_.end() && it->first.compare(0, prefix.size(), prefix) == 0;) {
+        it = derived_.erase(it);
+    }
+}
+
+const Buffer* Volume::FindDerived(const std::string& channel, const std::string& key) const {
+    auto it = derived_.find(channel + '\n' + key);
+    return it == derived_.end() ? nullptr : &it->second;
+}
+
+const Buffer& Volume::StoreDerived(const std::string& channel, const std::string& key,
+                                   Buffer buffer) const {
+    return derived_.insert_or_assign(channel + '\n' + key, std::move(buffer)).first->second;
 }
 
 Buffer& Volume::AddChannel(const std::string& name) {
     if (name.empty()) throw InvalidArgument("a channel needs a name");
     Buffer b = context_->Allocate(voxel_count() * sizeof(float));
+    DropDerived(name);
     return channels_.insert_or_assign(name, std::move(b)).first->second;
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include "volart/error.hpp"
@@ -80,6 +81,10 @@ DeviceTransferFunction::DeviceTransferFunction(Context& context, const TransferF
         table[i] = tf.Evaluate(lo_ + range * float(i) / float(kTableSize - 1));
     }
     table_ = context.Upload(table.data(), table.size() * sizeof(glm::vec4));
+    std::vector<std::int32_t> nonzero_before(kTableSize + 1, 0);
+    for (int i = 0; i < kTableSize; ++i)
+        nonzero_before[i + 1] = nonzero_before[i] + (table[i].a > 0.0f ? 1 : 0);
+    nonzero_before_ = context.Upload(nonzero_before.data(), nonzero_before.size() * sizeof(std::int32_t));
 }
 
 }  // namespace volart

@@ -1,9 +1,13 @@
 // Render: validates the settings, builds (once, through the program cache) the ray-casting kernel
 // specialised for the mode, and launches it over the image.
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "host/core/cl.hpp"
+#include "host/render/gradient.hpp"
+#include "host/render/occupancy.hpp"
 #include "volart/render.hpp"
 
 namespace volart {
@@ -21,13 +25,14 @@ struct RenderParams {
     cl_float4 background;
     cl_float4 surface_color;
     cl_int4 size;
+    cl_int4 bricks;
     cl_int width, height, light_count, lut_size;
     cl_float step, opacity_exponent, iso, early_termination;
     cl_float depth_threshold, lut_lo, lut_inv_range;
     cl_uint seed;
     cl_int jitter, pad0, pad1, pad2;
 };
-static_assert(sizeof(RenderParams) == 16 * (2 * RenderSettings::kMaxLights + 2 + 4 + 6 + 2 + 1 + 4));
+static_assert(sizeof(RenderParams) == 16 * (2 * RenderSettings::kMaxLights + 2 + 4 + 6 + 2 + 2 + 4));
 
 bool Finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
@@ -129,6 +134,7 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     p.background = detail::Float4(s.background, 1.0f);
     p.surface_color = detail::Float4(s.surface_color, 1.0f);
     p.size = detail::Int4(volume.geometry().size);
+    p.bricks = detail::Int4(detail::BrickCounts(volume.geometry().size));
     p.width = s.width;
     p.height = s.height;
     const float voxel = volume.MinWorldSpacing();
@@ -157,10 +163,38 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
         if (k == BufferKind::kSamples) mask |= 16;
     }
     const bool pre = s.mode == RenderMode::kDvr && s.classification == Classification::kPre;
+    // Which bricks can contribute: from the transfer function (DVR), the iso-value, or the
+    // classified opacity; MIP reads the brick maxima directly.
+    Buffer skip;
+    if (s.mode == RenderMode::kDvr && pre) {
+        skip = detail::SkipMapFromRange(volume, "opacity", std::numeric_limits<float>::min(),
+                                              std::numeric_limits<float>::infinity());
+    } else if (s.mode == RenderMode::kDvr) {
+        skip = detail::SkipMapFromTable(volume, "geo", *tf);
+    } else if (s.mode == RenderMode::kIso) {
+        skip = detail::SkipMapFromRange(volume, "geo", s.iso, s.iso);
+    }
+    const Buffer& minmax = detail::BrickMinMax(volume, "geo");
+    // DVR looks opacities up from a table corrected for this render's step.
+    Buffer step_table;
+    if (tf && s.mode == RenderMode::kDvr && !pre) {
+        step_table = context.Allocate(tf->table().bytes());
+        detail::Kernel(context, "render/step_table", "step_corrected_table")
+            .Args(tf->table(), cl_int(DeviceTransferFunction::kTableSize), s.step, step_table)
+            .Launch1D(DeviceTransferFunction::kTableSize, 64);
+    }
+
+    const bool needs_gradients = s.shading || s.buffers.end() != std::find_if(s.buffers.begin(), s.buffers.end(), [](BufferKind k) {
+        return k == BufferKind::kNormal || k == BufferKind::kShade;
+    });
+    const bool gradient_volume =
+        needs_gradients && s.gradient_volume && detail::GradientVolumeFits(volume);
+    const Buffer& gradients = gradient_volume ? detail::GradientVolume(volume, "geo") : minmax;
+
     std::ostringstream options;
-    options << "-DMODE=" << int(s.mode) << " -DPRE_CLASSIFIED=" << (pre ? 1 : 0)
+    options << "-DBRICK=" << detail::kBrickSize << " -DMODE=" << int(s.mode) << " -DPRE_CLASSIFIED=" << (pre ? 1 : 0)
             << " -DHAS_LUT=" << (tf ? 1 : 0) << " -DSHADING=" << (s.shading ? 1 : 0)
-            << " -DBUFFERS=" << mask << " -DPERSPECTIVE="
+            << " -DBUFFERS=" << mask << " -DGRADIENT_VOLUME=" << (gradient_volume ? 1 : 0) << " -DPERSPECTIVE="
             << (camera.projection == Camera::Projection::kPerspective ? 1 : 0);
 
     // Unused arguments are bound to a buffer that is never read, since OpenCL 1.2 has no null
@@ -173,10 +207,12 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     const Buffer& green = pre ? volume.channel("green") : geo;
     const Buffer& blue = pre ? volume.channel("blue") : geo;
     detail::Kernel(context, "render/raycast", "raycast", options.str())
-        .Args(geo, opacity, red, green, blue, tf ? tf->table() : geo, p, color,
+        .Args(geo, opacity, red, green, blue,
+              !step_table.empty() ? step_table : tf ? tf->table() : geo, p, color,
               or_color(BufferKind::kDepth), or_color(BufferKind::kNormal),
               or_color(BufferKind::kShade), or_color(BufferKind::kMask),
-              or_color(BufferKind::kSamples))
+              or_color(BufferKind::kSamples), skip.empty() ? minmax : skip, minmax,
+              gradients)
         .Launch2D(std::size_t(s.width), std::size_t(s.height), 8, 8);
     return out;
 }

@@ -70,6 +70,9 @@ struct RenderSettings {
     float depth_threshold = 0.5f;     // DVR: depth/normal/shade where opacity crosses this
     glm::vec3 surface_color{0.9f, 0.85f, 0.75f};  // kIso colour when no transfer function is given
     glm::vec3 ambient_light{1.0f};
+    // Interpolate gradients from a gradient volume computed once per volume (16 bytes a voxel,
+    // cached with it) when it fits the device; else compute them per sample. Same result.
+    bool gradient_volume = true;
     Material material;
     std::vector<Light> lights{Light{}};
     std::vector<BufferKind> buffers{BufferKind::kColor, BufferKind::kDepth, BufferKind::kNormal,

@@ -54,12 +54,16 @@ class DeviceTransferFunction {
 
     const TransferFunction& function() const { return function_; }
     const Buffer& table() const { return table_; }
+    // kTableSize + 1 ints: entry i counts the table entries below i with opacity > 0 (the renderer
+    // uses it to find bricks the function leaves empty).
+    const Buffer& nonzero_before() const { return nonzero_before_; }
     float lo() const { return lo_; }
     float inv_range() const { return inv_range_; }
 
   private:
     TransferFunction function_;
     Buffer table_;  // kTableSize float4 (r, g, b, opacity)
+    Buffer nonzero_before_;
     float lo_ = 0.0f;
     float inv_range_ = 0.0f;
 };

@@ -52,12 +52,21 @@ class Volume {
     float MinWorldSpacing() const;
 
     bool HasChannel(const std::string& name) const;
-    // Throws InvalidArgument naming the channel and the channels there are.
+    // Throws InvalidArgument naming the channel and the channels there are. The non-const overload
+    // is how passes write a channel: it drops data derived from that channel (see FindDerived), so
+    // take the reference anew for each write.
     const Buffer& channel(const std::string& name) const;
     Buffer& channel(const std::string& name);
     // Allocates (or reallocates) channel `name`, uninitialised, and returns it.
     Buffer& AddChannel(const std::string& name);
     std::vector<std::string> ChannelNames() const;
+
+    // Device data derived from channel `channel` and cached with the volume (for example the
+    // renderer's brick min/max for empty-space skipping), under `key`. Null when absent or dropped
+    // because the channel may have been written since.
+    const Buffer* FindDerived(const std::string& channel, const std::string& key) const;
+    const Buffer& StoreDerived(const std::string& channel, const std::string& key,
+                               Buffer buffer) const;
 
     // Downloads one channel (counted by the context's TransferStats).
     std::vector<float> Download(const std::string& name) const;
@@ -68,6 +77,8 @@ class Volume {
     VolumeGeometry geometry_;
     glm::mat4 transform_{1.0f};
     std::map<std::string, Buffer> channels_;
+    mutable std::map<std::string, Buffer> derived_;  // key: channel + '\n' + key
+    void DropDerived(const std::string& channel);
 };
 
 }  // namespace volart

@@ -4,9 +4,13 @@
 //   HAS_LUT         1: a transfer-function table is bound
 //   SHADING         1: Blinn-Phong
 //   BUFFERS         bit mask of the optional image buffers to write (colour is always written)
+//   GRADIENT_VOLUME 1: gradients interpolated from a precomputed gradient volume (gradient.cl),
+//                   0: computed from the grid; the two are the same function
 // Rays are generated in world space, clipped to the grid's box in index space (voxel centres at
 // integers, the box at -0.5 .. n - 0.5), and marched with a world-space step, so depth is a world
-// distance and anisotropic spacing and the object's transform are honoured.
+// distance and anisotropic spacing and the object's transform are honoured. Rays leap over bricks
+// that cannot contribute (occupancy.cl's skip map), staying on their sample lattice
+// t_start + k * step.
 #include "common/volume.clh"
 #include "common/transfer.clh"
 #include "common/random.clh"
@@ -33,6 +37,7 @@ typedef struct {
     float4 background;
     float4 surface_color;
     int4 size;
+    int4 bricks;           // bricks of BRICK^3 voxels per axis
     int width, height, light_count, lut_size;
     float step, opacity_exponent, iso, early_termination;
     float depth_threshold, lut_lo, lut_inv_range;
@@ -51,10 +56,41 @@ inline float2 intersect_box(float3 o, float3 d, float3 lo, float3 hi) {
     return (float2)(fmax(fmax(tmin.x, tmin.y), tmin.z), fmin(fmin(tmax.x, tmax.y), tmax.z));
 }
 
+// The brick holding the samples at index point p (clamped as samples are).
+inline int3 brick_of(float3 p, int4 size, int4 bricks) {
+    const int3 v = convert_int3(clamp(p, (float3)(0.0f), convert_float3(size.xyz - 1)));
+    return min(v / BRICK, bricks.xyz - 1);
+}
+
+inline int brick_index(int3 b, int4 bricks) { return b.x + bricks.x * (b.y + bricks.y * b.z); }
+
+// The ray parameter where the ray o + t d leaves the cube of bricks within k - 1 of brick b
+// (faces at the grid's edge extend to infinity: beyond them the ray leaves the box anyway).
+inline float cube_exit(float3 o, float3 d, int3 b, int k, int4 bricks) {
+    const int3 lo_b = b - (k - 1), hi_b = b + k;
+    const float3 lo = select(convert_float3(lo_b * BRICK), (float3)(-INFINITY), lo_b <= 0);
+    const float3 hi = select(convert_float3(hi_b * BRICK), (float3)(INFINITY), hi_b >= bricks.xyz);
+    const float3 safe_d = select(d, (float3)(1e-30f), fabs(d) < (float3)(1e-30f));
+    const float3 t = fmax((lo - o) / safe_d, (hi - o) / safe_d);
+    return fmin(fmin(t.x, t.y), t.z);
+}
+
+// The last lattice point t_start + k dt before the ray leaves that empty cube: the march's next
+// step then lands on the first lattice point beyond it.
+inline float leap(float t, float t_start, float dt, float3 o, float3 d, int3 b, int k,
+                  int4 bricks) {
+    const float exit = cube_exit(o, d, b, k, bricks);
+    return fmax(t, t_start + (ceil((exit - t_start) / dt) - 1.0f) * dt);
+}
+
 // Unit world-space normal at index point p, facing the viewer (towards -dir); 0 where flat.
-inline float3 surface_normal(__global const float* geo, const RenderParams* P, float3 p,
-                             float3 dir) {
+inline float3 surface_normal(__global const float* geo, __global const float4* gradients,
+                             const RenderParams* P, float3 p, float3 dir) {
+#if GRADIENT_VOLUME
+    const float3 gi = sample_trilinear4(gradients, P->size, p).xyz;
+#else
     const float3 gi = gradient_central(geo, P->size, p);
+#endif
     const float3 gw = affine_vector(P->grad_to_world[0], P->grad_to_world[1],
                                     P->grad_to_world[2], gi);
     const float len = length(gw);
@@ -63,11 +99,12 @@ inline float3 surface_normal(__global const float* geo, const RenderParams* P, f
     return dot(n, dir) > 0.0f ? -n : n;
 }
 
-inline Shaded shade_sample(const RenderParams* P, float3 base, float3 n, float3 dir, float3 x) {
+inline Shaded shade_sample(const RenderParams* P, __private const float3* half_vec, float3 base,
+                           float3 n, float3 dir, float3 x) {
 #if SHADING
     if (dot(n, n) > 0.0f) {
-        return shade_blinn_phong(base, n, -dir, x, P->light_vec, P->light_color, P->light_count,
-                                 P->ambient.xyz, P->material);
+        return shade_blinn_phong(base, n, -dir, x, P->light_vec, P->light_color, half_vec,
+                                 P->light_count, P->ambient.xyz, P->material);
     }
 #endif
     Shaded s;
@@ -76,13 +113,17 @@ inline Shaded shade_sample(const RenderParams* P, float3 base, float3 n, float3 
     return s;
 }
 
+// Colour and step-corrected opacity at index point p. The table's opacities are corrected already
+// (step_table.cl); classified channels hold opacity per voxel and are corrected here.
 inline float4 classify_sample(__global const float* geo, __global const float* opacity,
                               __global const float* red, __global const float* green,
                               __global const float* blue, __global const float4* lut,
                               const RenderParams* P, float3 p) {
 #if PRE_CLASSIFIED
+    const float a = fmin(sample_trilinear(opacity, P->size, p), 1.0f);
     return (float4)(sample_trilinear(red, P->size, p), sample_trilinear(green, P->size, p),
-                    sample_trilinear(blue, P->size, p), sample_trilinear(opacity, P->size, p));
+                    sample_trilinear(blue, P->size, p),
+                    a > 0.0f ? 1.0f - pow(1.0f - a, P->opacity_exponent) : 0.0f);
 #elif HAS_LUT
     return tf_lookup(lut, P->lut_size, P->lut_lo, P->lut_inv_range,
                      sample_trilinear(geo, P->size, p));
@@ -97,7 +138,8 @@ __kernel void raycast(__global const float* geo, __global const float* opacity,
                       const RenderParams params, __global float4* color_out,
                       __global float* depth_out, __global float* normal_out,
                       __global float* shade_out, __global float* mask_out,
-                      __global float* samples_out) {
+                      __global float* samples_out, __global const uchar* skip,
+                      __global const float2* brick_minmax, __global const float4* gradients) {
     const int px = get_global_id(0);
     const int py = get_global_id(1);
     const RenderParams* P = &params;
@@ -118,6 +160,8 @@ __kernel void raycast(__global const float* geo, __global const float* opacity,
     const float3 d_i = affine_vector(P->w2i[0], P->w2i[1], P->w2i[2], dir);
     const float2 span = intersect_box(o_i, d_i, (float3)(-0.5f),
                                       convert_float3(P->size.xyz) - 0.5f);
+    float3 half_vec[VOLART_MAX_LIGHTS];
+    ray_half_vectors(-dir, P->light_vec, P->light_count, half_vec);
     const float t_near = fmax(span.x, 0.0f);
     const float t_far = span.y;
 
@@ -132,34 +176,51 @@ __kernel void raycast(__global const float* geo, __global const float* opacity,
         const float t_start =
             t_near + (P->jitter ? random3((uint)px, (uint)py, P->seed) * dt : 0.0f);
 #if MODE == 0
-        for (float t = t_start; t <= t_far; t += dt) {
-            const float3 p = o_i + t * d_i;
-            const float4 c = classify_sample(geo, opacity, red, green, blue, lut, P, p);
-            ++samples;
-            if (!(c.w > 0.0f)) continue;
-            // Opacity correction: the table holds opacity per voxel of thickness.
-            const float a = 1.0f - pow(1.0f - fmin(c.w, 1.0f), P->opacity_exponent);
-            const bool crossing = isinf(depth) && acc.w + (1.0f - acc.w) * a >= P->depth_threshold;
-            float3 rgb = c.xyz;
-#if SHADING
-            const bool need_normal = true;
-#else
-            const bool need_normal = crossing && (BUFFERS & (BUF_NORMAL | BUF_SHADE));
-#endif
-            if (need_normal) {
-                const float3 x = origin + t * dir;
-                const float3 n = surface_normal(geo, P, p, dir);
-                const Shaded s = shade_sample(P, c.xyz, n, dir, x);
-                rgb = s.color;
-                if (crossing) {
-                    normal = n;
-                    shade = s.intensity;
-                }
+        // Outer loop: one brick at a time, leaping over empty cubes; inner loop: the samples of
+        // an occupied brick, with no per-sample brick test.
+        float t = t_start;
+        bool opaque = false;
+        while (t <= t_far && !opaque) {
+            const int3 b = brick_of(o_i + t * d_i, P->size, P->bricks);
+            const int k = skip[brick_index(b, P->bricks)];
+            if (k) {
+                t = leap(t, t_start, dt, o_i, d_i, b, k, P->bricks) + dt;
+                continue;
             }
-            if (crossing) depth = t;
-            acc.xyz += (1.0f - acc.w) * a * rgb;
-            acc.w += (1.0f - acc.w) * a;
-            if (acc.w >= P->early_termination) break;
+            const float t_end = fmin(cube_exit(o_i, d_i, b, 1, P->bricks), t_far);
+            do {
+                const float3 p = o_i + t * d_i;
+                const float4 c = classify_sample(geo, opacity, red, green, blue, lut, P, p);
+                ++samples;
+                if (c.w > 0.0f) {
+                    const float a = c.w;
+                    const bool crossing =
+                        isinf(depth) && acc.w + (1.0f - acc.w) * a >= P->depth_threshold;
+                    float3 rgb = c.xyz;
+#if SHADING
+                    const bool need_normal = true;
+#else
+                    const bool need_normal = crossing && (BUFFERS & (BUF_NORMAL | BUF_SHADE));
+#endif
+                    if (need_normal) {
+                        const float3 n = surface_normal(geo, gradients, P, p, dir);
+                        const Shaded s = shade_sample(P, half_vec, c.xyz, n, dir, origin + t * dir);
+                        rgb = s.color;
+                        if (crossing) {
+                            normal = n;
+                            shade = s.intensity;
+                        }
+                    }
+                    if (crossing) depth = t;
+                    acc.xyz += (1.0f - acc.w) * a * rgb;
+                    acc.w += (1.0f - acc.w) * a;
+                    if (acc.w >= P->early_termination) {
+                        opaque = true;
+                        break;
+                    }
+                }
+                t += dt;
+            } while (t <= t_end);
         }
 #elif MODE == 1
         // First crossing of the iso-value, refined by bisection to 1/256 of a step.
@@ -169,11 +230,23 @@ __kernel void raycast(__global const float* geo, __global const float* opacity,
         float t_hit = f_first >= 0.0f ? t_near : INFINITY;  // a grid that starts inside: cap
         for (float t = t_start; isinf(t_hit); t += dt) {
             const float tc = fmin(t, t_far);
-            const float f = sample_trilinear(geo, P->size, o_i + tc * d_i) - P->iso;
-            ++samples;
+            const float3 p = o_i + tc * d_i;
+            // In a brick whose range misses the iso-value only the side matters, and all bricks of
+            // an empty cube share it (neighbours share a voxel layer): no sample is needed.
+            const int3 cell = brick_of(p, P->size, P->bricks);
+            const int k = skip[brick_index(cell, P->bricks)];
+            float f;
+            if (k) {
+                f = brick_minmax[brick_index(cell, P->bricks)].x > P->iso ? 1.0f : -1.0f;
+            } else {
+                f = sample_trilinear(geo, P->size, p) - P->iso;
+                ++samples;
+            }
             if ((f >= 0.0f) != (f_prev >= 0.0f)) {
-                float a = t_prev, b = tc, fa = f_prev;
-                for (int k = 0; k < 8; ++k) {
+                // After a leap the skipped part shares f_prev's side: the crossing lies within
+                // the last step. Bisection needs only the sides of its ends.
+                float a = fmax(t_prev, tc - dt), b = tc, fa = f_prev;
+                for (int i = 0; i < 8; ++i) {
                     const float m = 0.5f * (a + b);
                     const float fm = sample_trilinear(geo, P->size, o_i + m * d_i) - P->iso;
                     if ((fm >= 0.0f) == (fa >= 0.0f)) {
@@ -184,16 +257,18 @@ __kernel void raycast(__global const float* geo, __global const float* opacity,
                     }
                 }
                 t_hit = 0.5f * (a + b);
+                break;
             }
             t_prev = tc;
             f_prev = f;
             if (tc >= t_far) break;
+            if (k) t = leap(t, t_start, dt, o_i, d_i, cell, k, P->bricks);
         }
         if (!isinf(t_hit)) {
             const float3 p = o_i + t_hit * d_i;
             const float4 c = classify_sample(geo, opacity, red, green, blue, lut, P, p);
-            const float3 n = surface_normal(geo, P, p, dir);
-            const Shaded s = shade_sample(P, c.xyz, n, dir, origin + t_hit * dir);
+            const float3 n = surface_normal(geo, gradients, P, p, dir);
+            const Shaded s = shade_sample(P, half_vec, c.xyz, n, dir, origin + t_hit * dir);
             acc = (float4)(s.color, 1.0f);
             depth = t_hit;
             normal = n;
@@ -203,6 +278,11 @@ __kernel void raycast(__global const float* geo, __global const float* opacity,
         float best = -INFINITY;
         float t_best = INFINITY;
         for (float t = t_start; t <= t_far; t += dt) {
+            const int3 b = brick_of(o_i + t * d_i, P->size, P->bricks);
+            if (brick_minmax[brick_index(b, P->bricks)].y <= best) {  // cannot raise the maximum
+                t = leap(t, t_start, dt, o_i, d_i, b, 1, P->bricks);
+                continue;
+            }
             const float f = sample_trilinear(geo, P->size, o_i + t * d_i);
             ++samples;
             if (f > best) {
@@ -218,7 +298,7 @@ __kernel void raycast(__global const float* geo, __global const float* opacity,
 #endif
             acc = (float4)(c.xyz * c.w, c.w);
             depth = t_best;
-            normal = surface_normal(geo, P, o_i + t_best * d_i, dir);
+            normal = surface_normal(geo, gradients, P, o_i + t_best * d_i, dir);
             shade = 1.0f;
         }
 #endif

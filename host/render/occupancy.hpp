@@ -1,0 +1,31 @@
+// Internal: the empty-space-skipping structures of the ray caster (kernels/render/occupancy.cl).
+#pragma once
+
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include "volart/transfer_function.hpp"
+#include "volart/volume.hpp"
+
+namespace volart::detail {
+
+constexpr int kBrickSize = 4;
+constexpr int kSkipCap = 16;  // the largest leap, in bricks
+
+// Bricks per axis for a grid.
+glm::ivec3 BrickCounts(glm::ivec3 size);
+
+// Per-brick (min, max) of `channel` (float2 per brick), computed once and cached with the volume
+// until the channel is written again.
+const Buffer& BrickMinMax(const Volume& volume, const std::string& channel);
+
+// Skip maps, one byte per brick: 0 where the brick can contribute, else k >= 1 such that every
+// brick within k - 1 of it (Chebyshev distance) is empty too; k is capped at kSkipCap.
+// From the bricks where `tf` is non-zero somewhere in the value range:
+Buffer SkipMapFromTable(const Volume& volume, const std::string& channel,
+                        const DeviceTransferFunction& tf);
+// From the bricks whose value range meets [lo, hi]:
+Buffer SkipMapFromRange(const Volume& volume, const std::string& channel, float lo, float hi);
+
+}  // namespace volart::detail
