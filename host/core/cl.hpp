@@ -30,11 +30,15 @@ struct Context::Impl {
     cl::CommandQueue queue;
     DeviceInfo info;
     TransferStats stats;
-    std::map<std::string, cl::Program> programs;  // key: program name + '\n' + options
-    std::map<std::string, cl::Kernel> kernels;    // key: program key + '\n' + entry point
+    // key: program name + '\n' + options + '\n' + generated code
+    std::map<std::string, cl::Program> programs;
+    std::map<std::string, cl::Kernel> kernels;  // key: program key + '\n' + entry point
 
     // The built program for embedded kernel `name` (kernels/<name>.cl) and `options`, built once.
-    const cl::Program& Program(const std::string& name, const std::string& options);
+    // `generated` is OpenCL C made at run time (e.g. from a user's expression), appended after the
+    // embedded text (which declares what it calls); it is part of the cache key.
+    const cl::Program& Program(const std::string& name, const std::string& options,
+                               const std::string& generated = {});
 };
 
 namespace detail {
@@ -50,7 +54,7 @@ std::string_view EmbeddedKernelSource(std::string_view name);
 class Kernel {
   public:
     Kernel(Context& context, const std::string& program, const std::string& entry,
-           const std::string& options = {});
+           const std::string& options = {}, const std::string& generated = {});
 
     template <class... A>
     Kernel& Args(const A&... args) {

@@ -256,15 +256,19 @@ void Context::Finish() const {
     }
 }
 
-const cl::Program& Context::Impl::Program(const std::string& name, const std::string& options) {
-    const std::string key = name + '\n' + options;
+const cl::Program& Context::Impl::Program(const std::string& name, const std::string& options,
+                                          const std::string& generated) {
+    const std::string key = name + '\n' + options + '\n' + generated;
     if (auto it = programs.find(key); it != programs.end()) return it->second;
     const std::string_view source = detail::EmbeddedKernelSource(name);
     if (source.empty()) throw Error("no embedded OpenCL kernel named '" + name + "'");
     const std::string all_options = "-cl-std=CL1.2 " + options;
     cl::Program program;
     try {
-        program = cl::Program(context, std::string(source));
+        program = cl::Program(context, generated.empty() ? std::string(source)
+                                                         : std::string(source) +
+                                                               "\n#line 1 \"generated code\"\n" +
+                                                               generated);
     } catch (const cl::Error&) {
         detail::RethrowAsVolartError();
     }
@@ -285,13 +289,13 @@ const cl::Program& Context::Impl::Program(const std::string& name, const std::st
 namespace detail {
 
 Kernel::Kernel(Context& context, const std::string& program, const std::string& entry,
-               const std::string& options)
+               const std::string& options, const std::string& generated)
     : context_(context), name_(program + ".cl:" + entry) {
     auto& impl = context.impl();
-    const std::string key = program + '\n' + options + '\n' + entry;
+    const std::string key = program + '\n' + options + '\n' + generated + '\n' + entry;
     auto it = impl.kernels.find(key);
     if (it == impl.kernels.end()) {
-        const cl::Program& p = impl.Program(program, options);
+        const cl::Program& p = impl.Program(program, options, generated);
         try {
             it = impl.kernels.emplace(key, cl::Kernel(p, entry.c_str())).first;
         } catch (const cl::Error& e) {

@@ -235,6 +235,9 @@ glm::mat4 ParseTransform(const Node& n) {
             const glm::vec4 row = rows[r].Vec<4>();
             for (int c = 0; c < 4; ++c) out[c][r] = row[c];
         }
+        if (rows[3].Vec<4>() != glm::vec4(0, 0, 0, 1))
+            rows[3].Fail("the last row of an affine transform must be [0, 0, 0, 1]");
+        if (std::abs(glm::determinant(glm::mat3(out))) < 1e-12f) m->Fail("the matrix is singular");
         return out;
     }
     // Applied to the object in the order scale, rotate, translate.
@@ -279,6 +282,7 @@ void ParseRender(const Node& n, Scene& scene) {
     if (auto v = n.Get("height")) s.height = v->Int(1, 16384);
     if (auto v = n.Get("step")) s.step = v->Float(0.01, 64);
     if (auto v = n.Get("iso")) s.iso = v->Float();
+    else if (s.mode == RenderMode::kIso) n.Fail("mode 'iso' needs 'iso', the iso-value");
     if (auto v = n.Get("shading")) s.shading = v->Bool();
     if (auto v = n.Get("jitter")) s.jitter = v->Bool();
     if (auto v = n.Get("seed")) s.seed = std::uint32_t(v->Int(0, 4294967295L));
@@ -316,6 +320,8 @@ CameraSpec ParseCamera(const Node& n) {
     if (auto v = n.Get("fov")) cam.fov_y = v->Float(0.01, 179.9);
     if (auto v = n.Get("height")) cam.ortho_height = v->Float(1e-9, 1e9);
     const bool explicit_eye = n.Has("eye");
+    if (!explicit_eye && n.Has("height"))
+        n.At("height").Fail("needs 'eye' and 'target': a framed camera computes its height");
     if (explicit_eye && (n.Has("azimuth") || n.Has("elevation") || n.Has("fill")))
         n.Fail("give either eye/target/up or azimuth/elevation/fill, not both");
     c.framing = !explicit_eye;
@@ -324,6 +330,10 @@ CameraSpec ParseCamera(const Node& n) {
         cam.target = n.At("target").Vec<3>();
         if (auto v = n.Get("up")) cam.up = v->Vec<3>();
         else cam.up = glm::vec3(0, 0, 1);
+        const glm::vec3 view = cam.target - cam.eye;
+        if (glm::length(view) == 0.0f) n.At("target").Fail("the target equals the eye");
+        if (glm::length(glm::cross(view, cam.up)) <= 1e-6f * glm::length(view) * glm::length(cam.up))
+            n.Fail("'up' is parallel to the viewing direction (or zero)");
     } else {
         if (n.Has("target") || n.Has("up")) n.Fail("'target' and 'up' need 'eye'");
         if (auto v = n.Get("azimuth")) c.azimuth = v->Float(-36000, 36000);
@@ -381,8 +391,19 @@ void CheckReferences(const Node& root, const Scene& scene) {
         scene.render_transfer_function.empty()) {
         render.Fail("DVR with post-classification needs 'transfer_function'");
     }
+    if (scene.settings.mode == RenderMode::kMip && scene.render_transfer_function.empty()) {
+        render.Fail("MIP needs 'transfer_function' to map the maximum to colour and opacity");
+    }
+    if (scene.settings.classification == Classification::kPre &&
+        scene.settings.mode != RenderMode::kDvr) {
+        render.At("classification").Fail("'pre' applies to mode 'dvr' only");
+    }
     if (scene.settings.mode == RenderMode::kDvr &&
         scene.settings.classification == Classification::kPre) {
+        if (!scene.render_transfer_function.empty()) {
+            render.At("transfer_function")
+                .Fail("pre-classified DVR takes colour from the object's lookup filter: remove it");
+        }
         bool classified = false;
         for (const auto& f : scene.objects.at(scene.render_object).filters)
             classified = classified || f.kind == FilterSpec::Kind::kLookup;
@@ -488,6 +509,7 @@ Scene ParseScene(const std::string& json_text, const std::filesystem::path& base
         }
         if (auto v = o->Get("png")) scene.output.png = v->Bool();
         if (auto v = o->Get("exr")) scene.output.exr = v->Bool();
+        if (!scene.output.png && !scene.output.exr) o->Fail("png and exr are both false: nothing to write");
     }
     CheckReferences(root, scene);
     return scene;
@@ -536,9 +558,9 @@ ImageBuffers RenderScene(Context& context, const Scene& scene) {
     }
     Camera camera = scene.camera.camera;
     if (scene.camera.framing) {
-        const Camera framed = Camera::Framing(volume->WorldBounds(), scene.camera.azimuth,
-                                              scene.camera.elevation, camera.fov_y,
-                                              scene.camera.fill);
+        const Camera framed = Camera::Framing(
+            volume->WorldBounds(), scene.camera.azimuth, scene.camera.elevation, camera.fov_y,
+            scene.camera.fill, float(scene.settings.width) / float(scene.settings.height));
         camera.eye = framed.eye;
         camera.target = framed.target;
         camera.up = framed.up;

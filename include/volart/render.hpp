@@ -25,9 +25,10 @@ struct Camera {
 
     // A camera looking at the centre of `bounds` from the direction given by azimuth (degrees
     // around +z, 0 = from -y) and elevation (degrees above the xy plane), as close as it can be with
-    // every corner of the bounds inside `fill` of a square view (also sets ortho_height).
+    // every corner of the bounds inside `fill` of a view of `aspect` = width / height (also sets
+    // ortho_height).
     static Camera Framing(const Bounds& bounds, float azimuth, float elevation,
-                          float fov_y = 30.0f, float fill = 0.9f);
+                          float fov_y = 30.0f, float fill = 0.9f, float aspect = 1.0f);
 };
 
 struct Light {
