@@ -27,9 +27,11 @@ foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
     endif()
 endforeach()
 
-# Warnings for our own targets only.
+# Warnings for our own targets only. GCC 12 reports false -Wrestrict warnings inside libstdc++ for
+# `"literal" + std::string` (GCC bug 105651), so that one is off.
 add_library(volart_warnings INTERFACE)
-target_compile_options(volart_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+target_compile_options(volart_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers
+                       $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 
 if(VOLART_BUILD_TESTS)
     find_package(Catch2 REQUIRED)
@@ -45,11 +47,14 @@ add_subdirectory(host/io)
 add_library(volart
     host/core/context.cpp
     host/core/volume.cpp
+    host/distance/edt.cpp
     host/model/convert.cpp
     host/model/transfer_function.cpp
     host/model/lookup.cpp
     host/model/procedural.cpp
     host/model/probe.cpp
+    host/model/expression.cpp
+    host/model/generate.cpp
     host/render/camera.cpp
     host/render/image_buffers.cpp
     host/render/gradient.cpp
@@ -58,9 +63,11 @@ add_library(volart
     host/scene/scene.cpp
 )
 volart_embed_kernels(TARGET volart
-    KERNELS model/convert model/lookup model/procedural model/probe render/gradient render/occupancy render/raycast
-            render/step_table
-    HEADERS common/volume.clh common/transfer.clh common/random.clh common/shading.clh
+    KERNELS distance/edt
+            model/convert model/generate model/lookup model/procedural model/probe
+            render/gradient render/occupancy render/raycast render/step_table
+    HEADERS common/noise.clh common/random.clh common/shading.clh common/transfer.clh
+            common/volume.clh render/hypertexture.clh
 )
 target_include_directories(volart PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(volart
@@ -110,4 +117,16 @@ if(VOLART_BUILD_TESTS)
     set_tests_properties(cli_bad_scene_names_the_file cli_usage_error PROPERTIES
                          LABELS "error" ENVIRONMENT "${cli_env}")
     set_tests_properties(cli_no_opencl_platform PROPERTIES LABELS "error")
+    # volart generate: an expression materialised into a NRRD, read back by volart info.
+    add_test(NAME cli_generate_noise COMMAND volart_cli generate --expr "noise(x, y, z)"
+             --size 32 32 32 --spacing 0.1 0.1 0.1 -o "${PROJECT_BINARY_DIR}/cli-generate-noise.nrrd")
+    set_tests_properties(cli_generate_noise PROPERTIES PASS_REGULAR_EXPRESSION "wrote .*cli-generate-noise\\.nrrd"
+                         FIXTURES_SETUP cli_generated LABELS "pipeline" ENVIRONMENT "${cli_env}")
+    add_test(NAME cli_info_generated COMMAND volart_cli info "${PROJECT_BINARY_DIR}/cli-generate-noise.nrrd")
+    set_tests_properties(cli_info_generated PROPERTIES FIXTURES_REQUIRED cli_generated LABELS "pipeline"
+        PASS_REGULAR_EXPRESSION "sizes: +32 32 32.*type: +float.*spacing: +0.1 0.1 0.1.*range: +-0\\.[0-9]+ \\.\\. 0\\.[0-9]+")
+    add_test(NAME cli_generate_bad_expression COMMAND volart_cli generate --expr "0.5 + 0.25 * sine(x)"
+             --size 4 4 4 -o "${PROJECT_BINARY_DIR}/cli-generate-bad.nrrd")
+    set_tests_properties(cli_generate_bad_expression PROPERTIES LABELS "error" ENVIRONMENT "${cli_env}"
+        PASS_REGULAR_EXPRESSION "volart: error: --expr: col 14: unknown function 'sine'")
 endif()

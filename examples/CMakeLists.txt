@@ -11,12 +11,28 @@ target_include_directories(bench_render PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(bench_render PRIVATE volart volart_warnings)
 target_compile_definitions(bench_render PRIVATE VOLART_DEFAULT_CT="${default_ct}")
 
+add_executable(bench_distance bench_distance.cpp)
+target_include_directories(bench_distance PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_distance PRIVATE volart volart_warnings)
+
+add_executable(bench_noise bench_noise.cpp)
+target_include_directories(bench_noise PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_noise PRIVATE volart volart_warnings)
+
 if(VOLART_BUILD_TESTS)
     set(env "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache")
     add_test(NAME minimal_render_smoke
              COMMAND minimal_render "${default_ct}" "${CMAKE_CURRENT_BINARY_DIR}/minimal.png")
     add_test(NAME bench_render_smoke
              COMMAND bench_render --width 48 --height 32 --iters 1 --warmup 0)
-    set_tests_properties(minimal_render_smoke bench_render_smoke PROPERTIES
+    add_test(NAME bench_distance_smoke
+             COMMAND bench_distance --size 24 --iters 1 --warmup 0 --mode surface --signed 1)
+    set_tests_properties(minimal_render_smoke bench_render_smoke bench_distance_smoke PROPERTIES
                          LABELS benchmark ENVIRONMENT "${env}")
+endif()
+
+if(VOLART_BUILD_TESTS)
+    add_test(NAME bench_noise_smoke COMMAND bench_noise --size 20 --iters 1 --warmup 0)
+    set_tests_properties(bench_noise_smoke PROPERTIES LABELS benchmark
+                         ENVIRONMENT "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache")
 endif()

@@ -2,7 +2,8 @@
 // 512x512 by default. Prints one parsable line per configuration:
 //   bench=render mode=... size=WxH median_ms=... min_ms=... msamples_per_s=... device="..."
 // Usage: bench_render [--volume FILE] [--width N] [--height N] [--iters N] [--warmup N]
-//                     [--configs dvr_shaded,iso_shaded,dvr_unshaded,dvr_pre_shaded,mip]
+//                     [--configs dvr_shaded,iso_shaded,dvr_unshaded,dvr_pre_shaded,mip,
+//                                hypertexture_shell,hypertexture_melt]
 //                     [--png PREFIX] [--device SELECTOR]
 // --png writes each configuration's last frame to PREFIX<config>.png (examples/compare_vtk.py
 // uses it). The camera, lights and transfer function are printed in the header lines.
@@ -11,6 +12,7 @@
 #include <optional>
 
 #include "examples/bench_common.hpp"
+#include "volart/distance.hpp"
 #include "volart/io.hpp"
 #include "volart/model.hpp"
 #include "volart/render.hpp"
@@ -46,16 +48,23 @@ int main(int argc, char** argv) try {
         RenderMode mode;
         bool shading;
         Classification classification;
+        Hypertexture::Kind hypertexture = Hypertexture::Kind::kNone;
     };
     const Config all[] = {{"dvr_shaded", RenderMode::kDvr, true, Classification::kPost},
                           {"iso_shaded", RenderMode::kIso, true, Classification::kPost},
                           {"dvr_unshaded", RenderMode::kDvr, false, Classification::kPost},
                           {"dvr_pre_shaded", RenderMode::kDvr, true, Classification::kPre},
-                          {"mip", RenderMode::kMip, false, Classification::kPost}};
+                          {"mip", RenderMode::kMip, false, Classification::kPost},
+                          {"hypertexture_shell", RenderMode::kDvr, true, Classification::kPost,
+                           Hypertexture::Kind::kShell},
+                          {"hypertexture_melt", RenderMode::kDvr, true, Classification::kPost,
+                           Hypertexture::Kind::kMelt}};
     for (const Config& c : all) {
         if (configs.find("," + std::string(c.name) + ",") == std::string::npos) continue;
         if (c.classification == Classification::kPre && !head.HasChannel("opacity"))
             Classify(head, tf);
+        if (c.hypertexture != Hypertexture::Kind::kNone && !head.HasChannel("distance"))
+            DistanceVolume(head, DistanceOptions{1400.0f, DistanceMode::kSurface, true});
         RenderSettings s;
         s.width = width;
         s.height = height;
@@ -66,6 +75,24 @@ int main(int argc, char** argv) try {
         s.step = 0.5f;
         s.lights = {Light{Light::Type::kDirectional, {0.5f, -0.8f, -0.4f}, {}, {1, 1, 1}, 0.9f},
                     Light{Light::Type::kDirectional, {-0.7f, -0.3f, 0.2f}, {}, {1, 1, 1}, 0.3f}};
+        // The hypertextures of examples/scenes/ct_head_hypertexture_*.json, over the same
+        // transfer function (skin and bone).
+        Hypertexture& h = s.hypertexture;
+        h.kind = c.hypertexture;
+        if (h.kind == Hypertexture::Kind::kShell) {
+            h.reach = 16;
+            h.frequency = 0.03f;
+            h.octaves = 3;
+            h.amplitude = 0.8f;
+            h.bias = 0.4f;
+            h.density = 0.1f;
+        } else if (h.kind == Hypertexture::Kind::kMelt) {
+            h.reach = 3;
+            h.frequency = 0.08f;
+            h.amplitude = 0.3f;
+            h.density = 0.9f;
+            h.displacement = 40;
+        }
         // One untimed render counts the samples every ray takes.
         RenderSettings counting = s;
         counting.buffers = {BufferKind::kSamples};

@@ -38,11 +38,35 @@ endfunction()
 
 volart_add_test(NAME test_core LABEL kernel SOURCES core/test_context.cpp)
 volart_add_test(NAME test_model LABEL kernel SOURCES
-    model/test_convert.cpp model/test_lookup.cpp model/test_procedural.cpp model/test_probe.cpp)
+    model/test_convert.cpp model/test_expression.cpp model/test_lookup.cpp model/test_noise.cpp
+    model/test_probe.cpp model/test_procedural.cpp)
 volart_add_test(NAME test_render LABEL kernel SOURCES
-    render/test_raycast.cpp render/test_image_buffers.cpp)
+    render/test_raycast.cpp render/test_image_buffers.cpp render/test_hypertexture.cpp)
 target_link_libraries(test_render PRIVATE OpenImageIO::OpenImageIO)
 volart_add_test(NAME test_pipeline LABEL pipeline SLOW SOURCES
     pipeline/test_pipeline.cpp pipeline/test_scene.cpp)
 
 add_subdirectory(io)
+volart_add_test(NAME test_distance LABEL kernel SOURCES distance/test_edt.cpp)
+
+# volart distance, as a user runs it: the CT head (1 x 1 x 2), an iso-value with no surface, and
+# usage errors.
+set(distance_env "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache")
+set(distance_ct "${PROJECT_SOURCE_DIR}/../shared/data/cthead.nrrd")
+file(MAKE_DIRECTORY "${PROJECT_BINARY_DIR}/cli-out")
+add_test(NAME cli_distance_cthead
+         COMMAND volart_cli distance "${distance_ct}" --iso 1000 --signed
+                 -o "${PROJECT_BINARY_DIR}/cli-out/cthead_distance.nrrd")
+set_tests_properties(cli_distance_cthead PROPERTIES LABELS pipeline ENVIRONMENT "${distance_env}"
+                     PASS_REGULAR_EXPRESSION "wrote .*cthead_distance\\.nrrd")
+add_test(NAME cli_distance_no_surface_warns
+         COMMAND volart_cli distance "${distance_ct}" --iso 5000 --mode voxel
+                 -o "${PROJECT_BINARY_DIR}/cli-out/cthead_no_surface.nrrd")
+set_tests_properties(cli_distance_no_surface_warns PROPERTIES LABELS error
+                     ENVIRONMENT "${distance_env}" PASS_REGULAR_EXPRESSION
+                     "iso-value 5000 is outside the data range 0 \\.\\. 3272.*\\+inf everywhere")
+add_test(NAME cli_distance_needs_iso COMMAND volart_cli distance "${distance_ct}" -o x.nrrd)
+add_test(NAME cli_distance_bad_mode
+         COMMAND volart_cli distance "${distance_ct}" --iso 1 --mode chamfer -o x.nrrd)
+set_tests_properties(cli_distance_needs_iso cli_distance_bad_mode PROPERTIES LABELS error
+                     ENVIRONMENT "${distance_env}" WILL_FAIL TRUE)

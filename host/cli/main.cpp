@@ -1,14 +1,20 @@
 // The volart command line: a thin layer over the library.
 //   volart render [SCENE.json] [-o OUTDIR] [--device SEL]   render a scene (the default one if none)
 //   volart info FILE                                         describe a volume file
+//   volart generate --expr EXPR --size X Y Z ... -o OUT.nrrd  materialise an expression
+//   volart distance IN.nrrd --iso A [--signed] [--mode M] -o OUT.nrrd   distance volume
 //   volart devices                                           list OpenCL platforms and devices
+#include <cmath>
 #include <cstdio>
+#include <optional>
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include "volart/context.hpp"
+#include "volart/distance.hpp"
 #include "volart/error.hpp"
+#include "volart/expression.hpp"
 #include "volart/io.hpp"
 #include "volart/scene.hpp"
 
@@ -25,6 +31,18 @@ constexpr const char* kUsage = R"(usage:
       Print a volume's sizes, type, spacing, encoding, value range and mean.
   volart devices
       List the OpenCL platforms and devices.
+  volart generate --expr EXPR --size X Y Z [--spacing SX SY SZ] [--origin OX OY OZ]
+                  [--param NAME=VALUE]... -o OUT.nrrd [--device SELECTOR]
+      Evaluate an expression (docs/expressions.md) at every voxel centre, x y z = origin +
+      index * spacing (spacing 1 1 1 and origin 0 0 0 by default), u v w = (index + 0.5) / size,
+      and write it as a float NRRD. Each --param names a parameter the expression may use.
+      Example: volart generate --expr 'turbulence(x/8, y/8, z/8, 6)' --size 64 64 64 -o t.nrrd
+  volart distance IN.nrrd --iso A [--signed] [--mode voxel|surface] -o OUT.nrrd
+                  [--device SELECTOR]
+      Write the distance volume of IN (docs/distance.md) as a float NRRD with IN's geometry, in
+      world units. Inside is X >= A. --mode surface (the default) measures to the iso-surface
+      X = A with sub-voxel accuracy, --mode voxel to the nearest inside voxel centre (0 inside,
+      as scipy.ndimage.distance_transform_edt). --signed makes inside negative.
 
 Device choice: --device or the VOLART_DEVICE environment variable: "cpu", "gpu", or part of a
 device name. The default is the first GPU, else the CPU.
@@ -103,6 +121,187 @@ int Render(const std::vector<std::string>& args) {
     return 0;
 }
 
+int Generate(const std::vector<std::string>& args) {
+    std::string text, out_path, device;
+    bool have_expr = false, have_size = false;
+    volart::VolumeGeometry geometry;
+    std::vector<std::string> names;
+    std::vector<float> values;
+    std::vector<std::string> param_texts;  // NAME=VALUE as given, for the file's comments
+    auto number = [](const std::string& option, const std::string& s) {
+        std::size_t used = 0;
+        float v = 0.0f;
+        try {
+            v = std::stof(s, &used);
+        } catch (const std::exception&) {
+            used = 0;
+        }
+        if (used == 0 || used != s.size() || !std::isfinite(v))
+            throw UsageError(option + ": '" + s + "' is not a finite number");
+        return v;
+    };
+    auto three = [&](std::size_t& i, const std::string& option) {
+        if (i + 3 >= args.size()) throw UsageError(option + " needs 3 values");
+        glm::vec3 v;
+        for (int k = 0; k < 3; ++k) v[k] = number(option, args[++i]);
+        return v;
+    };
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        if (a == "--size") {
+            const glm::vec3 v = three(i, a);
+            for (int k = 0; k < 3; ++k) {
+                if (v[k] != std::floor(v[k]) || v[k] < 1.0f || v[k] > 65536.0f)
+                    throw UsageError("--size needs 3 integers from 1 to 65536");
+                geometry.size[k] = int(v[k]);
+            }
+            have_size = true;
+        } else if (a == "--spacing") {
+            geometry.spacing = three(i, a);
+        } else if (a == "--origin") {
+            geometry.origin = three(i, a);
+        } else if (a == "--expr" || a == "-o" || a == "--output" || a == "--device" ||
+                   a == "--param") {
+            if (i + 1 >= args.size()) throw UsageError(a + " needs a value");
+            const std::string& value = args[++i];
+            if (a == "--expr") {
+                text = value;
+                have_expr = true;
+            } else if (a == "--device") {
+                device = value;
+            } else if (a == "--param") {
+                const std::size_t eq = value.find('=');
+                if (eq == std::string::npos || eq == 0)
+                    throw UsageError("--param needs NAME=VALUE, got '" + value + "'");
+                names.push_back(value.substr(0, eq));
+                param_texts.push_back(value);
+                values.push_back(number("--param " + names.back(), value.substr(eq + 1)));
+            } else {
+                out_path = value;
+            }
+        } else {
+            throw UsageError("generate: unknown argument '" + a + "'");
+        }
+    }
+    if (!have_expr) throw UsageError("generate needs --expr EXPR");
+    if (!have_size) throw UsageError("generate needs --size X Y Z");
+    if (out_path.empty()) throw UsageError("generate needs -o OUT.nrrd");
+    std::optional<volart::Expression> expression;
+    try {
+        expression = volart::Expression::Parse(text, names);
+    } catch (const volart::InvalidArgument& e) {
+        // Point at the column under the expression when the message names one.
+        int col = 0;
+        const bool at_col = std::sscanf(e.what(), "col %d:", &col) == 1;
+        std::string message = std::string(at_col ? "--expr: " : "--param: ") + e.what();
+        if (at_col && col >= 1 &&
+            text.find('\n') == std::string::npos) {
+            message += "\n  " + text + "\n  " + std::string(std::size_t(col - 1), ' ') + "^";
+        }
+        throw volart::InvalidArgument(message);
+    }
+    volart::Context context(device);
+    volart::Volume volume(context, geometry);
+    volart::GenerateExpression(volume, *expression, values, "geo");
+    std::vector<std::string> comments{"volart generate: expression " + text};
+    for (const auto& p : param_texts) comments.push_back("volart generate: parameter " + p);
+    const volart::HostVolume host = volume.DownloadHost("geo");
+    volart::WriteNrrd(out_path, host, volart::NrrdEncoding::kRaw, volart::Endian::kLittle,
+                      comments);
+    std::cout << "device: " << context.device().name << " (" << context.device().platform << ")\n";
+    std::cout << "wrote " << out_path << "\n";
+    const volart::ValueStats st = host.Stats();
+    if (expression->UsesNoise() && st.nan_count == 0 && st.min == 0.0 && st.max == 0.0) {
+        std::cerr << "volart: note: every voxel is 0: Perlin noise is 0 at integer points, and "
+                     "every voxel centre is one here; scale the coordinates (noise(x/8, y/8, z/8))"
+                     " or give a fractional --spacing\n";
+    }
+    return 0;
+}
+
+// The no-surface cases a user should hear about: the result is then the same value everywhere.
+void WarnIfNoSurface(const volart::ValueStats& st, std::size_t voxels, float iso,
+                     const volart::DistanceOptions& options) {
+    if (st.nan_count) {
+        std::cerr << "volart: warning: " << st.nan_count << " NaN voxels count as outside\n";
+    }
+    const bool all_outside = st.nan_count == voxels || !(double(iso) <= st.max);
+    const bool all_inside = st.nan_count == 0 && double(iso) <= st.min;
+    if (!all_outside && !all_inside) return;
+    const char* value = all_outside ? "+inf"
+                        : options.signed_distance ? "-inf"
+                        : options.mode == volart::DistanceMode::kVoxel ? "0"
+                                                                       : "+inf";
+    std::cerr << "volart: warning: iso-value " << iso << " is outside the data range " << st.min
+              << " .. " << st.max << ": every voxel is " << (all_outside ? "outside" : "inside")
+              << ", there is no surface, and the result is " << value << " everywhere\n";
+}
+
+int Distance(const std::vector<std::string>& args) {
+    std::string in_path, out_path, device, mode = "surface";
+    std::optional<float> iso;
+    bool signed_distance = false;
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        const auto value = [&]() -> const std::string& {
+            if (i + 1 >= args.size()) throw UsageError(a + " needs a value");
+            return args[++i];
+        };
+        if (a == "--iso") {
+            const std::string& text = value();
+            std::size_t used = 0;
+            try {
+                iso = std::stof(text, &used);
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            if (used == 0 || used != text.size()) {
+                throw UsageError("--iso wants a number, got '" + text + "'");
+            }
+        } else if (a == "--mode") {
+            mode = value();
+        } else if (a == "--signed") {
+            signed_distance = true;
+        } else if (a == "-o" || a == "--output") {
+            out_path = value();
+        } else if (a == "--device") {
+            device = value();
+        } else if (!a.empty() && a[0] == '-') {
+            throw UsageError("unknown option '" + a + "'");
+        } else if (in_path.empty()) {
+            in_path = a;
+        } else {
+            throw UsageError("distance takes one input file");
+        }
+    }
+    if (in_path.empty()) throw UsageError("distance needs an input file");
+    if (!iso) throw UsageError("distance needs --iso A");
+    if (out_path.empty()) throw UsageError("distance needs -o OUT.nrrd");
+    volart::DistanceOptions options;
+    options.iso = *iso;
+    options.signed_distance = signed_distance;
+    try {
+        options.mode = volart::ParseDistanceMode(mode);
+    } catch (const volart::InvalidArgument& e) {
+        throw UsageError(e.what());
+    }
+    const volart::NrrdFile file = volart::ReadNrrd(in_path);
+    WarnIfNoSurface(file.volume.Stats(), file.volume.geometry.VoxelCount(), *iso, options);
+    volart::Context context(device);
+    volart::Volume volume = volart::Volume::FromHost(context, file.volume);
+    volart::DistanceVolume(volume, options, "geo", "distance");
+    std::ostringstream command;
+    command << "volart distance " << in_path << " --iso " << *iso << " --mode " << mode
+            << (signed_distance ? " --signed" : "");
+    const std::vector<std::string> comments{
+        command.str(), "distances in world units (docs/distance.md); inside is X >= iso"};
+    volart::WriteNrrd(out_path, volume.DownloadHost("distance"), volart::NrrdEncoding::kRaw,
+                      volart::Endian::kLittle, comments);
+    std::cout << "device: " << context.device().name << " (" << context.device().platform << ")\n";
+    std::cout << "wrote " << out_path << "\n";
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -117,6 +316,8 @@ int main(int argc, char** argv) {
         if (command == "render") return Render(args);
         if (command == "info") return Info(args);
         if (command == "devices") return Devices();
+        if (command == "distance") return Distance(args);
+        if (command == "generate") return Generate(args);
         throw UsageError("unknown command '" + command + "'");
     } catch (const UsageError& e) {
         std::cerr << "volart: " << e.what() << "\n\n" << kUsage;

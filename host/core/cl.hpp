@@ -56,10 +56,10 @@ class Kernel {
     Kernel(Context& context, const std::string& program, const std::string& entry,
            const std::string& options = {}, const std::string& generated = {});
 
+    // Binds the next arguments in order; several calls append.
     template <class... A>
     Kernel& Args(const A&... args) {
-        cl_uint index = 0;
-        (SetArg(index++, args), ...);
+        (SetArg(next_arg_++, args), ...);
         return *this;
     }
 
@@ -82,6 +82,7 @@ class Kernel {
     Context& context_;
     cl::Kernel kernel_;
     std::string name_;
+    cl_uint next_arg_ = 0;
 };
 
 }  // namespace detail

@@ -1,5 +1,8 @@
 // Generate: procedural fields written into a channel by the device.
 #include <cmath>
+#include <cstddef>
+#include <sstream>
+#include <string>
 
 #include "host/core/cl.hpp"
 #include "volart/model.hpp"
@@ -15,11 +18,38 @@ struct ProcedureParams {
     cl_float4 shape;
     cl_float4 blobs[Procedure::kMaxBlobs];
     cl_int4 size;
-    cl_int blob_count, pad0, pad1, pad2;
+    cl_int blob_count, octaves, pad1, pad2;
+    cl_float4 noise;  // frequency, lacunarity, gain
+    cl_float4 offset;
 };
-static_assert(sizeof(ProcedureParams) == 16 * (3 + 3 + Procedure::kMaxBlobs + 1 + 1));
+static_assert(sizeof(ProcedureParams) == 16 * (3 + 3 + Procedure::kMaxBlobs + 1 + 1 + 2));
+static_assert(offsetof(ProcedureParams, noise) == 16 * (3 + 3 + Procedure::kMaxBlobs + 2));
 
 bool Finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+std::string Str(float v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+}
+
+// The noise kinds: frequency and offset always, the octave parameters for the sums.
+void CheckNoise(const Procedure& p, const char* name, bool sums) {
+    const std::string what = std::string(name) + " procedure: ";
+    if (!std::isfinite(p.frequency) || !(p.frequency > 0.0f))
+        throw InvalidArgument(what + "frequency must be finite and > 0, got " + Str(p.frequency));
+    if (!Finite(p.offset)) throw InvalidArgument(what + "offset must be finite");
+    if (!sums) return;
+    if (p.octaves < 1 || p.octaves > Procedure::kMaxOctaves) {
+        throw InvalidArgument(what + "octaves must be 1 to " +
+                              std::to_string(Procedure::kMaxOctaves) + ", got " +
+                              std::to_string(p.octaves));
+    }
+    if (!std::isfinite(p.lacunarity) || !(p.lacunarity > 0.0f))
+        throw InvalidArgument(what + "lacunarity must be finite and > 0, got " + Str(p.lacunarity));
+    if (!std::isfinite(p.gain) || !(p.gain > 0.0f))
+        throw InvalidArgument(what + "gain must be finite and > 0, got " + Str(p.gain));
+}
 
 int ProcedureId(const Procedure& p) {
     switch (p.kind) {
@@ -47,6 +77,15 @@ int ProcedureId(const Procedure& p) {
                 }
             }
             return 2;
+        case Procedure::Kind::kNoise:
+            CheckNoise(p, "noise", false);
+            return 3;
+        case Procedure::Kind::kFbm:
+            CheckNoise(p, "fbm", true);
+            return 4;
+        case Procedure::Kind::kTurbulence:
+            CheckNoise(p, "turbulence", true);
+            return 5;
     }
     throw InvalidArgument("unknown procedure kind");
 }
@@ -66,11 +105,22 @@ void Generate(Volume& volume, const Procedure& procedure, const std::string& cha
         params.blobs[i] = detail::Float4(procedure.blobs[i]);
     params.size = detail::Int4(volume.geometry().size);
     params.blob_count = cl_int(procedure.blobs.size());
+    params.octaves = procedure.octaves;
+    params.noise = cl_float4{{procedure.frequency, procedure.lacunarity, procedure.gain, 0.0f}};
+    params.offset = detail::Float4(procedure.offset);
     if (!volume.HasChannel(channel)) volume.AddChannel(channel);
-    detail::Kernel(volume.context(), "model/procedural", "procedural_field",
-                   "-DPROCEDURE=" + std::to_string(id))
+    const glm::ivec3 size = volume.geometry().size;
+    const std::string options = "-DPROCEDURE=" + std::to_string(id);
+    if (id >= 3 && volume.context().device().type == "cpu") {
+        // 16 voxels of a row per work-item: explicit float16 code (noise.clh explains why).
+        detail::Kernel(volume.context(), "model/procedural", "procedural_noise_rows", options)
+            .Args(volume.channel(channel), params)
+            .Launch3D({(size.x + 15) / 16, size.y, size.z}, {4, 4, 1});
+        return;
+    }
+    detail::Kernel(volume.context(), "model/procedural", "procedural_field", options)
         .Args(volume.channel(channel), params)
-        .Launch3D(volume.geometry().size);
+        .Launch3D(size);
 }
 
 }  // namespace volart

@@ -1,4 +1,4 @@
-// Brick min/max (cached per channel) and the per-render skip maps for empty-space skipping.
+// Brick min/max (cached per channel), occupancy and skip maps for empty-space skipping.
 #include "host/render/occupancy.hpp"
 
 #include "host/core/cl.hpp"
@@ -17,8 +17,10 @@ int BrickTotal(const Volume& volume) {
     return b.x * b.y * b.z;
 }
 
+}  // namespace
+
 // Three separable passes turn 0 / kSkipCap occupancy into capped Chebyshev distances.
-Buffer SkipDistance(const Volume& volume, Buffer occupancy) {
+Buffer SkipMap(const Volume& volume, Buffer occupancy) {
     Context& context = volume.context();
     const glm::ivec3 bricks = BrickCounts(volume.geometry().size);
     Buffer other = context.Allocate(occupancy.bytes());
@@ -30,8 +32,6 @@ Buffer SkipDistance(const Volume& volume, Buffer occupancy) {
     }
     return occupancy;
 }
-
-}  // namespace
 
 glm::ivec3 BrickCounts(glm::ivec3 size) { return (size + kBrickSize - 1) / kBrickSize; }
 
@@ -46,8 +46,8 @@ const Buffer& BrickMinMax(const Volume& volume, const std::string& channel) {
     return volume.StoreDerived(channel, kMinMaxKey, std::move(minmax));
 }
 
-Buffer SkipMapFromTable(const Volume& volume, const std::string& channel,
-                        const DeviceTransferFunction& tf) {
+Buffer OccupancyFromTable(const Volume& volume, const std::string& channel,
+                          const DeviceTransferFunction& tf) {
     const Buffer& minmax = BrickMinMax(volume, channel);
     const int count = BrickTotal(volume);
     Buffer occupancy = volume.context().Allocate(std::size_t(count));
@@ -55,17 +55,24 @@ Buffer SkipMapFromTable(const Volume& volume, const std::string& channel,
         .Args(minmax, cl_int(count), tf.nonzero_before(), cl_int(DeviceTransferFunction::kTableSize),
               tf.lo(), tf.inv_range(), occupancy)
         .Launch1D(std::size_t(count), 64);
-    return SkipDistance(volume, std::move(occupancy));
+    return occupancy;
 }
 
-Buffer SkipMapFromRange(const Volume& volume, const std::string& channel, float lo, float hi) {
+Buffer OccupancyFromRange(const Volume& volume, const std::string& channel, float lo, float hi) {
     const Buffer& minmax = BrickMinMax(volume, channel);
     const int count = BrickTotal(volume);
     Buffer occupancy = volume.context().Allocate(std::size_t(count));
     Kernel(volume.context(), "render/occupancy", "occupancy_from_range", Options())
         .Args(minmax, cl_int(count), lo, hi, occupancy)
         .Launch1D(std::size_t(count), 64);
-    return SkipDistance(volume, std::move(occupancy));
+    return occupancy;
+}
+
+void UniteOccupancy(const Volume& volume, Buffer& into, const Buffer& other) {
+    const int count = BrickTotal(volume);
+    Kernel(volume.context(), "render/occupancy", "occupancy_union", Options())
+        .Args(into, other, cl_int(count))
+        .Launch1D(std::size_t(count), 64);
 }
 
 }  // namespace volart::detail

@@ -20,12 +20,17 @@ glm::ivec3 BrickCounts(glm::ivec3 size);
 // until the channel is written again.
 const Buffer& BrickMinMax(const Volume& volume, const std::string& channel);
 
-// Skip maps, one byte per brick: 0 where the brick can contribute, else k >= 1 such that every
-// brick within k - 1 of it (Chebyshev distance) is empty too; k is capped at kSkipCap.
-// From the bricks where `tf` is non-zero somewhere in the value range:
-Buffer SkipMapFromTable(const Volume& volume, const std::string& channel,
-                        const DeviceTransferFunction& tf);
+// Occupancy maps, one byte per brick: 0 where the brick can contribute, kSkipCap where not.
+// From the bricks where `tf` is non-zero somewhere in the brick's value range:
+Buffer OccupancyFromTable(const Volume& volume, const std::string& channel,
+                          const DeviceTransferFunction& tf);
 // From the bricks whose value range meets [lo, hi]:
-Buffer SkipMapFromRange(const Volume& volume, const std::string& channel, float lo, float hi);
+Buffer OccupancyFromRange(const Volume& volume, const std::string& channel, float lo, float hi);
+// Marks in `into` the bricks occupied in `other` too.
+void UniteOccupancy(const Volume& volume, Buffer& into, const Buffer& other);
+
+// The skip map of an occupancy map: 0 where the brick can contribute, else k >= 1 such that every
+// brick within k - 1 of it (Chebyshev distance) is empty too; k is capped at kSkipCap.
+Buffer SkipMap(const Volume& volume, Buffer occupancy);
 
 }  // namespace volart::detail

@@ -5,6 +5,8 @@
 #include <limits>
 #include <sstream>
 
+#include <glm/gtc/matrix_access.hpp>
+
 #include "host/core/cl.hpp"
 #include "host/render/gradient.hpp"
 #include "host/render/occupancy.hpp"
@@ -33,6 +35,14 @@ struct RenderParams {
     cl_int jitter, pad0, pad1, pad2;
 };
 static_assert(sizeof(RenderParams) == 16 * (2 * RenderSettings::kMaxLights + 2 + 4 + 6 + 2 + 2 + 4));
+
+// Must match HypertextureParams in kernels/render/hypertexture.clh.
+struct HypertextureParams {
+    cl_float4 shape, ramp, up, inner, outer, grow;
+    cl_int octaves, pad0, pad1, pad2;
+    cl_float noise_gain, voxel, pad3, pad4;
+};
+static_assert(sizeof(HypertextureParams) == 16 * 8);
 
 bool Finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
@@ -84,6 +94,33 @@ void Validate(const Volume& volume, const DeviceTransferFunction* tf, const Came
     if (s.mode == RenderMode::kDvr && s.classification == Classification::kPost)
         Require(tf != nullptr, "DVR with per-sample classification needs a transfer function");
     volume.channel("geo");  // throws naming the channels if missing
+    const Hypertexture& h = s.hypertexture;
+    if (h.kind != Hypertexture::Kind::kNone) {
+        Require(s.mode == RenderMode::kDvr, "hypertexture needs mode DVR");
+        Require(volume.HasChannel(h.distance_channel),
+                "hypertexture needs the distance channel '" + h.distance_channel +
+                    "' (make it with DistanceVolume, signed, surface mode)");
+        Require(std::isfinite(h.reach) && h.reach > 0, "hypertexture reach must be positive");
+        Require(std::isfinite(h.frequency) && h.frequency > 0,
+                "hypertexture frequency must be positive");
+        Require(h.octaves >= 1 && h.octaves <= 16, "hypertexture octaves must be 1 to 16");
+        Require(std::isfinite(h.lacunarity) && h.lacunarity > 0 && std::isfinite(h.noise_gain) &&
+                    h.noise_gain > 0,
+                "hypertexture lacunarity and noise_gain must be positive");
+        Require(std::isfinite(h.amplitude) && h.amplitude >= 0,
+                "hypertexture amplitude must be finite and >= 0");
+        Require(h.bias > 0 && h.bias < 1 && h.gain > 0 && h.gain < 1,
+                "hypertexture bias and gain must be in (0, 1)");
+        Require(h.density >= 0 && h.density <= 1, "hypertexture density must be in [0, 1]");
+        Require(std::isfinite(h.displacement) && h.displacement >= 0,
+                "hypertexture displacement must be finite and >= 0");
+        Require(Finite(h.up) && glm::length(h.up) > 1e-12f, "hypertexture up must be non-zero");
+        Require(Finite(h.color_inner) && Finite(h.color_outer), "hypertexture colours must be finite");
+        // The grown box is marched sample by sample beyond the grid: keep it bounded.
+        const Bounds b = volume.WorldBounds();
+        Require(h.reach * (1 + h.amplitude) + h.displacement <= 4.0f * glm::length(b.Extent()),
+                "hypertexture reach plus displacement exceeds four times the volume's size");
+    }
     if (s.mode == RenderMode::kDvr && s.classification == Classification::kPre) {
         for (const char* c : {"opacity", "red", "green", "blue"}) {
             if (!volume.HasChannel(c)) {
@@ -165,15 +202,25 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     const bool pre = s.mode == RenderMode::kDvr && s.classification == Classification::kPre;
     // Which bricks can contribute: from the transfer function (DVR), the iso-value, or the
     // classified opacity; MIP reads the brick maxima directly.
-    Buffer skip;
+    const Hypertexture& ht = s.hypertexture;
+    const bool hyper = ht.kind != Hypertexture::Kind::kNone;
+    // How far beyond the surface the hypertexture can be non-zero.
+    const float hyper_margin = ht.reach * (1.0f + ht.amplitude) + ht.displacement;
+    Buffer occupancy;
     if (s.mode == RenderMode::kDvr && pre) {
-        skip = detail::SkipMapFromRange(volume, "opacity", std::numeric_limits<float>::min(),
-                                              std::numeric_limits<float>::infinity());
+        occupancy = detail::OccupancyFromRange(volume, "opacity", std::numeric_limits<float>::min(),
+                                               std::numeric_limits<float>::infinity());
     } else if (s.mode == RenderMode::kDvr) {
-        skip = detail::SkipMapFromTable(volume, "geo", *tf);
+        occupancy = detail::OccupancyFromTable(volume, "geo", *tf);
     } else if (s.mode == RenderMode::kIso) {
-        skip = detail::SkipMapFromRange(volume, "geo", s.iso, s.iso);
+        occupancy = detail::OccupancyFromRange(volume, "geo", s.iso, s.iso);
     }
+    if (hyper) {
+        const Buffer near = detail::OccupancyFromRange(
+            volume, ht.distance_channel, -std::numeric_limits<float>::infinity(), hyper_margin);
+        detail::UniteOccupancy(volume, occupancy, near);
+    }
+    const Buffer skip = occupancy.empty() ? Buffer() : detail::SkipMap(volume, std::move(occupancy));
     const Buffer& minmax = detail::BrickMinMax(volume, "geo");
     // DVR looks opacities up from a table corrected for this render's step.
     Buffer step_table;
@@ -194,7 +241,8 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     std::ostringstream options;
     options << "-DBRICK=" << detail::kBrickSize << " -DMODE=" << int(s.mode) << " -DPRE_CLASSIFIED=" << (pre ? 1 : 0)
             << " -DHAS_LUT=" << (tf ? 1 : 0) << " -DSHADING=" << (s.shading ? 1 : 0)
-            << " -DBUFFERS=" << mask << " -DGRADIENT_VOLUME=" << (gradient_volume ? 1 : 0) << " -DPERSPECTIVE="
+            << " -DBUFFERS=" << mask << " -DGRADIENT_VOLUME=" << (gradient_volume ? 1 : 0)
+            << " -DHYPERTEXTURE=" << (hyper ? int(ht.kind) : 0) << " -DPERSPECTIVE="
             << (camera.projection == Camera::Projection::kPerspective ? 1 : 0);
 
     // Unused arguments are bound to a buffer that is never read, since OpenCL 1.2 has no null
@@ -206,14 +254,34 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     const Buffer& red = pre ? volume.channel("red") : geo;
     const Buffer& green = pre ? volume.channel("green") : geo;
     const Buffer& blue = pre ? volume.channel("blue") : geo;
-    detail::Kernel(context, "render/raycast", "raycast", options.str())
+    detail::Kernel kernel(context, "render/raycast", "raycast", options.str());
+    kernel
         .Args(geo, opacity, red, green, blue,
               !step_table.empty() ? step_table : tf ? tf->table() : geo, p, color,
               or_color(BufferKind::kDepth), or_color(BufferKind::kNormal),
               or_color(BufferKind::kShade), or_color(BufferKind::kMask),
               or_color(BufferKind::kSamples), skip.empty() ? minmax : skip, minmax,
               gradients)
-        .Launch2D(std::size_t(s.width), std::size_t(s.height), 8, 8);
+;
+    if (hyper) {
+        HypertextureParams h{};
+        h.shape = cl_float4{{ht.reach, ht.frequency, ht.amplitude, ht.density}};
+        h.ramp = cl_float4{{ht.bias, ht.gain, ht.displacement, ht.lacunarity}};
+        h.up = detail::Float4(glm::normalize(ht.up));
+        h.inner = detail::Float4(ht.color_inner);
+        h.outer = detail::Float4(ht.color_outer);
+        // The margin in index units per axis: world length times the length of each row of
+        // world -> index.
+        const glm::mat3 lin(w2i);
+        h.grow = detail::Float4(hyper_margin * glm::vec3(glm::length(glm::row(lin, 0)),
+                                                         glm::length(glm::row(lin, 1)),
+                                                         glm::length(glm::row(lin, 2))));
+        h.octaves = ht.octaves;
+        h.noise_gain = ht.noise_gain;
+        h.voxel = voxel;
+        kernel.Args(volume.channel(ht.distance_channel), h);
+    }
+    kernel.Launch2D(std::size_t(s.width), std::size_t(s.height), 8, 8);
     return out;
 }
 

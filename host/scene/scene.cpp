@@ -164,9 +164,13 @@ VolumeSource ParseSource(const Node& n, const std::filesystem::path& base_dir) {
     }
     if (!n.Has("procedure")) n.Fail("a volume needs 'file' or 'procedure'");
     Procedure p;
-    p.kind = n.At("procedure").Choice<Procedure::Kind>({{"sphere", Procedure::Kind::kSphere},
-                                                         {"torus", Procedure::Kind::kTorus},
-                                                         {"blobs", Procedure::Kind::kBlobs}});
+    using K = Procedure::Kind;
+    p.kind = n.At("procedure").Choice<K>({{"sphere", K::kSphere},
+                                          {"torus", K::kTorus},
+                                          {"blobs", K::kBlobs},
+                                          {"noise", K::kNoise},
+                                          {"fbm", K::kFbm},
+                                          {"turbulence", K::kTurbulence}});
     switch (p.kind) {
         case Procedure::Kind::kSphere:
             n.Object({"procedure", "size", "spacing", "origin", "center", "radius"});
@@ -194,6 +198,21 @@ VolumeSource ParseSource(const Node& n, const std::filesystem::path& base_dir) {
             }
             break;
         }
+        case Procedure::Kind::kNoise:
+        case Procedure::Kind::kFbm:
+        case Procedure::Kind::kTurbulence:
+            if (p.kind == Procedure::Kind::kNoise) {
+                n.Object({"procedure", "size", "spacing", "origin", "frequency", "offset"});
+            } else {
+                n.Object({"procedure", "size", "spacing", "origin", "frequency", "offset", "octaves",
+                          "lacunarity", "gain"});
+                if (auto v = n.Get("octaves")) p.octaves = v->Int(1, Procedure::kMaxOctaves);
+                if (auto v = n.Get("lacunarity")) p.lacunarity = v->Float(1e-3, 1e3);
+                if (auto v = n.Get("gain")) p.gain = v->Float(1e-6, 1e3);
+            }
+            if (auto v = n.Get("frequency")) p.frequency = v->Float(1e-9, 1e9);
+            if (auto v = n.Get("offset")) p.offset = v->Vec<3>();
+            break;
     }
     if (auto c = n.Get("center")) p.center = c->Vec<3>();
     src.geometry = ParseGeometry(n);
@@ -258,17 +277,58 @@ glm::mat4 ParseTransform(const Node& n) {
 
 FilterSpec ParseFilter(const Node& n) {
     FilterSpec f;
-    f.kind = n.At("type").Choice<FilterSpec::Kind>({{"lookup", FilterSpec::Kind::kLookup}});
-    n.Object({"type", "transfer_function", "source"});
-    f.transfer_function = n.At("transfer_function").String();
+    f.kind = n.At("type").Choice<FilterSpec::Kind>(
+        {{"lookup", FilterSpec::Kind::kLookup}, {"distance", FilterSpec::Kind::kDistance}});
+    if (f.kind == FilterSpec::Kind::kLookup) {
+        n.Object({"type", "transfer_function", "source"});
+        f.transfer_function = n.At("transfer_function").String();
+    } else {
+        n.Object({"type", "iso", "mode", "signed", "source", "output"});
+        f.distance.iso = n.At("iso").Float();
+        if (auto m = n.Get("mode"))
+            f.distance.mode = m->Choice<DistanceMode>(
+                {{"surface", DistanceMode::kSurface}, {"voxel", DistanceMode::kVoxel}});
+        f.distance.signed_distance = true;  // hypertextures need the inside
+        if (auto v = n.Get("signed")) f.distance.signed_distance = v->Bool();
+        if (auto v = n.Get("output")) f.output = v->String();
+        if (f.output.empty()) n.At("output").Fail("expected a channel name");
+    }
     if (auto s = n.Get("source")) f.source = s->String();
     return f;
+}
+
+Hypertexture ParseHypertexture(const Node& n) {
+    n.Object({"kind", "distance", "reach", "frequency", "octaves", "lacunarity", "noise_gain",
+              "amplitude", "bias", "gain", "density", "displacement", "up", "color_inner",
+              "color_outer"});
+    Hypertexture h;
+    h.kind = n.At("kind").Choice<Hypertexture::Kind>({{"shell", Hypertexture::Kind::kShell},
+                                                      {"melt", Hypertexture::Kind::kMelt},
+                                                      {"fire", Hypertexture::Kind::kFire}});
+    if (auto v = n.Get("distance")) h.distance_channel = v->String();
+    if (auto v = n.Get("reach")) h.reach = v->Float(1e-6, 1e6);
+    if (auto v = n.Get("frequency")) h.frequency = v->Float(1e-9, 1e6);
+    if (auto v = n.Get("octaves")) h.octaves = v->Int(1, 16);
+    if (auto v = n.Get("lacunarity")) h.lacunarity = v->Float(1e-3, 100);
+    if (auto v = n.Get("noise_gain")) h.noise_gain = v->Float(1e-3, 10);
+    if (auto v = n.Get("amplitude")) h.amplitude = v->Float(0, 100);
+    if (auto v = n.Get("bias")) h.bias = v->Float(1e-3, 0.999);
+    if (auto v = n.Get("gain")) h.gain = v->Float(1e-3, 0.999);
+    if (auto v = n.Get("density")) h.density = v->Float(0, 1);
+    if (auto v = n.Get("displacement")) h.displacement = v->Float(0, 1e6);
+    if (auto v = n.Get("up")) {
+        h.up = v->Vec<3>();
+        if (glm::length(h.up) == 0.0f) v->Fail("must be non-zero");
+    }
+    if (auto v = n.Get("color_inner")) h.color_inner = v->Color();
+    if (auto v = n.Get("color_outer")) h.color_outer = v->Color();
+    return h;
 }
 
 void ParseRender(const Node& n, Scene& scene) {
     n.Object({"object", "transfer_function", "mode", "classification", "width", "height", "step",
               "iso", "shading", "jitter", "seed", "background", "early_termination",
-              "depth_threshold", "surface_color", "material", "buffers"});
+              "depth_threshold", "surface_color", "material", "buffers", "hypertexture"});
     RenderSettings& s = scene.settings;
     scene.render_object = n.At("object").String();
     if (auto v = n.Get("transfer_function")) scene.render_transfer_function = v->String();
@@ -296,6 +356,10 @@ void ParseRender(const Node& n, Scene& scene) {
         if (auto v = m->Get("diffuse")) s.material.diffuse = v->Float(0, 100);
         if (auto v = m->Get("specular")) s.material.specular = v->Float(0, 100);
         if (auto v = m->Get("shininess")) s.material.shininess = v->Float(1, 10000);
+    }
+    if (auto h = n.Get("hypertexture")) {
+        s.hypertexture = ParseHypertexture(*h);
+        if (s.mode != RenderMode::kDvr) h->Fail("hypertextures need mode 'dvr'");
     }
     if (auto b = n.Get("buffers")) {
         s.buffers.clear();
@@ -372,7 +436,8 @@ void CheckReferences(const Node& root, const Scene& scene) {
         if (!scene.volumes.count(obj.volume))
             root.At("objects").At(name).At("volume").Fail("no volume named '" + obj.volume + "'");
         for (std::size_t i = 0; i < obj.filters.size(); ++i) {
-            if (!scene.transfer_functions.count(obj.filters[i].transfer_function)) {
+            if (obj.filters[i].kind == FilterSpec::Kind::kLookup &&
+                !scene.transfer_functions.count(obj.filters[i].transfer_function)) {
                 root.At("objects").At(name).At("filters").Array()[i].At("transfer_function").Fail(
                     "no transfer function named '" + obj.filters[i].transfer_function + "'");
             }
@@ -390,6 +455,17 @@ void CheckReferences(const Node& root, const Scene& scene) {
         scene.settings.classification == Classification::kPost &&
         scene.render_transfer_function.empty()) {
         render.Fail("DVR with post-classification needs 'transfer_function'");
+    }
+    if (scene.settings.hypertexture.kind != Hypertexture::Kind::kNone) {
+        bool made = false;
+        for (const auto& f : scene.objects.at(scene.render_object).filters)
+            made = made || (f.kind == FilterSpec::Kind::kDistance &&
+                            f.output == scene.settings.hypertexture.distance_channel);
+        if (!made) {
+            render.At("hypertexture").Fail(
+                "needs a 'distance' filter on the rendered object writing channel '" +
+                scene.settings.hypertexture.distance_channel + "'");
+        }
     }
     if (scene.settings.mode == RenderMode::kMip && scene.render_transfer_function.empty()) {
         render.Fail("MIP needs 'transfer_function' to map the maximum to colour and opacity");
@@ -553,7 +629,12 @@ ImageBuffers RenderScene(Context& context, const Scene& scene) {
     };
     for (const FilterSpec& f : obj.filters) {
         switch (f.kind) {
-            case FilterSpec::Kind::kLookup: Classify(*volume, table(f.transfer_function), f.source); break;
+            case FilterSpec::Kind::kLookup:
+                Classify(*volume, table(f.transfer_function), f.source);
+                break;
+            case FilterSpec::Kind::kDistance:
+                DistanceVolume(*volume, f.distance, f.source, f.output);
+                break;
         }
     }
     Camera camera = scene.camera.camera;

@@ -23,6 +23,10 @@ struct Procedure {
         kSphere,  // radius - |p - center|: positive inside, 0 on the sphere (world units)
         kTorus,   // minor - distance to the ring of radius `major` around `axis` through `center`
         kBlobs,   // sum of exp(-|p - c_i|^2 / r_i^2) over the blobs (c_i, r_i): a metaball density
+        // The noise family (kernels/common/noise.clh), at q = frequency * p + offset:
+        kNoise,       // Perlin's improved noise (2002) at q, within about +-1.04
+        kFbm,         // fBm: sum over i < octaves of gain^i * noise(q * lacunarity^i)
+        kTurbulence,  // the same sum of |noise(q * lacunarity^i)|
     };
     Kind kind = Kind::kSphere;
     glm::vec3 center{0.0f};
@@ -32,10 +36,18 @@ struct Procedure {
     glm::vec3 axis{0, 0, 1};   // torus axis
     std::vector<glm::vec4> blobs;  // (x, y, z, radius), at most kMaxBlobs
     static constexpr int kMaxBlobs = 32;
+    float frequency = 1.0f;   // noise kinds: scales p (finite, > 0)
+    glm::vec3 offset{0.0f};   // noise kinds: added after scaling, shifts the pattern
+    int octaves = 4;          // fbm, turbulence: 1 to kMaxOctaves
+    float lacunarity = 2.0f;  // fbm, turbulence: frequency ratio of octaves (finite, > 0)
+    float gain = 0.5f;        // fbm, turbulence: amplitude ratio of octaves (finite, > 0)
+    static constexpr int kMaxOctaves = 16;
 };
 
 // Fills channel `channel` of `volume` with `procedure` (created if missing). Throws InvalidArgument
-// for impossible parameters (non-positive radii, no blobs, too many blobs, zero axis).
+// for impossible parameters (non-positive radii, no blobs, too many blobs, zero axis; for the noise
+// kinds a frequency, lacunarity or gain that is not finite and > 0, a non-finite offset, or octaves
+// outside 1..kMaxOctaves), naming the parameter.
 void Generate(Volume& volume, const Procedure& procedure, const std::string& channel = "geo");
 
 // Trilinear samples of channel `channel` at world points (clamped to the grid's edge), and gradients

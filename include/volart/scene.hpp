@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "volart/distance.hpp"
 #include "volart/image.hpp"
 #include "volart/model.hpp"
 #include "volart/render.hpp"
@@ -22,12 +23,15 @@ struct VolumeSource {
     VolumeGeometry geometry;
 };
 
-// One modelling filter of an object's chain. Only f_lookup exists so far; later passes add kinds.
+// One modelling filter of an object's chain: f_lookup (classification) or f_distvol (a distance
+// volume, e.g. for hypertextures).
 struct FilterSpec {
-    enum class Kind { kLookup };
+    enum class Kind { kLookup, kDistance };
     Kind kind = Kind::kLookup;
     std::string transfer_function;  // kLookup: name in Scene::transfer_functions
-    std::string source = "geo";     // kLookup: channel classified
+    std::string source = "geo";     // the channel read
+    DistanceOptions distance;       // kDistance
+    std::string output = "distance";  // kDistance: the channel written
 };
 
 struct ObjectSpec {

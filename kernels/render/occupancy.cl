@@ -76,3 +76,10 @@ __kernel void skip_distance(__global const uchar* in, int4 bricks, int axis, int
     }
     out[i] = (uchar)best;
 }
+
+// A brick is occupied when it is occupied in either map (0 is occupied).
+__kernel void occupancy_union(__global uchar* into, __global const uchar* other, int count) {
+    const int i = get_global_id(0);
+    if (i >= count) return;
+    into[i] = min(into[i], other[i]);
+}

@@ -6,6 +6,7 @@
 //   BUFFERS         bit mask of the optional image buffers to write (colour is always written)
 //   GRADIENT_VOLUME 1: gradients interpolated from a precomputed gradient volume (gradient.cl),
 //                   0: computed from the grid; the two are the same function
+//   HYPERTEXTURE    0 none, else the hypertexture kind (hypertexture.clh), DVR only
 // Rays are generated in world space, clipped to the grid's box in index space (voxel centres at
 // integers, the box at -0.5 .. n - 0.5), and marched with a world-space step, so depth is a world
 // distance and anisotropic spacing and the object's transform are honoured. Rays leap over bricks
@@ -15,6 +16,9 @@
 #include "common/transfer.clh"
 #include "common/random.clh"
 #include "common/shading.clh"
+#if HYPERTEXTURE
+#include "render/hypertexture.clh"
+#endif
 
 #define BUF_DEPTH 1
 #define BUF_NORMAL 2
@@ -83,20 +87,24 @@ inline float leap(float t, float t_start, float dt, float3 o, float3 d, int3 b, 
     return fmax(t, t_start + (ceil((exit - t_start) / dt) - 1.0f) * dt);
 }
 
-// Unit world-space normal at index point p, facing the viewer (towards -dir); 0 where flat.
-inline float3 surface_normal(__global const float* geo, __global const float4* gradients,
-                             const RenderParams* P, float3 p, float3 dir) {
-#if GRADIENT_VOLUME
-    const float3 gi = sample_trilinear4(gradients, P->size, p).xyz;
-#else
-    const float3 gi = gradient_central(geo, P->size, p);
-#endif
+// Unit world-space normal along an index-space gradient gi, facing the viewer; 0 where flat.
+inline float3 facing_normal(const RenderParams* P, float3 gi, float3 dir) {
     const float3 gw = affine_vector(P->grad_to_world[0], P->grad_to_world[1],
                                     P->grad_to_world[2], gi);
     const float len = length(gw);
     if (!(len > 1e-20f)) return (float3)(0.0f);
-    float3 n = -gw / len;  // from dense towards sparse: outwards
+    const float3 n = gw / len;
     return dot(n, dir) > 0.0f ? -n : n;
+}
+
+// The normal of the data at index point p.
+inline float3 surface_normal(__global const float* geo, __global const float4* gradients,
+                             const RenderParams* P, float3 p, float3 dir) {
+#if GRADIENT_VOLUME
+    return facing_normal(P, sample_trilinear4(gradients, P->size, p).xyz, dir);
+#else
+    return facing_normal(P, gradient_central(geo, P->size, p), dir);
+#endif
 }
 
 inline Shaded shade_sample(const RenderParams* P, __private const float3* half_vec, float3 base,
@@ -139,7 +147,11 @@ __kernel void raycast(__global const float* geo, __global const float* opacity,
                       __global float* depth_out, __global float* normal_out,
                       __global float* shade_out, __global float* mask_out,
                       __global float* samples_out, __global const uchar* skip,
-                      __global const float2* brick_minmax, __global const float4* gradients) {
+                      __global const float2* brick_minmax, __global const float4* gradients
+#if HYPERTEXTURE
+                      , __global const float* distance, const HypertextureParams hyper
+#endif
+                      ) {
     const int px = get_global_id(0);
     const int py = get_global_id(1);
     const RenderParams* P = &params;
@@ -158,8 +170,13 @@ __kernel void raycast(__global const float* geo, __global const float* opacity,
 #endif
     const float3 o_i = affine_point(P->w2i[0], P->w2i[1], P->w2i[2], origin);
     const float3 d_i = affine_vector(P->w2i[0], P->w2i[1], P->w2i[2], dir);
-    const float2 span = intersect_box(o_i, d_i, (float3)(-0.5f),
-                                      convert_float3(P->size.xyz) - 0.5f);
+#if HYPERTEXTURE
+    const float3 grow = hyper.grow.xyz;  // the effect reaches beyond the grid
+#else
+    const float3 grow = (float3)(0.0f);
+#endif
+    const float2 span = intersect_box(o_i, d_i, (float3)(-0.5f) - grow,
+                                      convert_float3(P->size.xyz) - 0.5f + grow);
     float3 half_vec[VOLART_MAX_LIGHTS];
     ray_half_vectors(-dir, P->light_vec, P->light_count, half_vec);
     const float t_near = fmax(span.x, 0.0f);
@@ -182,7 +199,14 @@ __kernel void raycast(__global const float* geo, __global const float* opacity,
         bool opaque = false;
         while (t <= t_far && !opaque) {
             const int3 b = brick_of(o_i + t * d_i, P->size, P->bricks);
+#if HYPERTEXTURE
+            // Beyond the grid (in the grown box) only the hypertexture lives: never skip there.
+            const float3 q = o_i + t * d_i;
+            const bool beyond = any(q < (float3)(-0.5f)) || any(q > convert_float3(P->size.xyz) - 0.5f);
+            const int k = beyond ? 0 : skip[brick_index(b, P->bricks)];
+#else
             const int k = skip[brick_index(b, P->bricks)];
+#endif
             if (k) {
                 t = leap(t, t_start, dt, o_i, d_i, b, k, P->bricks) + dt;
                 continue;
@@ -190,28 +214,63 @@ __kernel void raycast(__global const float* geo, __global const float* opacity,
             const float t_end = fmin(cube_exit(o_i, d_i, b, 1, P->bricks), t_far);
             do {
                 const float3 p = o_i + t * d_i;
-                const float4 c = classify_sample(geo, opacity, red, green, blue, lut, P, p);
+                const float3 x = origin + t * dir;
+                float4 c = classify_sample(geo, opacity, red, green, blue, lut, P, p);
                 ++samples;
-                if (c.w > 0.0f) {
-                    const float a = c.w;
+#if HYPERTEXTURE
+                if (any(p < (float3)(-0.5f)) || any(p > convert_float3(P->size.xyz) - 0.5f))
+                    c = (float4)(0.0f);  // no data beyond the grid
+                float ramp;
+                const float density = ht_density(distance, P->size, P->w2i[0], P->w2i[1],
+                                                 P->w2i[2], &hyper, x, &ramp);
+                // Opacity of `step` voxels of this density; native exp2/log2 as a power is dear.
+                const float a_h = density > 0.0f
+                    ? 1.0f - native_exp2(P->opacity_exponent *
+                                         native_log2(1.0f - fmin(density * hyper.shape.w, 0.999f)))
+                    : 0.0f;
+#else
+                const float a_h = 0.0f;
+#endif
+                if (c.w > 0.0f || a_h > 0.0f) {
+                    const float a = 1.0f - (1.0f - c.w) * (1.0f - a_h);
                     const bool crossing =
                         isinf(depth) && acc.w + (1.0f - acc.w) * a >= P->depth_threshold;
-                    float3 rgb = c.xyz;
 #if SHADING
                     const bool need_normal = true;
 #else
                     const bool need_normal = crossing && (BUFFERS & (BUF_NORMAL | BUF_SHADE));
 #endif
-                    if (need_normal) {
-                        const float3 n = surface_normal(geo, gradients, P, p, dir);
-                        const Shaded s = shade_sample(P, half_vec, c.xyz, n, dir, origin + t * dir);
+                    float3 rgb = c.xyz;
+                    float3 n = (float3)(0.0f);
+                    float intensity = 1.0f;
+                    if (need_normal && c.w > 0.0f) {
+                        n = surface_normal(geo, gradients, P, p, dir);
+                        const Shaded s = shade_sample(P, half_vec, c.xyz, n, dir, x);
                         rgb = s.color;
-                        if (crossing) {
-                            normal = n;
-                            shade = s.intensity;
-                        }
+                        intensity = s.intensity;
                     }
-                    if (crossing) depth = t;
+#if HYPERTEXTURE
+                    if (a_h > 0.0f) {
+                        // The hypertexture is shaded with the normal of the distance field.
+                        float3 rgb_h = mix(hyper.inner.xyz, hyper.outer.xyz, clamp(ramp, 0.0f, 1.0f));
+                        float3 n_h = (float3)(0.0f);
+                        if (need_normal) {
+                            n_h = facing_normal(P, gradient_central(distance, P->size, p), dir);
+                            const Shaded s = shade_sample(P, half_vec, rgb_h, n_h, dir, x);
+                            rgb_h = s.color;
+                            if (a_h > c.w) {
+                                n = n_h;
+                                intensity = s.intensity;
+                            }
+                        }
+                        rgb = (c.w * rgb + a_h * rgb_h) / (c.w + a_h);
+                    }
+#endif
+                    if (crossing) {
+                        depth = t;
+                        normal = n;
+                        shade = intensity;
+                    }
                     acc.xyz += (1.0f - acc.w) * a * rgb;
                     acc.w += (1.0f - acc.w) * a;
                     if (acc.w >= P->early_termination) {

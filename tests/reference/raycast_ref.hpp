@@ -10,6 +10,7 @@
 
 #include <glm/glm.hpp>
 
+#include "tests/reference/noise_ref.hpp"
 #include "tests/reference/volume_ref.hpp"
 #include "volart/render.hpp"
 
@@ -21,6 +22,10 @@ struct RayImage {
     std::vector<float> depth;
     std::vector<float> normal;  // xyz
     std::vector<float> shade;
+    // 1 where a shaded sample's normal was within 1e-3 of perpendicular to the ray (two-sided
+    // lighting turns it to face the viewer, and which way it then faces is decided by rounding) or
+    // its gradient nearly vanished (its direction is then rounding too).
+    std::vector<unsigned char> ambiguous;
 };
 
 // The jitter hash of the renderer ("lowbias32"), part of its definition: same seed, same image.
@@ -44,7 +49,36 @@ struct RayInputs {
     glm::dmat4 world_to_index{1.0};
     double voxel = 1.0;  // smallest world spacing
     std::function<glm::dvec4(double)> tf;  // empty: surface colour, opacity 1
+    const Grid* distance = nullptr;        // the hypertexture's signed distance volume
 };
+
+// The hypertexture density of include/volart/render.hpp at world point x, and its ramp position.
+inline double HypertextureDensity(const RayInputs& in, const Hypertexture& h, glm::dvec3 x,
+                                  double* ramp_out) {
+    const glm::dvec3 up = glm::normalize(glm::dvec3(h.up));
+    auto fbm = [&](glm::dvec3 q) {
+        q *= double(h.frequency);
+        return ref::Fbm(q.x, q.y, q.z, h.octaves, h.lacunarity, h.noise_gain);
+    };
+    glm::dvec3 xs = x;
+    if (h.kind == Hypertexture::Kind::kMelt) {
+        const double drip = 0.5 + 0.5 * fbm(x - glm::dot(x, up) * up);
+        xs = x + up * (double(h.displacement) * drip * drip);
+    } else if (h.kind == Hypertexture::Kind::kFire) {
+        const glm::dvec3 q = x * double(h.frequency);
+        xs = x - up * (double(h.displacement) *
+                       ref::Turbulence(q.x, q.y, q.z, h.octaves, h.lacunarity, h.noise_gain));
+    }
+    const glm::dvec3 qi = glm::dvec3(in.world_to_index * glm::dvec4(xs, 1.0));
+    glm::dvec3 inside = qi;
+    for (int a = 0; a < 3; ++a) inside[a] = std::clamp(qi[a], 0.0, double(in.distance->size[a] - 1));
+    const double d = Trilinear(*in.distance, qi) + glm::length(qi - inside) * in.voxel;
+    const double s = d / h.reach;
+    *ramp_out = s;
+    if (s > 1.0 + h.amplitude) return 0.0;
+    const double ramp = std::clamp(1.0 - s + h.amplitude * fbm(x), 0.0, 1.0);
+    return ref::Gain(h.gain, ref::Bias(h.bias, ramp));
+}
 
 inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSettings& s) {
     RayImage out;
@@ -55,6 +89,8 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
     out.depth.assign(n, std::numeric_limits<float>::infinity());
     out.normal.assign(n * 3, 0.0f);
     out.shade.assign(n, 0.0f);
+    out.ambiguous.assign(n, 0);
+    std::size_t current_pixel = 0;
 
     const glm::dvec3 fwd = glm::normalize(glm::dvec3(cam.target) - glm::dvec3(cam.eye));
     const glm::dvec3 right = glm::normalize(glm::cross(fwd, glm::dvec3(cam.up)));
@@ -65,12 +101,27 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
     const glm::dmat3 lin(in.world_to_index);
     const glm::dvec3 size(in.geo.size);
     const double dt = s.step * in.voxel;
+    const Hypertexture& ht = s.hypertexture;
+    const bool hyper = ht.kind != Hypertexture::Kind::kNone;
+    // The box grown by the hypertexture's reach, in index units per axis.
+    glm::dvec3 grow(0.0);
+    if (hyper) {
+        const double margin = double(ht.reach) * (1.0 + ht.amplitude) + ht.displacement;
+        for (int a = 0; a < 3; ++a) grow[a] = margin * glm::length(glm::dvec3(lin[0][a], lin[1][a], lin[2][a]));
+    }
+    auto beyond_grid = [&](glm::dvec3 p) {
+        for (int a = 0; a < 3; ++a)
+            if (p[a] < -0.5 || p[a] > size[a] - 0.5) return true;
+        return false;
+    };
 
     auto world_gradient = [&](glm::dvec3 p) { return glm::transpose(lin) * Gradient(in.geo, p); };
     auto normal_at = [&](glm::dvec3 p, glm::dvec3 dir) {
         const glm::dvec3 g = world_gradient(p);
+        if (glm::length(g) < 1e-2) out.ambiguous[current_pixel] = 1;  // direction left to rounding
         if (glm::length(g) <= 1e-20) return glm::dvec3(0.0);
         glm::dvec3 nn = -glm::normalize(g);
+        if (std::abs(glm::dot(nn, dir)) < 1e-3) out.ambiguous[current_pixel] = 1;
         return glm::dot(nn, dir) > 0 ? -nn : nn;
     };
     auto shade = [&](glm::dvec3 base, glm::dvec3 nn, glm::dvec3 dir, glm::dvec3 x, double* intensity) {
@@ -108,6 +159,7 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
     for (int py = 0; py < s.height; ++py) {
         for (int px = 0; px < s.width; ++px) {
             const std::size_t pix = std::size_t(py) * s.width + px;
+            current_pixel = pix;
             const double u = (px + 0.5) / s.width * 2 - 1;
             const double v = 1 - (py + 0.5) / s.height * 2;
             glm::dvec3 origin = glm::dvec3(cam.eye), dir = fwd;
@@ -117,11 +169,12 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
             const glm::dvec3 di = lin * dir;
             double t0 = -1e300, t1 = 1e300;
             for (int a = 0; a < 3; ++a) {
+                const double lo = -0.5 - grow[a], hi = size[a] - 0.5 + grow[a];
                 if (std::abs(di[a]) < 1e-30) {
-                    if (oi[a] < -0.5 || oi[a] > size[a] - 0.5) t0 = 1e300;
+                    if (oi[a] < lo || oi[a] > hi) t0 = 1e300;
                     continue;
                 }
-                double ta = (-0.5 - oi[a]) / di[a], tb = (size[a] - 0.5 - oi[a]) / di[a];
+                double ta = (lo - oi[a]) / di[a], tb = (hi - oi[a]) / di[a];
                 if (ta > tb) std::swap(ta, tb);
                 t0 = std::max(t0, ta);
                 t1 = std::min(t1, tb);
@@ -135,22 +188,53 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
                 auto at = [&](double t) { return oi + t * di; };
                 if (s.mode == RenderMode::kDvr) {
                     for (double t = start; t <= t1; t += dt) {
-                        const glm::dvec4 c = classify(at(t));
-                        if (!(c.w > 0)) continue;
-                        const double a = 1 - std::pow(1 - std::min(c.w, 1.0), double(s.step));
+                        glm::dvec4 c = classify(at(t));
+                        if (hyper && beyond_grid(at(t))) c = glm::dvec4(0.0);
+                        const double a_tf = c.w > 0 ? 1 - std::pow(1 - std::min(c.w, 1.0), double(s.step)) : 0.0;
+                        double a_h = 0.0, ramp = 0.0;
+                        if (hyper) {
+                            const double density = HypertextureDensity(in, ht, origin + t * dir, &ramp);
+                            if (density > 0)
+                                a_h = 1 - std::pow(1 - std::min(density * ht.density, 0.999), double(s.step));
+                        }
+                        if (!(a_tf > 0) && !(a_h > 0)) continue;
+                        const double a = 1 - (1 - a_tf) * (1 - a_h);
                         glm::dvec3 rgb(c);
                         const bool crossing =
                             std::isinf(depth) && acc.w + (1 - acc.w) * a >= s.depth_threshold;
-                        if (s.shading || crossing) {
-                            const glm::dvec3 nn = normal_at(at(t), dir);
-                            double intensity;
+                        glm::dvec3 nn(0.0);
+                        double intensity = 1.0;
+                        const bool need_normal = s.shading || crossing;
+                        if (need_normal && a_tf > 0) {
+                            nn = normal_at(at(t), dir);
                             const glm::dvec3 shaded = shade(rgb, nn, dir, origin + t * dir, &intensity);
                             if (s.shading) rgb = shaded;
-                            if (crossing) {
-                                nrm = nn;
-                                sh = intensity;
-                                depth = t;
+                        }
+                        if (a_h > 0) {
+                            glm::dvec3 rgb_h = glm::mix(glm::dvec3(ht.color_inner), glm::dvec3(ht.color_outer),
+                                                        std::clamp(ramp, 0.0, 1.0));
+                            if (need_normal) {
+                                const glm::dvec3 g = glm::transpose(lin) * Gradient(*in.distance, at(t));
+                                glm::dvec3 nh(0.0);
+                                if (glm::length(g) > 1e-20) {
+                                    nh = glm::normalize(g);
+                                    if (std::abs(glm::dot(nh, dir)) < 1e-3) out.ambiguous[pix] = 1;
+                                    if (glm::dot(nh, dir) > 0) nh = -nh;
+                                }
+                                double ih;
+                                const glm::dvec3 shaded = shade(rgb_h, nh, dir, origin + t * dir, &ih);
+                                if (s.shading) rgb_h = shaded;
+                                if (a_h > a_tf) {
+                                    nn = nh;
+                                    intensity = ih;
+                                }
                             }
+                            rgb = (a_tf * rgb + a_h * rgb_h) / (a_tf + a_h);
+                        }
+                        if (crossing) {
+                            nrm = nn;
+                            sh = intensity;
+                            depth = t;
                         }
                         acc += glm::dvec4(rgb * ((1 - acc.w) * a), (1 - acc.w) * a);
                         if (acc.w >= s.early_termination) break;
@@ -204,6 +288,19 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
         }
     }
     return out;
+}
+
+// Sets the colour of the pixels marked ambiguous to 0 in both images, so that a comparison skips
+// them; returns how many there were (a test checks that they are rare).
+inline std::size_t BlankAmbiguous(std::vector<float>& got_color, std::vector<float>& want_color,
+                                  const RayImage& want) {
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < want.ambiguous.size(); ++i) {
+        if (!want.ambiguous[i]) continue;
+        ++count;
+        for (int c = 0; c < 4; ++c) got_color[i * 4 + c] = want_color[i * 4 + c] = 0.0f;
+    }
+    return count;
 }
 
 }  // namespace volart::ref

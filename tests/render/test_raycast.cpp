@@ -16,7 +16,7 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-// Random Gaussian bumps in [0, ~4000], faded to exactly 0 within 1.5 voxels of every face, so that
+// Random Gaussian bumps in [0, 4000), faded to exactly 0 within 1.5 voxels of every face, so that
 // where a ray enters or leaves the box cannot matter.
 std::vector<float> SmoothField(glm::ivec3 n, std::mt19937& rng) {
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
@@ -34,7 +34,10 @@ std::vector<float> SmoothField(glm::ivec3 n, std::mt19937& rng) {
                     s += 3000.0 * std::exp(-glm::dot(d, d) / (b.w * b.w));
                 }
                 const int edge = std::min({x, y, z, n.x - 1 - x, n.y - 1 - y, n.z - 1 - z});
-                v[i] = edge < 2 ? 0.0f : float(std::min(s, 4000.0) * std::min(1.0, (edge - 1) / 2.0));
+                // tanh compresses overlapping bumps into the transfer function's range without a
+                // flat plateau (whose zero gradient would leave normals to rounding).
+                v[i] = edge < 2 ? 0.0f
+                                : float(4000.0 * std::tanh(s / 4000.0) * std::min(1.0, (edge - 1) / 2.0));
             }
     return v;
 }
@@ -82,12 +85,22 @@ RenderSettings SmallSettings() {
     s.width = 37;
     s.height = 29;
     s.step = 0.5f;
+    // Early termination is a threshold: a float and a double march may stop one sample apart,
+    // which moves a pixel by up to (1 - threshold) times a sample's colour. The comparisons march
+    // to the end; "early termination changes ..." tests the threshold itself.
+    s.early_termination = 1.0f;
     s.lights = {Light{}, Light{Light::Type::kPoint, {}, {40, -30, 50}, {1.0f, 0.8f, 0.6f}, 0.5f}};
     return s;
 }
 
 void CompareImages(const ImageBuffers& got, const ref::RayImage& want, double color_tol) {
-    VOLART_CHECK_CLOSE(got.Download(BufferKind::kColor), want.color, (test::Tolerance{color_tol}));
+    // Pixels whose ray met a normal perpendicular to it are left out of the colour comparison:
+    // which side two-sided lighting lights there is decided by rounding (they must be rare).
+    std::vector<float> got_color = got.Download(BufferKind::kColor), want_color = want.color;
+    const std::size_t ambiguous = ref::BlankAmbiguous(got_color, want_color, want);
+    INFO(ambiguous << " pixels met a normal perpendicular to the ray");
+    CHECK(ambiguous <= want.ambiguous.size() / 20);
+    VOLART_CHECK_CLOSE(got_color, want_color, (test::Tolerance{color_tol}));
     // Depth, normal and shade are taken at one sample: where opacity crosses the threshold. A float
     // and a double march may cross it one step apart, so those buffers are compared where the two
     // crossing depths agree, and the disagreements must be rare and exactly one step.
@@ -168,6 +181,34 @@ TEST_CASE("DVR of a pre-classified volume matches the CPU ray marcher", "[kernel
     s.classification = Classification::kPre;
     const Camera cam = Camera::Framing(v.WorldBounds(), 120.0f, -30.0f);
     CompareImages(Render(v, nullptr, cam, s), ref::RayMarch(in, cam, s), 2e-3);
+}
+
+TEST_CASE("early termination changes a pixel by at most what the rest of the ray could add",
+          "[kernel]") {
+    VOLART_SEEDED_RNG(rng);
+    Context& ctx = test::TestContext();
+    const Scene sc = RandomScene(rng);
+    Volume v = Volume::FromHost(ctx, HostVolume::FromFloat(sc.geometry, sc.values));
+    // Dense enough that rays through the bumps reach the threshold.
+    DeviceTransferFunction table(ctx, TransferFunction({{0, {0.2f, 0.5f, 0.9f}}, {4095, {1, 0.8f, 0.3f}}},
+                                                       {{0, 0}, {300, 0}, {900, 0.6f}, {4095, 0.9f}}));
+    RenderSettings full = SmallSettings();
+    full.buffers = {BufferKind::kSamples};
+    full.material.specular = 0.0f;  // shaded colours then stay within [0, 1]
+    RenderSettings early = full;
+    early.early_termination = 0.9f;
+    const Camera cam = Camera::Framing(v.WorldBounds(), 70.0f, 30.0f);
+    const ImageBuffers a = Render(v, &table, cam, full), b = Render(v, &table, cam, early);
+    VOLART_CHECK_CLOSE(b.Download(BufferKind::kColor), a.Download(BufferKind::kColor),
+                       (test::Tolerance{0.1 + 1e-4}));
+    const auto sa = a.Download(BufferKind::kSamples), sb = b.Download(BufferKind::kSamples);
+    double total_a = 0, total_b = 0;
+    for (std::size_t i = 0; i < sa.size(); ++i) {
+        CHECK(sb[i] <= sa[i]);
+        total_a += sa[i];
+        total_b += sb[i];
+    }
+    CHECK(total_b < total_a);  // some rays stopped early
 }
 
 TEST_CASE("MIP matches the CPU ray marcher", "[kernel]") {
@@ -343,6 +384,7 @@ TEST_CASE("impossible render settings are rejected before any device work", "[er
     bad([](RenderSettings&, Camera& c) { c.up = c.target - c.eye; }, "up is parallel");
     bad([](RenderSettings& s, Camera&) { s.classification = Classification::kPre; },
         "run Classify on the volume first");
-    CHECK_THROWS_WITH(Render(v, nullptr, cam, RenderSettings{}), Contains("needs a transfer function"));
+    const RenderSettings defaults;
+    CHECK_THROWS_WITH(Render(v, nullptr, cam, defaults), Contains("needs a transfer function"));
     CHECK(ctx.stats().kernel_launches == launches);
 }

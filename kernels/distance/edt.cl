@@ -1,0 +1,472 @@
+// Exact Euclidean distance transforms (f_distvol, include/volart/distance.hpp), separable along
+// y, then x, then z, with the lower envelope of parabolas of Felzenszwalb and Huttenlocher 2012,
+// "Distance Transforms of Sampled Functions". Squared distances are in world units; positions
+// along a line are voxel indices, so each pass needs only the spacing of its own axis.
+//
+// Voxel mode: edt_scan (binary 1-D transform along y) and edt_envelope (along x, then z).
+// Surface mode: edt_seed_surface marks the voxels next to a crossing of the iso-value (seeds) with
+// their local iso-surface plane; edt_feature_envelope then finds, one axis after the other, the
+// seed whose foot point (the foot of its plane) is nearest; edt_surface_finish measures the
+// distance to the surfaces of the seeds found around each voxel.
+//
+// Lines: work-item (gx, gy) owns TILE lines side by side; element i of line t is at
+// base + i * line_stride + t * tile_stride, base = gx * TILE * tile_stride + gy * other_stride.
+// On CPUs TILE = 16: along y and z the lines are adjacent x columns (tile_stride 1), so every
+// strided read fills one whole cache line and the scan vectorises; along x they are 16 rows. On
+// GPUs TILE = 1 and neighbouring work-items take neighbouring lines, which coalesces along y and z.
+// Build options: TILE, LINE_CAP >= the line length (private scratch), FINAL for the last
+// voxel-mode pass: 0 (squared distance), 1 (distance) or 2 (sqrt(other) - distance: the signed
+// voxel mode).
+#include "common/volume.clh"
+
+// Surface-mode features (the nearest seed of a voxel) are packed voxel coordinates, x in the low
+// bits.x bits, then y in bits.y bits, then z: decoding needs no division. EDT_NONE is no seed.
+#define EDT_NONE 0xffffffffu
+
+inline uint edt_pack(int x, int y, int z, int2 bits) {
+    return (uint)x | ((uint)y << bits.x) | ((uint)z << (bits.x + bits.y));
+}
+
+inline int3 edt_unpack(uint s, int2 bits) {
+    return (int3)((int)(s & ((1u << bits.x) - 1u)), (int)((s >> bits.x) & ((1u << bits.y) - 1u)),
+                  (int)(s >> (bits.x + bits.y)));
+}
+
+// "Inside" is X >= iso; NaN compares false, so NaN voxels are outside.
+inline bool edt_inside(float x, float iso) { return x >= iso; }
+
+// dX/dx along one axis (world units) by central, else one-sided, differences of finite values;
+// 0 when there are none.
+inline float edt_slope(float xp, float xm, float xn, bool has_m, bool has_n, float h) {
+    const bool ok_m = has_m && isfinite(xm), ok_n = has_n && isfinite(xn);
+    if (ok_m && ok_n) return (xn - xm) / (2.0f * h);
+    if (ok_n && isfinite(xp)) return (xn - xp) / h;
+    if (ok_m && isfinite(xp)) return (xp - xm) / h;
+    return 0.0f;
+}
+
+// The signed intercept along one axis with the iso-surface, as its reciprocal (0: none that
+// way): the nearer linear crossing on the two edges of this axis if there is one; else the
+// extrapolated slope, limited to intercepts of at least one voxel towards a neighbour (no edge
+// crossed there). `crossed` is set when an edge of this axis crosses; `on_surface` when a
+// crossing sits at the voxel itself.
+inline float edt_axis_reciprocal(float xp, float xm, float xn, bool has_m, bool has_n, float iso,
+                                 float h, bool* crossed, bool* on_surface) {
+    const bool in_p = edt_inside(xp, iso);
+    float best_t = 2.0f, best_dir = 0.0f;
+    for (int side = 0; side < 2; ++side) {
+        const bool has = side ? has_n : has_m;
+        const float xq = side ? xn : xm;
+        if (!has || edt_inside(xq, iso) == in_p) continue;
+        // Linear crossing along the edge; an edge with a NaN or infinite end crosses halfway.
+        float t = (isfinite(xp) && isfinite(xq)) ? (iso - xp) / (xq - xp) : 0.5f;
+        t = clamp(t, 0.0f, 1.0f);
+        if (t < best_t) {
+            best_t = t;
+            best_dir = side ? 1.0f : -1.0f;
+        }
+    }
+    if (best_dir != 0.0f) {
+        *crossed = true;
+        *on_surface |= best_t == 0.0f;
+        return best_t == 0.0f ? 0.0f : best_dir / (best_t * h);
+    }
+    const float r = isfinite(xp) ? edt_slope(xp, xm, xn, has_m, has_n, h) / (iso - xp) : 0.0f;
+    if (!isfinite(r)) return 0.0f;
+    return ((r > 0.0f && has_n) || (r < 0.0f && has_m)) ? clamp(r, -1.0f / h, 1.0f / h) : r;
+}
+
+// Surface mode, seeding: a voxel with a 6-neighbour on the other side of the iso-value is a seed
+// (feature = its own coordinates) and gets its local iso-surface: the plane through its axis
+// intercepts, stored as the unit normal n towards the plane and the distance d0 to it (r_a = 1 /
+// intercept_a: n = r / |r|, d0 = 1 / |r|). A seed on the surface itself (X = iso) takes the
+// gradient's direction. Other voxels get EDT_NONE.
+__kernel void edt_seed_surface(__global const float* geo, __global uint* feature,
+                               __global half* plane, int4 size, int2 bits, float iso,
+                               float4 spacing) {
+    const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
+    if (x >= size.x || y >= size.y || z >= size.z) return;
+    const size_t i = voxel_index(size, x, y, z);
+    const size_t sy = (size_t)size.x, sz = (size_t)size.x * (size_t)size.y;
+    const float xp = geo[i];
+    const bool hxm = x > 0, hxn = x + 1 < size.x;
+    const bool hym = y > 0, hyn = y + 1 < size.y;
+    const bool hzm = z > 0, hzn = z + 1 < size.z;
+    const float xxm = hxm ? geo[i - 1] : 0.0f, xxn = hxn ? geo[i + 1] : 0.0f;
+    const float xym = hym ? geo[i - sy] : 0.0f, xyn = hyn ? geo[i + sy] : 0.0f;
+    const float xzm = hzm ? geo[i - sz] : 0.0f, xzn = hzn ? geo[i + sz] : 0.0f;
+    bool crossed = false, on_surface = false;
+    float3 r;
+    r.x = edt_axis_reciprocal(xp, xxm, xxn, hxm, hxn, iso, spacing.x, &crossed, &on_surface);
+    r.y = edt_axis_reciprocal(xp, xym, xyn, hym, hyn, iso, spacing.y, &crossed, &on_surface);
+    r.z = edt_axis_reciprocal(xp, xzm, xzn, hzm, hzn, iso, spacing.z, &crossed, &on_surface);
+    if (!crossed) {
+        feature[i] = EDT_NONE;
+        return;
+    }
+    feature[i] = edt_pack(x, y, z, bits);
+    float4 n_d0;
+    if (on_surface) {
+        const float3 g = (float3)(edt_slope(xp, xxm, xxn, hxm, hxn, spacing.x),
+                                  edt_slope(xp, xym, xyn, hym, hyn, spacing.y),
+                                  edt_slope(xp, xzm, xzn, hzm, hzn, spacing.z));
+        const float len = length(g);
+        n_d0 = (float4)(len > 0.0f ? g / len : (float3)(0.0f), 0.0f);
+    } else {
+        const float len = length(r);
+        n_d0 = (float4)(r / len, 1.0f / len);
+    }
+    vstore_half4(n_d0, i, plane);
+}
+
+#ifdef TILE
+
+// The lines of work-item (gx, gy): false when it has none. `width` of its TILE lines exist.
+inline bool edt_lines(int tile_extent, int n_other, ulong tile_stride, ulong other_stride,
+                      size_t* base, int* width) {
+    const int gx = get_global_id(0), gy = get_global_id(1);
+    const int first = gx * TILE;
+    if (first >= tile_extent || gy >= n_other) return false;
+    *width = min(TILE, tile_extent - first);
+    *base = (size_t)first * tile_stride + (size_t)gy * other_stride;
+    return true;
+}
+
+// Voxel mode, first pass (lines side by side: tile_stride 1): along each line, the squared
+// distance (h * index distance)^2 to the nearest voxel of the mask X >= iso (of its complement
+// when `invert`, the second half of the signed mode), INFINITY when the line has none. The
+// forward sweep stores the index distance to the last mask voxel, so the backward sweep knows
+// the mask voxels by their 0 and reads the input once.
+__kernel void edt_scan(__global const float* geo, __global float* f, float iso, int invert, int n,
+                       int tile_extent, int n_other, ulong line_stride, ulong tile_stride,
+                       ulong other_stride, float h) {
+    size_t base;
+    int width;
+    if (!edt_lines(tile_extent, n_other, tile_stride, other_stride, &base, &width)) return;
+    const bool want = invert == 0;
+    if (width == TILE) {
+        int last[TILE];
+        for (int t = 0; t < TILE; ++t) last[t] = -1;
+        for (int i = 0; i < n; ++i) {
+            const size_t row = base + (size_t)i * line_stride;
+            for (int t = 0; t < TILE; ++t) {
+                last[t] = edt_inside(geo[row + t], iso) == want ? i : last[t];
+                f[row + t] = last[t] < 0 ? INFINITY : (float)(i - last[t]);
+            }
+        }
+        int next[TILE];
+        for (int t = 0; t < TILE; ++t) next[t] = -1;
+        for (int i = n - 1; i >= 0; --i) {
+            const size_t row = base + (size_t)i * line_stride;
+            for (int t = 0; t < TILE; ++t) {
+                const float d = f[row + t];
+                next[t] = d == 0.0f ? i : next[t];
+                const float e = fmin(d, next[t] < 0 ? INFINITY : (float)(next[t] - i)) * h;
+                f[row + t] = e * e;
+            }
+        }
+        return;
+    }
+    // A partial tile at the end of the axis: the same, one line at a time.
+    for (int t = 0; t < width; ++t) {
+        int last = -1;
+        for (int i = 0; i < n; ++i) {
+            const size_t e = base + (size_t)i * line_stride + t;
+            if (edt_inside(geo[e], iso) == want) last = i;
+            f[e] = last < 0 ? INFINITY : (float)(i - last);
+        }
+        int next = -1;
+        for (int i = n - 1; i >= 0; --i) {
+            const size_t e = base + (size_t)i * line_stride + t;
+            const float d = f[e];
+            if (d == 0.0f) next = i;
+            const float g = fmin(d, next < 0 ? INFINITY : (float)(next - i)) * h;
+            f[e] = g * g;
+        }
+    }
+}
+
+// Voxel mode, one lower-envelope pass, in place: f(p) <- min_q (h (p - q))^2 + f(q) along each
+// line. Sites with f = INFINITY hold no parabola; a line without any stays INFINITY.
+__kernel void edt_envelope(__global float* f,
+#if FINAL == 2
+                           __global const float* other,
+#endif
+                           int n, int tile_extent, int n_other, ulong line_stride,
+                           ulong tile_stride, ulong other_stride, float h) {
+    size_t base;
+    int width;
+    if (!edt_lines(tile_extent, n_other, tile_stride, other_stride, &base, &width)) return;
+
+    float tile[LINE_CAP * TILE];  // element i of line t at [i * TILE + t]
+    int v[LINE_CAP];              // sites of the envelope's parabolas
+    float fv[LINE_CAP];           // f at those sites
+    float zb[LINE_CAP + 1];       // left boundary of each parabola (index units)
+    float inverse[LINE_CAP];      // 1 / d, so that the inner loop does not divide
+
+    // Gather the lines: one cache line per element across the tile when the lines sit side by
+    // side (tile_stride 1), else line by line (contiguous lines along x).
+    bool any = false;
+    for (int t = width; t < TILE; ++t) {
+        for (int i = 0; i < n; ++i) tile[i * TILE + t] = INFINITY;
+    }
+    if (tile_stride == 1) {
+        for (int i = 0; i < n; ++i) {
+            const size_t row = base + (size_t)i * line_stride;
+            for (int t = 0; t < width; ++t) {
+                const float value = f[row + t];
+                tile[i * TILE + t] = value;
+                any |= value < INFINITY;
+            }
+        }
+    } else {
+        for (int t = 0; t < width; ++t) {
+            const size_t start = base + (size_t)t * tile_stride;
+            for (int i = 0; i < n; ++i) {
+                const float value = f[start + (size_t)i * line_stride];
+                tile[i * TILE + t] = value;
+                any |= value < INFINITY;
+            }
+        }
+    }
+#if FINAL != 2
+    // Nothing to propagate: INFINITY stays INFINITY (and sqrt(INFINITY) = INFINITY).
+    if (!any) return;
+#endif
+    for (int d = 1; d < n; ++d) inverse[d] = 1.0f / (float)d;
+
+    const float inv_h2 = 1.0f / (h * h);
+    for (int t = 0; t < width; ++t) {
+        // Lower envelope of the parabolas (h (p - q))^2 + f(q), left to right, as a stack whose
+        // top (site vt, value ft, left boundary zt) stays in registers. The bottom's boundary is
+        // -INFINITY, so the stack never empties once it has a parabola.
+        int k = -1, vt = 0;
+        float ft = 0.0f, zt = -INFINITY;
+        for (int q = 0; q < n; ++q) {
+            const float fq = tile[q * TILE + t];
+            if (!(fq < INFINITY)) continue;
+            float s = -INFINITY;
+            while (k >= 0) {
+                // Where parabola q overtakes the top one, in index units. Written with the
+                // difference of f and q + v, not q^2 - v^2, to keep float precision far out.
+                s = 0.5f * ((fq - ft) * inv_h2 * inverse[q - vt] + (float)(q + vt));
+                if (s > zt) break;
+                if (--k >= 0) {
+                    vt = v[k];
+                    ft = fv[k];
+                    zt = zb[k];
+                }
+            }
+            if (k >= 0) {
+                v[k] = vt;
+                fv[k] = ft;
+                zb[k] = zt;
+            }
+            ++k;
+            vt = q;
+            ft = fq;
+            zt = s;
+        }
+        if (k < 0) continue;
+        v[k] = vt;
+        fv[k] = ft;
+        zb[k] = zt;
+        // Sample the envelope, one parabola's range of voxels after the other.
+        zb[k + 1] = INFINITY;
+        int p = 0;
+        for (int j = 0; j <= k && p < n; ++j) {
+            const int end = zb[j + 1] < (float)n ? (int)ceil(zb[j + 1]) : n;
+            const int vj = v[j];
+            const float fj = fv[j];
+            for (; p < end; ++p) {
+                const float d = (float)(p - vj) * h;
+                tile[p * TILE + t] = d * d + fj;
+            }
+        }
+    }
+
+    for (int i = 0; i < n; ++i) {
+        for (int t = 0; t < width; ++t) {
+            const size_t e = base + (size_t)i * line_stride + (size_t)t * tile_stride;
+            const float d2 = tile[i * TILE + t];
+#if FINAL == 0
+            f[e] = d2;
+#elif FINAL == 1
+            f[e] = sqrt(d2);
+#else
+            f[e] = sqrt(other[e]) - sqrt(d2);
+#endif
+        }
+    }
+}
+
+// The foot point (world units) of seed s: its centre moved by d0 along its plane's normal.
+inline float3 edt_foot(uint s, int4 size, int2 bits, float4 spacing,
+                       __global const half* plane) {
+    const int3 q = edt_unpack(s, bits);
+    const float4 n_d0 = vload_half4(voxel_index(size, q.x, q.y, q.z), plane);
+    return convert_float3(q) * spacing.xyz + n_d0.w * n_d0.xyz;
+}
+
+// Surface mode, one pass along `axis`, in place on `feature`: each voxel gets, among the seeds
+// that the voxels of its line hold, the one whose foot point is nearest. A seed with foot c
+// seen from the line is the parabola (p h - c_axis)^2 + |c - line|^2_across, with its apex at
+// c_axis, not at a voxel: feet lie within about a voxel of their seed, so the apexes come nearly
+// sorted, and an insertion sort puts them in the order the lower envelope needs. The first pass
+// (features = the seeds themselves) is exact along its lines; the later passes carry the winners
+// of the earlier ones, which are right to well under a voxel (see docs/distance.md).
+__kernel void edt_feature_envelope(__global uint* feature, __global const half* plane, int4 size,
+                                   int2 bits, float4 spacing, int axis, int n, int tile_extent,
+                                   int n_other, ulong line_stride, ulong tile_stride,
+                                   ulong other_stride) {
+    size_t base;
+    int width;
+    if (!edt_lines(tile_extent, n_other, tile_stride, other_stride, &base, &width)) return;
+
+    uint tile[LINE_CAP * TILE];
+    float apex[LINE_CAP];  // sites: apex along the line (index units), offset, seed
+    float offset[LINE_CAP];
+    uint seed[LINE_CAP];
+    float zb[LINE_CAP];  // left boundary of each parabola of the envelope (index units)
+
+    bool any = false;
+    for (int i = 0; i < n; ++i) {
+        for (int t = 0; t < TILE; ++t) {
+            const uint value =
+                t < width ? feature[base + (size_t)i * line_stride + (size_t)t * tile_stride]
+                          : EDT_NONE;
+            tile[i * TILE + t] = value;
+            any |= value != EDT_NONE;
+        }
+    }
+    if (!any) return;
+
+    const float h = axis == 0 ? spacing.x : axis == 1 ? spacing.y : spacing.z;
+    const float inv_h = 1.0f / h, inv_h2 = inv_h * inv_h;
+    const uint sxy = (uint)size.x * (uint)size.y;
+    for (int t = 0; t < width; ++t) {
+        // The line's position across `axis` (world), from its first voxel.
+        const uint first = (uint)(base + (size_t)t * tile_stride);
+        const float3 line = (float3)((float)(first % (uint)size.x),
+                                     (float)((first % sxy) / (uint)size.x), (float)(first / sxy)) *
+                            spacing.xyz;
+        int m = 0;
+        for (int i = 0; i < n; ++i) {
+            const uint s = tile[i * TILE + t];
+            if (s == EDT_NONE || (m > 0 && seed[m - 1] == s)) continue;
+            const float3 c = edt_foot(s, size, bits, spacing, plane);
+            float3 across = c - line;
+            const float a = (axis == 0 ? c.x : axis == 1 ? c.y : c.z) * inv_h;
+            if (axis == 0) across.x = 0.0f;
+            if (axis == 1) across.y = 0.0f;
+            if (axis == 2) across.z = 0.0f;
+            const float g = dot(across, across);
+            // Insertion by apex.
+            int j = m;
+            while (j > 0 && apex[j - 1] > a) {
+                apex[j] = apex[j - 1];
+                offset[j] = offset[j - 1];
+                seed[j] = seed[j - 1];
+                --j;
+            }
+            apex[j] = a;
+            offset[j] = g;
+            seed[j] = s;
+            ++m;
+        }
+        if (m == 0) continue;
+        // Lower envelope, in place over the sorted sites: entries 0..k are the envelope.
+        int k = 0;
+        zb[0] = -INFINITY;
+        for (int q = 1; q < m; ++q) {
+            const float aq = apex[q], gq = offset[q];
+            float s = -INFINITY;
+            bool keep = true;
+            while (k >= 0) {
+                const float dv = aq - apex[k];
+                if (dv <= 0.0f) {
+                    // Same apex: only the lower parabola can be part of the envelope.
+                    if (gq >= offset[k]) {
+                        keep = false;
+                        break;
+                    }
+                    --k;
+                    continue;
+                }
+                s = 0.5f * ((gq - offset[k]) * inv_h2 / dv + (aq + apex[k]));
+                if (s > zb[k]) break;
+                --k;
+            }
+            if (!keep) continue;
+            ++k;
+            apex[k] = aq;
+            offset[k] = gq;
+            seed[k] = seed[q];
+            zb[k] = k == 0 ? -INFINITY : s;
+        }
+        int j = 0;
+        for (int p = 0; p < n; ++p) {
+            while (j < k && zb[j + 1] <= (float)p) ++j;
+            tile[p * TILE + t] = seed[j];
+        }
+    }
+
+    for (int i = 0; i < n; ++i) {
+        for (int t = 0; t < width; ++t) {
+            feature[base + (size_t)i * line_stride + (size_t)t * tile_stride] = tile[i * TILE + t];
+        }
+    }
+}
+
+#endif  // TILE
+
+// The distance from voxel centre p to the surface of seed s: the disc of radius
+// disc * (voxel diagonal projected on its plane) around the foot of the plane.
+inline float edt_disc_distance2(float3 p, uint s, int4 size, int2 bits, float4 spacing,
+                                float disc, __global const half* plane) {
+    const int3 c = edt_unpack(s, bits);
+    const float4 n_d0 = vload_half4(voxel_index(size, c.x, c.y, c.z), plane);
+    // From the foot of the seed's plane to this voxel: along the normal, and across.
+    const float3 v = (p - convert_float3(c)) * spacing.xyz - n_d0.w * n_d0.xyz;
+    const float along = dot(v, n_d0.xyz);
+    const float3 h2 = spacing.xyz * spacing.xyz;
+    const float radius = disc * sqrt(dot(h2, 1.0f - n_d0.xyz * n_d0.xyz));
+    const float across = fmax(sqrt(fmax(dot(v, v) - along * along, 0.0f)) - radius, 0.0f);
+    return along * along + across * across;
+}
+
+// Surface mode, last pass: the distance from the voxel centre to the surfaces of the nearest seed
+// of this voxel and, within sqrt(near2) of the surface, of its 26 neighbours' (there the nearest
+// foot point need not lie on the nearest surface disc), signed by the side of the iso-value when
+// `signed_out`. The discs of seeds about a voxel apart cover the surface without the dents of
+// point samples.
+__kernel void edt_surface_finish(__global const float* geo, __global const uint* feature,
+                                 __global const half* plane, __global float* out, int4 size,
+                                 int2 bits, float iso, float4 spacing, float disc,
+                                 int signed_out, float near2) {
+    const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
+    if (x >= size.x || y >= size.y || z >= size.z) return;
+    const float3 p = (float3)((float)x, (float)y, (float)z);
+    const size_t index = voxel_index(size, x, y, z);
+    const uint own = feature[index];
+    float best = own == EDT_NONE ? INFINITY
+                                 : edt_disc_distance2(p, own, size, bits, spacing, disc, plane);
+    if (best < near2) {
+        uint previous = own;  // neighbours often share a seed
+        for (int dz = -1; dz <= 1; ++dz) {
+            const int k = clamp(z + dz, 0, size.z - 1);
+            for (int dy = -1; dy <= 1; ++dy) {
+                const int j = clamp(y + dy, 0, size.y - 1);
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const int i = clamp(x + dx, 0, size.x - 1);
+                    const uint s = feature[voxel_index(size, i, j, k)];
+                    if (s == EDT_NONE || s == previous || s == own) continue;
+                    previous = s;
+                    best = fmin(best, edt_disc_distance2(p, s, size, bits, spacing, disc, plane));
+                }
+            }
+        }
+    }
+    const float dist = sqrt(best);
+    out[index] = (signed_out && edt_inside(geo[index], iso)) ? -dist : dist;
+}
