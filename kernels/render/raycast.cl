@@ -228,10 +228,12 @@ __kernel void raycast(__global const float* geo, __global const float* opacity,
                     ? 1.0f - native_exp2(P->opacity_exponent *
                                          native_log2(1.0f - fmin(density * hyper.shape.w, 0.999f)))
                     : 0.0f;
+                const bool contributes = c.w > 0.0f || a_h > 0.0f;
 #else
                 const float a_h = 0.0f;
+                const bool contributes = c.w > 0.0f;
 #endif
-                if (c.w > 0.0f || a_h > 0.0f) {
+                if (contributes) {
                     const float a = 1.0f - (1.0f - c.w) * (1.0f - a_h);
                     const bool crossing =
                         isinf(depth) && acc.w + (1.0f - acc.w) * a >= P->depth_threshold;
