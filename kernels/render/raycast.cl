@@ -131,7 +131,10 @@ inline float4 classify_sample(__global const float* geo, __global const float* o
     const float a = fmin(sample_trilinear(opacity, P->size, p), 1.0f);
     return (float4)(sample_trilinear(red, P->size, p), sample_trilinear(green, P->size, p),
                     sample_trilinear(blue, P->size, p),
-                    a > 0.0f ? 1.0f - pow(1.0f - a, P->opacity_exponent) : 0.0f);
+                    // native exp2/log2: a full-precision pow per sample costs as much as the rest
+                    a > 0.0f ? 1.0f - native_exp2(P->opacity_exponent *
+                                                  native_log2(fmax(1.0f - a, 1e-30f)))
+                             : 0.0f);
 #elif HAS_LUT
     return tf_lookup(lut, P->lut_size, P->lut_lo, P->lut_inv_range,
                      sample_trilinear(geo, P->size, p));
