@@ -5,8 +5,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -79,7 +79,9 @@ inline Timing Measure(int warmup, int iters, const std::function<void()>& work) 
         const double c0 = ProcessCpuMs();
         const auto t0 = std::chrono::steady_clock::now();
         work();
-        wall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        wall.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count());
         cpu.push_back(ProcessCpuMs() - c0);
     }
     return {Median(wall), *std::min_element(wall.begin(), wall.end()), Median(cpu)};
@@ -99,8 +101,9 @@ inline std::string Machine() {
 }
 
 inline void PrintHeader(const Context& ctx) {
-    std::printf("# machine: %s\n# device: %s (%s, %s)\n", Machine().c_str(), ctx.device().name.c_str(),
-                ctx.device().platform.c_str(), ctx.device().version.c_str());
+    std::printf("# machine: %s\n# device: %s (%s, %s)\n", Machine().c_str(),
+                ctx.device().name.c_str(), ctx.device().platform.c_str(),
+                ctx.device().version.c_str());
 }
 
 }  // namespace volart::bench

@@ -33,11 +33,19 @@ int main(int argc, char** argv) try {
     Volume head = Volume::FromHost(ctx, ReadVolumeFile(volume_path));
     head.set_transform(glm::mat4(1, 0, 0, 0, 0, -1, 0, 0, 0, 0, -1, 0, 0, 0, 0, 1));  // upright
     // The transfer function of examples/scenes/ct_head_dvr.json: translucent skin, opaque bone.
-    DeviceTransferFunction tf(
-        ctx, TransferFunction({{0, {0, 0, 0}}, {700, {0.85f, 0.55f, 0.45f}}, {1100, {0.9f, 0.65f, 0.55f}},
-                               {1400, {0.95f, 0.92f, 0.85f}}, {3272, {1, 1, 1}}},
-                              {{0, 0}, {650, 0}, {800, 0.025f}, {1150, 0.025f}, {1300, 0},
-                               {1400, 0}, {1600, 0.85f}, {3272, 0.95f}}));
+    DeviceTransferFunction tf(ctx, TransferFunction({{0, {0, 0, 0}},
+                                                     {700, {0.85f, 0.55f, 0.45f}},
+                                                     {1100, {0.9f, 0.65f, 0.55f}},
+                                                     {1400, {0.95f, 0.92f, 0.85f}},
+                                                     {3272, {1, 1, 1}}},
+                                                    {{0, 0},
+                                                     {650, 0},
+                                                     {800, 0.025f},
+                                                     {1150, 0.025f},
+                                                     {1300, 0},
+                                                     {1400, 0},
+                                                     {1600, 0.85f},
+                                                     {3272, 0.95f}}));
     const Camera camera = Camera::Framing(head.WorldBounds(), 210.0f, 10.0f, 30.0f, 0.95f);
     std::printf("# camera: eye=%.6g,%.6g,%.6g target=%.6g,%.6g,%.6g up=%.6g,%.6g,%.6g fov=%.6g\n",
                 camera.eye.x, camera.eye.y, camera.eye.z, camera.target.x, camera.target.y,
@@ -105,10 +113,11 @@ int main(int argc, char** argv) try {
             ctx.Finish();
         });
         if (!png_prefix.empty()) WritePng(png_prefix + c.name + ".png", *last);
-        std::printf("bench=render mode=%s size=%dx%d step=0.5 median_ms=%.2f min_ms=%.2f "
-                    "cpu_ms=%.1f samples=%.0f msamples_per_s=%.1f iters=%d device=\"%s\"\n",
-                    c.name, width, height, t.median_ms, t.min_ms, t.cpu_median_ms, samples,
-                    samples / (t.median_ms * 1e3), iters, ctx.device().name.c_str());
+        std::printf(
+            "bench=render mode=%s size=%dx%d step=0.5 median_ms=%.2f min_ms=%.2f "
+            "cpu_ms=%.1f samples=%.0f msamples_per_s=%.1f iters=%d device=\"%s\"\n",
+            c.name, width, height, t.median_ms, t.min_ms, t.cpu_median_ms, samples,
+            samples / (t.median_ms * 1e3), iters, ctx.device().name.c_str());
     }
     return 0;
 } catch (const std::exception& e) {

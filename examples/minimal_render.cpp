@@ -1,7 +1,6 @@
 // The smallest complete use of volart from C++: load a CT scan, classify it, render it, write the
 // image buffers.  Usage: minimal_render [VOLUME.nrrd] [OUT.png]
 #include <iostream>
-
 #include <volart/io.hpp>
 #include <volart/model.hpp>
 #include <volart/render.hpp>

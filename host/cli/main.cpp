@@ -1,13 +1,13 @@
 // The volart command line: a thin layer over the library.
-//   volart render [SCENE.json] [-o OUTDIR] [--device SEL]   render a scene (the default one if none)
-//   volart info FILE                                         describe a volume file
-//   volart generate --expr EXPR --size X Y Z ... -o OUT.nrrd  materialise an expression
-//   volart distance IN.nrrd --iso A [--signed] [--mode M] -o OUT.nrrd   distance volume
-//   volart devices                                           list OpenCL platforms and devices
+//   volart render [SCENE.json] [-o OUTDIR] [--device SEL]   render a scene (the default one if
+//   none) volart info FILE                                         describe a volume file volart
+//   generate --expr EXPR --size X Y Z ... -o OUT.nrrd  materialise an expression volart distance
+//   IN.nrrd --iso A [--signed] [--mode M] -o OUT.nrrd   distance volume volart devices list OpenCL
+//   platforms and devices
 #include <cmath>
 #include <cstdio>
-#include <optional>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,9 +60,8 @@ std::string Gib(std::uint64_t bytes) {
 
 int Devices() {
     for (const auto& d : volart::ListDevices()) {
-        std::cout << d.platform << " | [" << d.type << "] " << d.name << " | " << d.version
-                  << " | " << d.compute_units << " compute units, " << Gib(d.global_memory)
-                  << "\n";
+        std::cout << d.platform << " | [" << d.type << "] " << d.name << " | " << d.version << " | "
+                  << d.compute_units << " compute units, " << Gib(d.global_memory) << "\n";
     }
     return 0;
 }
@@ -194,8 +193,7 @@ int Generate(const std::vector<std::string>& args) {
         int col = 0;
         const bool at_col = std::sscanf(e.what(), "col %d:", &col) == 1;
         std::string message = std::string(at_col ? "--expr: " : "--param: ") + e.what();
-        if (at_col && col >= 1 &&
-            text.find('\n') == std::string::npos) {
+        if (at_col && col >= 1 && text.find('\n') == std::string::npos) {
             message += "\n  " + text + "\n  " + std::string(std::size_t(col - 1), ' ') + "^";
         }
         throw volart::InvalidArgument(message);
@@ -228,8 +226,8 @@ void WarnIfNoSurface(const volart::ValueStats& st, std::size_t voxels, float iso
     const bool all_outside = st.nan_count == voxels || !(double(iso) <= st.max);
     const bool all_inside = st.nan_count == 0 && double(iso) <= st.min;
     if (!all_outside && !all_inside) return;
-    const char* value = all_outside ? "+inf"
-                        : options.signed_distance ? "-inf"
+    const char* value = all_outside                                    ? "+inf"
+                        : options.signed_distance                      ? "-inf"
                         : options.mode == volart::DistanceMode::kVoxel ? "0"
                                                                        : "+inf";
     std::cerr << "volart: warning: iso-value " << iso << " is outside the data range " << st.min

@@ -1,19 +1,18 @@
-// Internal: the raw OpenCL objects behind Context and Buffer, and the one way the rest of the library
-// launches kernels (volart::detail::Kernel). Only host/core touches OpenCL API calls directly.
+// Internal: the raw OpenCL objects behind Context and Buffer, and the one way the rest of the
+// library launches kernels (volart::detail::Kernel). Only host/core touches OpenCL API calls
+// directly.
 #pragma once
 
 #define CL_HPP_TARGET_OPENCL_VERSION 120
 #define CL_HPP_MINIMUM_OPENCL_VERSION 120
 #define CL_HPP_ENABLE_EXCEPTIONS
 #include <CL/opencl.hpp>
-
 #include <array>
+#include <glm/glm.hpp>
 #include <map>
 #include <string>
 #include <string_view>
 #include <type_traits>
-
-#include <glm/glm.hpp>
 
 #include "volart/context.hpp"
 #include "volart/error.hpp"

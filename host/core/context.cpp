@@ -69,8 +69,9 @@ std::vector<Candidate> AllDevices() {
         for (const auto& d : devices) all.push_back({p, d, Describe(p, d)});
     }
     if (all.empty()) {
-        throw Error("OpenCL platforms were found but none has a device: install a driver such as "
-                    "'pocl-opencl-icd'");
+        throw Error(
+            "OpenCL platforms were found but none has a device: install a driver such as "
+            "'pocl-opencl-icd'");
     }
     return all;
 }
@@ -105,7 +106,8 @@ Candidate Choose(const std::string& selector_arg) {
         s << "No OpenCL device matches '" << selector << "' (from "
           << (selector_arg.empty() ? "VOLART_DEVICE" : "the device argument")
           << "); devices present:";
-        for (const auto& c : all) s << "\n  [" << c.info.type << "] " << c.info.name << " (" << c.info.platform << ")";
+        for (const auto& c : all)
+            s << "\n  [" << c.info.type << "] " << c.info.name << " (" << c.info.platform << ")";
         throw Error(s.str());
     }
     return *chosen;
@@ -265,10 +267,10 @@ const cl::Program& Context::Impl::Program(const std::string& name, const std::st
     const std::string all_options = "-cl-std=CL1.2 " + options;
     cl::Program program;
     try {
-        program = cl::Program(context, generated.empty() ? std::string(source)
-                                                         : std::string(source) +
-                                                               "\n#line 1 \"generated code\"\n" +
-                                                               generated);
+        program = cl::Program(
+            context, generated.empty()
+                         ? std::string(source)
+                         : std::string(source) + "\n#line 1 \"generated code\"\n" + generated);
     } catch (const cl::Error&) {
         detail::RethrowAsVolartError();
     }
@@ -313,8 +315,7 @@ void Kernel::SetArg(cl_uint index, const Buffer& buffer) {
     try {
         kernel_.setArg(index, buffer.impl()->buffer);
     } catch (const cl::Error& e) {
-        throw OpenCLError("clSetKernelArg(" + name_ + ", " + std::to_string(index) + ")",
-                          e.err());
+        throw OpenCLError("clSetKernelArg(" + name_ + ", " + std::to_string(index) + ")", e.err());
     }
 }
 
@@ -322,8 +323,7 @@ void Kernel::SetRaw(cl_uint index, std::size_t bytes, const void* value) {
     try {
         kernel_.setArg(index, bytes, value);
     } catch (const cl::Error& e) {
-        throw OpenCLError("clSetKernelArg(" + name_ + ", " + std::to_string(index) + ")",
-                          e.err());
+        throw OpenCLError("clSetKernelArg(" + name_ + ", " + std::to_string(index) + ")", e.err());
     }
 }
 
@@ -339,8 +339,7 @@ void Kernel::Launch3D(glm::ivec3 size, glm::ivec3 local) {
            {std::size_t(local.x), std::size_t(local.y), std::size_t(local.z)});
 }
 
-void Kernel::Launch(int dims, std::array<std::size_t, 3> global,
-                    std::array<std::size_t, 3> local) {
+void Kernel::Launch(int dims, std::array<std::size_t, 3> global, std::array<std::size_t, 3> local) {
     auto& impl = context_.impl();
     // Shrink the work-group to what the device allows, keeping its shape.
     while (local[0] * local[1] * local[2] > impl.info.max_work_group_size) {
@@ -354,10 +353,10 @@ void Kernel::Launch(int dims, std::array<std::size_t, 3> global,
         global[d] = (global[d] + local[d] - 1) / local[d] * local[d];
     }
     try {
-        cl::NDRange g = dims == 1 ? cl::NDRange(global[0])
+        cl::NDRange g = dims == 1   ? cl::NDRange(global[0])
                         : dims == 2 ? cl::NDRange(global[0], global[1])
                                     : cl::NDRange(global[0], global[1], global[2]);
-        cl::NDRange l = dims == 1 ? cl::NDRange(local[0])
+        cl::NDRange l = dims == 1   ? cl::NDRange(local[0])
                         : dims == 2 ? cl::NDRange(local[0], local[1])
                                     : cl::NDRange(local[0], local[1], local[2]);
         impl.queue.enqueueNDRangeKernel(kernel_, cl::NullRange, g, l);

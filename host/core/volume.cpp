@@ -14,8 +14,8 @@ Volume::Volume(Context& context, const VolumeGeometry& geometry)
     const auto& g = geometry;
     if (g.size.x < 1 || g.size.y < 1 || g.size.z < 1) {
         throw InvalidArgument("volume size must be at least 1 on every axis, got " +
-                              std::to_string(g.size.x) + " x " + std::to_string(g.size.y) +
-                              " x " + std::to_string(g.size.z));
+                              std::to_string(g.size.x) + " x " + std::to_string(g.size.y) + " x " +
+                              std::to_string(g.size.z));
     }
     for (int a = 0; a < 3; ++a) {
         if (!std::isfinite(g.spacing[a]) || g.spacing[a] <= 0.0f) {
@@ -54,8 +54,8 @@ Bounds Volume::WorldBounds() const {
 
 float Volume::MinWorldSpacing() const {
     const glm::mat4 m = IndexToWorld();
-    return std::min({glm::length(glm::vec3(m[0])), glm::length(glm::vec3(m[1])),
-                     glm::length(glm::vec3(m[2]))});
+    return std::min(
+        {glm::length(glm::vec3(m[0])), glm::length(glm::vec3(m[1])), glm::length(glm::vec3(m[2]))});
 }
 
 bool Volume::HasChannel(const std::string& name) const { return channels_.count(name) != 0; }
@@ -65,8 +65,8 @@ const Buffer& Volume::channel(const std::string& name) const {
     if (it == channels_.end()) {
         std::string have;
         for (const auto& [n, b] : channels_) have += (have.empty() ? "" : ", ") + n;
-        throw InvalidArgument("volume has no channel '" + name + "' (channels: " +
-                              (have.empty() ? "none" : have) + ")");
+        throw InvalidArgument("volume has no channel '" + name +
+                              "' (channels: " + (have.empty() ? "none" : have) + ")");
     }
     return it->second;
 }

@@ -8,14 +8,22 @@ namespace {
 
 const char* OpenCLTypeName(VoxelType type) {
     switch (type) {
-        case VoxelType::kInt8: return "char";
-        case VoxelType::kUInt8: return "uchar";
-        case VoxelType::kInt16: return "short";
-        case VoxelType::kUInt16: return "ushort";
-        case VoxelType::kInt32: return "int";
-        case VoxelType::kUInt32: return "uint";
-        case VoxelType::kFloat: return "float";
-        case VoxelType::kDouble: return nullptr;
+        case VoxelType::kInt8:
+            return "char";
+        case VoxelType::kUInt8:
+            return "uchar";
+        case VoxelType::kInt16:
+            return "short";
+        case VoxelType::kUInt16:
+            return "ushort";
+        case VoxelType::kInt32:
+            return "int";
+        case VoxelType::kUInt32:
+            return "uint";
+        case VoxelType::kFloat:
+            return "float";
+        case VoxelType::kDouble:
+            return nullptr;
     }
     return nullptr;
 }

@@ -11,8 +11,8 @@ void Classify(Volume& volume, const DeviceTransferFunction& tf, const std::strin
         if (!volume.HasChannel(name)) volume.AddChannel(name);
     }
     detail::Kernel(volume.context(), "model/lookup", "lookup_classify")
-        .Args(src, tf.table(), cl_int(DeviceTransferFunction::kTableSize), tf.lo(),
-              tf.inv_range(), cl_ulong(count), volume.channel("opacity"), volume.channel("red"),
+        .Args(src, tf.table(), cl_int(DeviceTransferFunction::kTableSize), tf.lo(), tf.inv_range(),
+              cl_ulong(count), volume.channel("opacity"), volume.channel("red"),
               volume.channel("green"), volume.channel("blue"))
         .Launch1D(count, 256);
 }

@@ -84,7 +84,8 @@ DeviceTransferFunction::DeviceTransferFunction(Context& context, const TransferF
     std::vector<std::int32_t> nonzero_before(kTableSize + 1, 0);
     for (int i = 0; i < kTableSize; ++i)
         nonzero_before[i + 1] = nonzero_before[i] + (table[i].a > 0.0f ? 1 : 0);
-    nonzero_before_ = context.Upload(nonzero_before.data(), nonzero_before.size() * sizeof(std::int32_t));
+    nonzero_before_ =
+        context.Upload(nonzero_before.data(), nonzero_before.size() * sizeof(std::int32_t));
 }
 
 }  // namespace volart

@@ -12,7 +12,8 @@ Camera Camera::Framing(const Bounds& bounds, float azimuth, float elevation, flo
         throw InvalidArgument("camera fov must be in (0, 180) degrees");
     }
     if (!(fill > 0.0f)) throw InvalidArgument("camera fill must be positive");
-    if (!(aspect > 0.0f) || !std::isfinite(aspect)) throw InvalidArgument("camera aspect must be positive");
+    if (!(aspect > 0.0f) || !std::isfinite(aspect))
+        throw InvalidArgument("camera aspect must be positive");
     const float az = glm::radians(azimuth);
     const float el = glm::radians(elevation);
     const glm::vec3 from(std::sin(az) * std::cos(el), -std::cos(az) * std::cos(el), std::sin(el));

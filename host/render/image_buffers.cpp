@@ -1,7 +1,5 @@
 // Image buffers on the device, and writing them as PNG (colour) or one multi-channel EXR through
 // OpenImageIO, always to a temporary name first.
-#include "volart/image.hpp"
-
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -9,21 +7,28 @@
 
 #include "host/io/atomic_file.hpp"
 #include "volart/error.hpp"
+#include "volart/image.hpp"
 
 namespace volart {
 namespace {
 
 constexpr BufferKind kAllKinds[] = {BufferKind::kColor, BufferKind::kDepth, BufferKind::kNormal,
-                                    BufferKind::kShade, BufferKind::kMask, BufferKind::kSamples};
+                                    BufferKind::kShade, BufferKind::kMask,  BufferKind::kSamples};
 
 std::vector<std::string> ChannelNames(BufferKind kind) {
     switch (kind) {
-        case BufferKind::kColor: return {"R", "G", "B", "A"};
-        case BufferKind::kDepth: return {"Z"};
-        case BufferKind::kNormal: return {"N.X", "N.Y", "N.Z"};
-        case BufferKind::kShade: return {"shade"};
-        case BufferKind::kMask: return {"mask"};
-        case BufferKind::kSamples: return {"samples"};
+        case BufferKind::kColor:
+            return {"R", "G", "B", "A"};
+        case BufferKind::kDepth:
+            return {"Z"};
+        case BufferKind::kNormal:
+            return {"N.X", "N.Y", "N.Z"};
+        case BufferKind::kShade:
+            return {"shade"};
+        case BufferKind::kMask:
+            return {"mask"};
+        case BufferKind::kSamples:
+            return {"samples"};
     }
     return {};
 }
@@ -33,8 +38,8 @@ void WriteImage(const std::filesystem::path& path, const OIIO::ImageSpec& spec,
     WriteFileAtomically(path, [&](const std::filesystem::path& temp) {
         auto out = OIIO::ImageOutput::create(temp.string());
         if (!out) {
-            throw IoError(path.string() + ": cannot write this image format (" +
-                          OIIO::geterror() + ")");
+            throw IoError(path.string() + ": cannot write this image format (" + OIIO::geterror() +
+                          ")");
         }
         if (!out->open(temp.string(), spec) || !out->write_image(pixel_type, pixels) ||
             !out->close()) {
@@ -47,12 +52,18 @@ void WriteImage(const std::filesystem::path& path, const OIIO::ImageSpec& spec,
 
 const char* BufferName(BufferKind kind) {
     switch (kind) {
-        case BufferKind::kColor: return "color";
-        case BufferKind::kDepth: return "depth";
-        case BufferKind::kNormal: return "normal";
-        case BufferKind::kShade: return "shade";
-        case BufferKind::kMask: return "mask";
-        case BufferKind::kSamples: return "samples";
+        case BufferKind::kColor:
+            return "color";
+        case BufferKind::kDepth:
+            return "depth";
+        case BufferKind::kNormal:
+            return "normal";
+        case BufferKind::kShade:
+            return "shade";
+        case BufferKind::kMask:
+            return "mask";
+        case BufferKind::kSamples:
+            return "samples";
     }
     return "?";
 }
@@ -135,7 +146,8 @@ void WriteExr(const std::filesystem::path& path, const ImageBuffers& buffers) {
     for (std::size_t i = 0; i < pixels; ++i) {
         std::size_t c = 0;
         for (std::size_t b = 0; b < planes.size(); ++b)
-            for (int k = 0; k < widths[b]; ++k) interleaved[i * channels + c++] = planes[b][i * widths[b] + k];
+            for (int k = 0; k < widths[b]; ++k)
+                interleaved[i * channels + c++] = planes[b][i * widths[b] + k];
     }
     OIIO::ImageSpec spec(buffers.width(), buffers.height(), int(channels), OIIO::TypeDesc::FLOAT);
     spec.channelnames = names;

@@ -52,8 +52,8 @@ Buffer OccupancyFromTable(const Volume& volume, const std::string& channel,
     const int count = BrickTotal(volume);
     Buffer occupancy = volume.context().Allocate(std::size_t(count));
     Kernel(volume.context(), "render/occupancy", "occupancy_from_table", Options())
-        .Args(minmax, cl_int(count), tf.nonzero_before(), cl_int(DeviceTransferFunction::kTableSize),
-              tf.lo(), tf.inv_range(), occupancy)
+        .Args(minmax, cl_int(count), tf.nonzero_before(),
+              cl_int(DeviceTransferFunction::kTableSize), tf.lo(), tf.inv_range(), occupancy)
         .Launch1D(std::size_t(count), 64);
     return occupancy;
 }

@@ -1,9 +1,8 @@
 // Internal: the empty-space-skipping structures of the ray caster (kernels/render/occupancy.cl).
 #pragma once
 
-#include <string>
-
 #include <glm/glm.hpp>
+#include <string>
 
 #include "volart/transfer_function.hpp"
 #include "volart/volume.hpp"

@@ -2,10 +2,9 @@
 // specialised for the mode, and launches it over the image.
 #include <algorithm>
 #include <cmath>
+#include <glm/gtc/matrix_access.hpp>
 #include <limits>
 #include <sstream>
-
-#include <glm/gtc/matrix_access.hpp>
 
 #include "host/core/cl.hpp"
 #include "host/render/gradient.hpp"
@@ -34,7 +33,8 @@ struct RenderParams {
     cl_uint seed;
     cl_int jitter, pad0, pad1, pad2;
 };
-static_assert(sizeof(RenderParams) == 16 * (2 * RenderSettings::kMaxLights + 2 + 4 + 6 + 2 + 2 + 4));
+static_assert(sizeof(RenderParams) ==
+              16 * (2 * RenderSettings::kMaxLights + 2 + 4 + 6 + 2 + 2 + 4));
 
 // Must match HypertextureParams in kernels/render/hypertexture.clh.
 struct HypertextureParams {
@@ -83,8 +83,8 @@ void Validate(const Volume& volume, const DeviceTransferFunction* tf, const Came
     Require(Finite(camera.eye) && Finite(camera.target) && Finite(camera.up),
             "camera eye, target and up must be finite");
     Require(glm::length(camera.target - camera.eye) > 1e-12f, "camera eye equals its target");
-    Require(glm::length(glm::cross(camera.target - camera.eye, camera.up)) > 1e-12f *
-                glm::length(camera.target - camera.eye),
+    Require(glm::length(glm::cross(camera.target - camera.eye, camera.up)) >
+                1e-12f * glm::length(camera.target - camera.eye),
             "camera up is parallel to the viewing direction");
     if (camera.projection == Camera::Projection::kPerspective)
         Require(camera.fov_y > 0.0f && camera.fov_y < 180.0f, "camera fov must be in (0, 180)");
@@ -115,7 +115,8 @@ void Validate(const Volume& volume, const DeviceTransferFunction* tf, const Came
         Require(std::isfinite(h.displacement) && h.displacement >= 0,
                 "hypertexture displacement must be finite and >= 0");
         Require(Finite(h.up) && glm::length(h.up) > 1e-12f, "hypertexture up must be non-zero");
-        Require(Finite(h.color_inner) && Finite(h.color_outer), "hypertexture colours must be finite");
+        Require(Finite(h.color_inner) && Finite(h.color_outer),
+                "hypertexture colours must be finite");
         // The grown box is marched sample by sample beyond the grid: keep it bounded.
         const Bounds b = volume.WorldBounds();
         Require(h.reach * (1 + h.amplitude) + h.displacement <= 4.0f * glm::length(b.Extent()),
@@ -124,8 +125,9 @@ void Validate(const Volume& volume, const DeviceTransferFunction* tf, const Came
     if (s.mode == RenderMode::kDvr && s.classification == Classification::kPre) {
         for (const char* c : {"opacity", "red", "green", "blue"}) {
             if (!volume.HasChannel(c)) {
-                throw InvalidArgument(std::string("render settings: pre-classified DVR needs channel '") +
-                                      c + "': run Classify on the volume first");
+                throw InvalidArgument(
+                    std::string("render settings: pre-classified DVR needs channel '") + c +
+                    "': run Classify on the volume first");
             }
         }
     }
@@ -159,8 +161,8 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
         p.light_color[i] = detail::Float4(l.color * l.intensity);
     }
     p.ambient = detail::Float4(s.ambient_light);
-    p.material = cl_float4{{s.material.ambient, s.material.diffuse, s.material.specular,
-                            s.material.shininess}};
+    p.material = cl_float4{
+        {s.material.ambient, s.material.diffuse, s.material.specular, s.material.shininess}};
     const glm::mat4 w2i = volume.WorldToIndex();
     const auto rows = detail::AffineRows(w2i);
     const auto grad = detail::GradientToWorldRows(w2i);
@@ -200,12 +202,12 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
         if (k == BufferKind::kSamples) mask |= 16;
     }
     const bool pre = s.mode == RenderMode::kDvr && s.classification == Classification::kPre;
-    // Which bricks can contribute: from the transfer function (DVR), the iso-value, or the
-    // classified opacity; MIP reads the brick maxima directly.
     const Hypertexture& ht = s.hypertexture;
     const bool hyper = ht.kind != Hypertexture::Kind::kNone;
     // How far beyond the surface the hypertexture can be non-zero.
     const float hyper_margin = ht.reach * (1.0f + ht.amplitude) + ht.displacement;
+    // Which bricks can contribute: from the transfer function (DVR), the iso-value, or the
+    // classified opacity, and the hypertexture's reach; MIP reads the brick maxima directly.
     Buffer occupancy;
     if (s.mode == RenderMode::kDvr && pre) {
         occupancy = detail::OccupancyFromRange(volume, "opacity", std::numeric_limits<float>::min(),
@@ -220,7 +222,8 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
             volume, ht.distance_channel, -std::numeric_limits<float>::infinity(), hyper_margin);
         detail::UniteOccupancy(volume, occupancy, near);
     }
-    const Buffer skip = occupancy.empty() ? Buffer() : detail::SkipMap(volume, std::move(occupancy));
+    const Buffer skip =
+        occupancy.empty() ? Buffer() : detail::SkipMap(volume, std::move(occupancy));
     const Buffer& minmax = detail::BrickMinMax(volume, "geo");
     // DVR looks opacities up from a table corrected for this render's step.
     Buffer step_table;
@@ -231,19 +234,22 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
             .Launch1D(DeviceTransferFunction::kTableSize, 64);
     }
 
-    const bool needs_gradients = s.shading || s.buffers.end() != std::find_if(s.buffers.begin(), s.buffers.end(), [](BufferKind k) {
-        return k == BufferKind::kNormal || k == BufferKind::kShade;
-    });
+    const bool needs_gradients =
+        s.shading ||
+        s.buffers.end() != std::find_if(s.buffers.begin(), s.buffers.end(), [](BufferKind k) {
+            return k == BufferKind::kNormal || k == BufferKind::kShade;
+        });
     const bool gradient_volume =
         needs_gradients && s.gradient_volume && detail::GradientVolumeFits(volume);
     const Buffer& gradients = gradient_volume ? detail::GradientVolume(volume, "geo") : minmax;
 
     std::ostringstream options;
-    options << "-DBRICK=" << detail::kBrickSize << " -DMODE=" << int(s.mode) << " -DPRE_CLASSIFIED=" << (pre ? 1 : 0)
-            << " -DHAS_LUT=" << (tf ? 1 : 0) << " -DSHADING=" << (s.shading ? 1 : 0)
-            << " -DBUFFERS=" << mask << " -DGRADIENT_VOLUME=" << (gradient_volume ? 1 : 0)
-            << " -DHYPERTEXTURE=" << (hyper ? int(ht.kind) : 0) << " -DPERSPECTIVE="
-            << (camera.projection == Camera::Projection::kPerspective ? 1 : 0);
+    options << "-DBRICK=" << detail::kBrickSize << " -DMODE=" << int(s.mode)
+            << " -DPRE_CLASSIFIED=" << (pre ? 1 : 0) << " -DHAS_LUT=" << (tf ? 1 : 0)
+            << " -DSHADING=" << (s.shading ? 1 : 0) << " -DBUFFERS=" << mask
+            << " -DGRADIENT_VOLUME=" << (gradient_volume ? 1 : 0)
+            << " -DHYPERTEXTURE=" << (hyper ? int(ht.kind) : 0)
+            << " -DPERSPECTIVE=" << (camera.projection == Camera::Projection::kPerspective ? 1 : 0);
 
     // Unused arguments are bound to a buffer that is never read, since OpenCL 1.2 has no null
     // buffer arguments.
@@ -254,15 +260,12 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     const Buffer& red = pre ? volume.channel("red") : geo;
     const Buffer& green = pre ? volume.channel("green") : geo;
     const Buffer& blue = pre ? volume.channel("blue") : geo;
+    const Buffer& table = !step_table.empty() ? step_table : tf ? tf->table() : geo;
     detail::Kernel kernel(context, "render/raycast", "raycast", options.str());
-    kernel
-        .Args(geo, opacity, red, green, blue,
-              !step_table.empty() ? step_table : tf ? tf->table() : geo, p, color,
-              or_color(BufferKind::kDepth), or_color(BufferKind::kNormal),
-              or_color(BufferKind::kShade), or_color(BufferKind::kMask),
-              or_color(BufferKind::kSamples), skip.empty() ? minmax : skip, minmax,
-              gradients)
-;
+    kernel.Args(geo, opacity, red, green, blue, table, p, color, or_color(BufferKind::kDepth),
+                or_color(BufferKind::kNormal), or_color(BufferKind::kShade),
+                or_color(BufferKind::kMask), or_color(BufferKind::kSamples),
+                skip.empty() ? minmax : skip, minmax, gradients);
     if (hyper) {
         HypertextureParams h{};
         h.shape = cl_float4{{ht.reach, ht.frequency, ht.amplitude, ht.density}};

@@ -4,11 +4,10 @@
 
 #include <cmath>
 #include <fstream>
-#include <initializer_list>
-#include <sstream>
-
 #include <glm/gtc/matrix_transform.hpp>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "volart/error.hpp"
 #include "volart/io.hpp"
@@ -123,7 +122,9 @@ class Node {
     Node Child(const std::string& key) const {
         return Node((*value_)[key], path_.empty() ? key : path_ + "." + key, *origin_);
     }
-    static std::string NumbersMessage(int n) { return "expected " + std::to_string(n) + " numbers"; }
+    static std::string NumbersMessage(int n) {
+        return "expected " + std::to_string(n) + " numbers";
+    }
     template <class T>
     static std::string Str(T v) {
         std::ostringstream s;
@@ -149,8 +150,10 @@ VolumeGeometry ParseGeometry(const Node& n) {
         for (int a = 0; a < 3; ++a)
             if (!(g.spacing[a] > 0.0f)) s->Fail("spacings must be positive");
     }
-    if (auto o = n.Get("origin")) g.origin = o->Vec<3>();
-    else g.origin = -0.5f * glm::vec3(g.size - 1) * g.spacing;  // centred on the world origin
+    if (auto o = n.Get("origin"))
+        g.origin = o->Vec<3>();
+    else
+        g.origin = -0.5f * glm::vec3(g.size - 1) * g.spacing;  // centred on the world origin
     return g;
 }
 
@@ -165,19 +168,21 @@ VolumeSource ParseSource(const Node& n, const std::filesystem::path& base_dir) {
     if (!n.Has("procedure")) n.Fail("a volume needs 'file' or 'procedure'");
     Procedure p;
     using K = Procedure::Kind;
-    p.kind = n.At("procedure").Choice<K>({{"sphere", K::kSphere},
-                                          {"torus", K::kTorus},
-                                          {"blobs", K::kBlobs},
-                                          {"noise", K::kNoise},
-                                          {"fbm", K::kFbm},
-                                          {"turbulence", K::kTurbulence}});
+    p.kind = n.At("procedure")
+                 .Choice<K>({{"sphere", K::kSphere},
+                             {"torus", K::kTorus},
+                             {"blobs", K::kBlobs},
+                             {"noise", K::kNoise},
+                             {"fbm", K::kFbm},
+                             {"turbulence", K::kTurbulence}});
     switch (p.kind) {
         case Procedure::Kind::kSphere:
             n.Object({"procedure", "size", "spacing", "origin", "center", "radius"});
             p.radius = n.At("radius").Float(1e-9, 1e9);
             break;
         case Procedure::Kind::kTorus:
-            n.Object({"procedure", "size", "spacing", "origin", "center", "major", "minor", "axis"});
+            n.Object(
+                {"procedure", "size", "spacing", "origin", "center", "major", "minor", "axis"});
             p.major = n.At("major").Float(1e-9, 1e9);
             p.minor = n.At("minor").Float(1e-9, 1e9);
             if (auto a = n.Get("axis")) {
@@ -204,8 +209,8 @@ VolumeSource ParseSource(const Node& n, const std::filesystem::path& base_dir) {
             if (p.kind == Procedure::Kind::kNoise) {
                 n.Object({"procedure", "size", "spacing", "origin", "frequency", "offset"});
             } else {
-                n.Object({"procedure", "size", "spacing", "origin", "frequency", "offset", "octaves",
-                          "lacunarity", "gain"});
+                n.Object({"procedure", "size", "spacing", "origin", "frequency", "offset",
+                          "octaves", "lacunarity", "gain"});
                 if (auto v = n.Get("octaves")) p.octaves = v->Int(1, Procedure::kMaxOctaves);
                 if (auto v = n.Get("lacunarity")) p.lacunarity = v->Float(1e-3, 1e3);
                 if (auto v = n.Get("gain")) p.gain = v->Float(1e-6, 1e3);
@@ -264,7 +269,8 @@ glm::mat4 ParseTransform(const Node& n) {
     if (auto tr = n.Get("translate")) t = glm::translate(t, tr->Vec<3>());
     if (auto r = n.Get("rotate")) {
         const glm::vec4 v = r->Vec<4>();
-        if (glm::length(glm::vec3(v.y, v.z, v.w)) == 0.0f) r->Fail("rotation axis must be non-zero");
+        if (glm::length(glm::vec3(v.y, v.z, v.w)) == 0.0f)
+            r->Fail("rotation axis must be non-zero");
         t = glm::rotate(t, glm::radians(v.x), glm::vec3(v.y, v.z, v.w));
     }
     if (auto s = n.Get("scale")) {
@@ -341,8 +347,10 @@ void ParseRender(const Node& n, Scene& scene) {
     if (auto v = n.Get("width")) s.width = v->Int(1, 16384);
     if (auto v = n.Get("height")) s.height = v->Int(1, 16384);
     if (auto v = n.Get("step")) s.step = v->Float(0.01, 64);
-    if (auto v = n.Get("iso")) s.iso = v->Float();
-    else if (s.mode == RenderMode::kIso) n.Fail("mode 'iso' needs 'iso', the iso-value");
+    if (auto v = n.Get("iso"))
+        s.iso = v->Float();
+    else if (s.mode == RenderMode::kIso)
+        n.Fail("mode 'iso' needs 'iso', the iso-value");
     if (auto v = n.Get("shading")) s.shading = v->Bool();
     if (auto v = n.Get("jitter")) s.jitter = v->Bool();
     if (auto v = n.Get("seed")) s.seed = std::uint32_t(v->Int(0, 4294967295L));
@@ -374,13 +382,14 @@ void ParseRender(const Node& n, Scene& scene) {
 }
 
 CameraSpec ParseCamera(const Node& n) {
-    n.Object({"projection", "eye", "target", "up", "fov", "height", "azimuth", "elevation", "fill"});
+    n.Object(
+        {"projection", "eye", "target", "up", "fov", "height", "azimuth", "elevation", "fill"});
     CameraSpec c;
     Camera& cam = c.camera;
     if (auto v = n.Get("projection"))
-        cam.projection = v->Choice<Camera::Projection>(
-            {{"perspective", Camera::Projection::kPerspective},
-             {"orthographic", Camera::Projection::kOrthographic}});
+        cam.projection =
+            v->Choice<Camera::Projection>({{"perspective", Camera::Projection::kPerspective},
+                                           {"orthographic", Camera::Projection::kOrthographic}});
     if (auto v = n.Get("fov")) cam.fov_y = v->Float(0.01, 179.9);
     if (auto v = n.Get("height")) cam.ortho_height = v->Float(1e-9, 1e9);
     const bool explicit_eye = n.Has("eye");
@@ -392,11 +401,14 @@ CameraSpec ParseCamera(const Node& n) {
     if (explicit_eye) {
         cam.eye = n.At("eye").Vec<3>();
         cam.target = n.At("target").Vec<3>();
-        if (auto v = n.Get("up")) cam.up = v->Vec<3>();
-        else cam.up = glm::vec3(0, 0, 1);
+        if (auto v = n.Get("up"))
+            cam.up = v->Vec<3>();
+        else
+            cam.up = glm::vec3(0, 0, 1);
         const glm::vec3 view = cam.target - cam.eye;
         if (glm::length(view) == 0.0f) n.At("target").Fail("the target equals the eye");
-        if (glm::length(glm::cross(view, cam.up)) <= 1e-6f * glm::length(view) * glm::length(cam.up))
+        if (glm::length(glm::cross(view, cam.up)) <=
+            1e-6f * glm::length(view) * glm::length(cam.up))
             n.Fail("'up' is parallel to the viewing direction (or zero)");
     } else {
         if (n.Has("target") || n.Has("up")) n.Fail("'target' and 'up' need 'eye'");
@@ -438,8 +450,12 @@ void CheckReferences(const Node& root, const Scene& scene) {
         for (std::size_t i = 0; i < obj.filters.size(); ++i) {
             if (obj.filters[i].kind == FilterSpec::Kind::kLookup &&
                 !scene.transfer_functions.count(obj.filters[i].transfer_function)) {
-                root.At("objects").At(name).At("filters").Array()[i].At("transfer_function").Fail(
-                    "no transfer function named '" + obj.filters[i].transfer_function + "'");
+                root.At("objects")
+                    .At(name)
+                    .At("filters")
+                    .Array()[i]
+                    .At("transfer_function")
+                    .Fail("no transfer function named '" + obj.filters[i].transfer_function + "'");
             }
         }
     }
@@ -462,9 +478,9 @@ void CheckReferences(const Node& root, const Scene& scene) {
             made = made || (f.kind == FilterSpec::Kind::kDistance &&
                             f.output == scene.settings.hypertexture.distance_channel);
         if (!made) {
-            render.At("hypertexture").Fail(
-                "needs a 'distance' filter on the rendered object writing channel '" +
-                scene.settings.hypertexture.distance_channel + "'");
+            render.At("hypertexture")
+                .Fail("needs a 'distance' filter on the rendered object writing channel '" +
+                      scene.settings.hypertexture.distance_channel + "'");
         }
     }
     if (scene.settings.mode == RenderMode::kMip && scene.render_transfer_function.empty()) {
@@ -572,8 +588,10 @@ Scene ParseScene(const std::string& json_text, const std::filesystem::path& base
     if (auto c = root.Get("camera")) scene.camera = ParseCamera(*c);
     if (auto l = root.Get("lights")) scene.settings.lights = ParseLights(*l);
     if (auto a = root.Get("ambient")) {
-        if (a->value().is_number()) scene.settings.ambient_light = glm::vec3(a->Float(0, 100));
-        else scene.settings.ambient_light = a->Color();
+        if (a->value().is_number())
+            scene.settings.ambient_light = glm::vec3(a->Float(0, 100));
+        else
+            scene.settings.ambient_light = a->Color();
     }
     if (auto o = root.Get("output")) {
         o->Object({"name", "png", "exr"});
@@ -585,7 +603,8 @@ Scene ParseScene(const std::string& json_text, const std::filesystem::path& base
         }
         if (auto v = o->Get("png")) scene.output.png = v->Bool();
         if (auto v = o->Get("exr")) scene.output.exr = v->Bool();
-        if (!scene.output.png && !scene.output.exr) o->Fail("png and exr are both false: nothing to write");
+        if (!scene.output.png && !scene.output.exr)
+            o->Fail("png and exr are both false: nothing to write");
     }
     CheckReferences(root, scene);
     return scene;
@@ -623,7 +642,9 @@ ImageBuffers RenderScene(Context& context, const Scene& scene) {
     auto table = [&](const std::string& name) -> const DeviceTransferFunction& {
         auto it = tables.find(name);
         if (it == tables.end())
-            it = tables.emplace(name, DeviceTransferFunction(context, scene.transfer_functions.at(name)))
+            it = tables
+                     .emplace(name,
+                              DeviceTransferFunction(context, scene.transfer_functions.at(name)))
                      .first;
         return it->second;
     };
@@ -656,7 +677,8 @@ std::vector<std::filesystem::path> WriteSceneOutputs(const Scene& scene, const I
                                                      const std::filesystem::path& directory) {
     std::error_code ec;
     std::filesystem::create_directories(directory, ec);
-    if (ec) throw IoError(directory.string() + ": cannot create the output folder: " + ec.message());
+    if (ec)
+        throw IoError(directory.string() + ": cannot create the output folder: " + ec.message());
     std::vector<std::filesystem::path> written;
     if (scene.output.png) {
         written.push_back(directory / (scene.output.name + ".png"));

@@ -2,8 +2,8 @@
 // everything moved between host and device. Every pass of the library runs in a Context.
 //
 // Passes enqueue on the in-order queue and return without waiting, so a chain of passes runs on the
-// device back to back; only an explicit download (or Finish) waits. TransferStats lets a caller (and
-// the tests) prove that a chain of passes made no host round trip.
+// device back to back; only an explicit download (or Finish) waits. TransferStats lets a caller
+// (and the tests) prove that a chain of passes made no host round trip.
 #pragma once
 
 #include <cstddef>
@@ -18,8 +18,8 @@ struct DeviceInfo {
     std::string platform;
     std::string name;
     std::string vendor;
-    std::string version;      // e.g. "OpenCL 1.2 PoCL ..."
-    std::string type;         // "cpu", "gpu", "accelerator" or "other"
+    std::string version;  // e.g. "OpenCL 1.2 PoCL ..."
+    std::string type;     // "cpu", "gpu", "accelerator" or "other"
     std::uint64_t global_memory = 0;
     std::uint64_t max_allocation = 0;
     std::uint32_t compute_units = 0;
@@ -62,13 +62,14 @@ class Buffer {
     std::size_t bytes_ = 0;
 };
 
-// Destroying a Context waits for its outstanding work. Keep Contexts out of static storage: at process
-// exit the OpenCL driver's own statics may already be gone while queued work still runs.
+// Destroying a Context waits for its outstanding work. Keep Contexts out of static storage: at
+// process exit the OpenCL driver's own statics may already be gone while queued work still runs.
 class Context {
   public:
-    // `selector` picks the device: "cpu", "gpu", or a substring of a device name (case-insensitive).
-    // Empty means the VOLART_DEVICE environment variable, and if that is unset, the first GPU, else
-    // the first CPU device. Throws Error when nothing matches (listing the devices there are).
+    // `selector` picks the device: "cpu", "gpu", or a substring of a device name
+    // (case-insensitive). Empty means the VOLART_DEVICE environment variable, and if that is unset,
+    // the first GPU, else the first CPU device. Throws Error when nothing matches (listing the
+    // devices there are).
     explicit Context(const std::string& selector = {});
     ~Context();
     Context(Context&&) noexcept;

@@ -1,6 +1,6 @@
-// The one error hierarchy of volart. Every failure a user can cause or meet (bad arguments, bad files,
-// a missing device feature, an OpenCL failure, a kernel that does not build) is one of these, with a
-// message that names the problem. Raw OpenCL errors never escape the library.
+// The one error hierarchy of volart. Every failure a user can cause or meet (bad arguments, bad
+// files, a missing device feature, an OpenCL failure, a kernel that does not build) is one of
+// these, with a message that names the problem. Raw OpenCL errors never escape the library.
 #pragma once
 
 #include <stdexcept>

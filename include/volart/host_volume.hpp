@@ -1,14 +1,14 @@
-// Volumes in host memory: a regular grid of voxels of one scalar type, with its geometry. This is what
-// the readers produce and the writers take; `Volume` (volume.hpp) is its device-resident counterpart.
+// Volumes in host memory: a regular grid of voxels of one scalar type, with its geometry. This is
+// what the readers produce and the writers take; `Volume` (volume.hpp) is its device-resident
+// counterpart.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <glm/glm.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <glm/glm.hpp>
 
 namespace volart {
 

@@ -6,10 +6,10 @@
 //   depth  1  Z: world distance from the eye (the image plane for orthographic views) along the ray
 //             to the first hit, or to where accumulated opacity crossed the depth threshold;
 //             +infinity where nothing was hit
-//   normal 3  N.X, N.Y, N.Z: unit world-space normal there, facing the viewer; 0 where nothing was hit
-//   shade  1  diffuse light intensity there (ambient + sum of lights' Lambert terms)
-//   mask   1  1 where the ray hit (depth is finite), else 0
-//   samples 1 volume samples taken along the march (the ray's cost; not requested by default)
+//   normal 3  N.X, N.Y, N.Z: unit world-space normal there, facing the viewer; 0 where nothing was
+//   hit shade  1  diffuse light intensity there (ambient + sum of lights' Lambert terms) mask   1
+//   1 where the ray hit (depth is finite), else 0 samples 1 volume samples taken along the march
+//   (the ray's cost; not requested by default)
 #pragma once
 
 #include <filesystem>

@@ -1,6 +1,6 @@
-// Volume file formats: NRRD (reader and writer) and headerless raw files. Every reader validates the
-// header against the data before it allocates the voxel array, and throws IoError naming the file and
-// the field that is wrong.
+// Volume file formats: NRRD (reader and writer) and headerless raw files. Every reader validates
+// the header against the data before it allocates the voxel array, and throws IoError naming the
+// file and the field that is wrong.
 #pragma once
 
 #include <filesystem>
@@ -44,12 +44,12 @@ struct NrrdFile {
 // non-scalar axis kinds, 4-D spaces, multi-file data).
 NrrdFile ReadNrrd(const std::filesystem::path& path);
 
-// Writes `volume` as NRRD0004 with an attached header. Geometry is written as `spacings` when origin
-// and axes are the defaults, else as `space dimension: 3`, `space directions` and `space origin`.
-// Each comment becomes a "# " line (one per line of a multi-line comment). The file is written to a
-// temporary name and renamed, so a failure never leaves a partial file. Throws InvalidArgument if
-// the volume's data does not match its geometry or the geometry is not finite, IoError if writing
-// fails.
+// Writes `volume` as NRRD0004 with an attached header. Geometry is written as `spacings` when
+// origin and axes are the defaults, else as `space dimension: 3`, `space directions` and `space
+// origin`. Each comment becomes a "# " line (one per line of a multi-line comment). The file is
+// written to a temporary name and renamed, so a failure never leaves a partial file. Throws
+// InvalidArgument if the volume's data does not match its geometry or the geometry is not finite,
+// IoError if writing fails.
 void WriteNrrd(const std::filesystem::path& path, const HostVolume& volume,
                NrrdEncoding encoding = NrrdEncoding::kRaw, Endian endian = Endian::kLittle,
                const std::vector<std::string>& comments = {});

@@ -2,10 +2,9 @@
 // lookup, procedural volumes generated on the device, and probing a channel at world points.
 #pragma once
 
+#include <glm/glm.hpp>
 #include <string>
 #include <vector>
-
-#include <glm/glm.hpp>
 
 #include "volart/transfer_function.hpp"
 #include "volart/volume.hpp"
@@ -30,10 +29,10 @@ struct Procedure {
     };
     Kind kind = Kind::kSphere;
     glm::vec3 center{0.0f};
-    float radius = 1.0f;       // sphere
-    float major = 1.0f;        // torus ring radius
-    float minor = 0.25f;       // torus tube radius
-    glm::vec3 axis{0, 0, 1};   // torus axis
+    float radius = 1.0f;           // sphere
+    float major = 1.0f;            // torus ring radius
+    float minor = 0.25f;           // torus tube radius
+    glm::vec3 axis{0, 0, 1};       // torus axis
     std::vector<glm::vec4> blobs;  // (x, y, z, radius), at most kMaxBlobs
     static constexpr int kMaxBlobs = 32;
     float frequency = 1.0f;   // noise kinds: scales p (finite, > 0)
@@ -50,9 +49,10 @@ struct Procedure {
 // outside 1..kMaxOctaves), naming the parameter.
 void Generate(Volume& volume, const Procedure& procedure, const std::string& channel = "geo");
 
-// Trilinear samples of channel `channel` at world points (clamped to the grid's edge), and gradients
-// by central differences of that trilinear field (one voxel apart, in world units). Both run on the
-// device and download the result: these are for inspection and tests, not for chains of passes.
+// Trilinear samples of channel `channel` at world points (clamped to the grid's edge), and
+// gradients by central differences of that trilinear field (one voxel apart, in world units). Both
+// run on the device and download the result: these are for inspection and tests, not for chains of
+// passes.
 std::vector<float> ProbeSamples(const Volume& volume, const std::string& channel,
                                 const std::vector<glm::vec3>& world_points);
 std::vector<glm::vec3> ProbeGradients(const Volume& volume, const std::string& channel,

@@ -4,10 +4,9 @@
 #pragma once
 
 #include <cstdint>
+#include <glm/glm.hpp>
 #include <string>
 #include <vector>
-
-#include <glm/glm.hpp>
 
 #include "volart/image.hpp"
 #include "volart/transfer_function.hpp"
@@ -25,11 +24,11 @@ struct Camera {
     float ortho_height = 2.0f;  // orthographic: world height of the view
 
     // A camera looking at the centre of `bounds` from the direction given by azimuth (degrees
-    // around +z, 0 = from -y) and elevation (degrees above the xy plane), as close as it can be with
-    // every corner of the bounds inside `fill` of a view of `aspect` = width / height (also sets
-    // ortho_height).
-    static Camera Framing(const Bounds& bounds, float azimuth, float elevation,
-                          float fov_y = 30.0f, float fill = 0.9f, float aspect = 1.0f);
+    // around +z, 0 = from -y) and elevation (degrees above the xy plane), as close as it can be
+    // with every corner of the bounds inside `fill` of a view of `aspect` = width / height (also
+    // sets ortho_height).
+    static Camera Framing(const Bounds& bounds, float azimuth, float elevation, float fov_y = 30.0f,
+                          float fill = 0.9f, float aspect = 1.0f);
 };
 
 struct Light {
@@ -52,8 +51,8 @@ enum class RenderMode { kDvr, kIso, kMip };
 
 // f_hypertexture(R, t, d, C_att) -> (opacity, colour) (paper 4.6; Perlin and Hoffert 1989): a
 // density evaluated at every DVR sample from a signed distance volume d (world units, negative
-// inside, e.g. DistanceVolume(..., kSurface, signed)), shaped by noise, bias and gain, so the effect
-// fills the space around the surface. With s = d(x') / reach the density is
+// inside, e.g. DistanceVolume(..., kSurface, signed)), shaped by noise, bias and gain, so the
+// effect fills the space around the surface. With s = d(x') / reach the density is
 //   gain(g, bias(b, clamp(1 - s + amplitude * n(x), 0, 1)))
 // where n is fBm noise of x * frequency, and x' is x itself (kShell), x moved up by a noisy
 // amount (kMelt: material drips down), or x moved down by turbulence (kFire: flames rise).
@@ -63,16 +62,16 @@ struct Hypertexture {
     enum class Kind { kNone, kShell, kMelt, kFire };
     Kind kind = Kind::kNone;
     std::string distance_channel = "distance";
-    float reach = 4.0f;         // world distance beyond the surface where the ramp reaches 0
-    float frequency = 0.1f;     // noise frequency, per world unit
-    int octaves = 4;            // fBm octaves, 1 to 16
+    float reach = 4.0f;      // world distance beyond the surface where the ramp reaches 0
+    float frequency = 0.1f;  // noise frequency, per world unit
+    int octaves = 4;         // fBm octaves, 1 to 16
     float lacunarity = 2.0f;
-    float noise_gain = 0.5f;    // amplitude ratio between octaves
-    float amplitude = 0.5f;     // noise added to the density ramp
-    float bias = 0.5f;          // Perlin's bias of the density (0.5: none)
-    float gain = 0.5f;          // Perlin's gain of the density (0.5: none)
-    float density = 0.3f;       // opacity of one voxel of full density
-    float displacement = 0.0f;  // kMelt: longest drip; kFire: tallest flame (world units)
+    float noise_gain = 0.5f;         // amplitude ratio between octaves
+    float amplitude = 0.5f;          // noise added to the density ramp
+    float bias = 0.5f;               // Perlin's bias of the density (0.5: none)
+    float gain = 0.5f;               // Perlin's gain of the density (0.5: none)
+    float density = 0.3f;            // opacity of one voxel of full density
+    float displacement = 0.0f;       // kMelt: longest drip; kFire: tallest flame (world units)
     glm::vec3 up{0.0f, 0.0f, 1.0f};  // world up: drips fall against it, flames rise along it
     glm::vec3 color_inner{1.0f};     // colour at the surface
     glm::vec3 color_outer{1.0f};     // colour at the reach
@@ -90,11 +89,11 @@ struct RenderSettings {
     int height = 512;
     RenderMode mode = RenderMode::kDvr;
     Classification classification = Classification::kPost;
-    float step = 0.5f;          // sample distance in voxels (of the smallest spacing)
-    float iso = 0.5f;           // iso-value for kIso
-    bool shading = true;        // Blinn-Phong with `lights` and the material
-    bool jitter = true;         // random ray start offset within one step (hides wood-grain)
-    std::uint32_t seed = 1;     // jitter seed: same seed, same image
+    float step = 0.5f;       // sample distance in voxels (of the smallest spacing)
+    float iso = 0.5f;        // iso-value for kIso
+    bool shading = true;     // Blinn-Phong with `lights` and the material
+    bool jitter = true;      // random ray start offset within one step (hides wood-grain)
+    std::uint32_t seed = 1;  // jitter seed: same seed, same image
     glm::vec3 background{0.0f};
     float early_termination = 0.99f;  // DVR: stop a ray once its opacity reaches this
     float depth_threshold = 0.5f;     // DVR: depth/normal/shade where opacity crosses this

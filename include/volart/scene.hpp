@@ -1,7 +1,7 @@
 // Scenes: a pipeline of passes described in data (a JSON scene file, docs/scene-format.md, or built
-// in C++): volume sources (files or procedures), transfer functions, objects made from a source by a
-// chain of modelling filters and placed by a transform, and the render of one object with a camera,
-// lights and the image buffers to write.
+// in C++): volume sources (files or procedures), transfer functions, objects made from a source by
+// a chain of modelling filters and placed by a transform, and the render of one object with a
+// camera, lights and the image buffers to write.
 #pragma once
 
 #include <filesystem>
@@ -18,7 +18,7 @@
 namespace volart {
 
 struct VolumeSource {
-    std::filesystem::path file;         // a volume file (absolute, or relative to the scene), or
+    std::filesystem::path file;          // a volume file (absolute, or relative to the scene), or
     std::optional<Procedure> procedure;  // a procedure evaluated on `geometry`
     VolumeGeometry geometry;
 };
@@ -28,9 +28,9 @@ struct VolumeSource {
 struct FilterSpec {
     enum class Kind { kLookup, kDistance };
     Kind kind = Kind::kLookup;
-    std::string transfer_function;  // kLookup: name in Scene::transfer_functions
-    std::string source = "geo";     // the channel read
-    DistanceOptions distance;       // kDistance
+    std::string transfer_function;    // kLookup: name in Scene::transfer_functions
+    std::string source = "geo";       // the channel read
+    DistanceOptions distance;         // kDistance
     std::string output = "distance";  // kDistance: the channel written
 };
 
@@ -41,8 +41,8 @@ struct ObjectSpec {
 };
 
 struct CameraSpec {
-    Camera camera;         // used as is when `framing` is false
-    bool framing = true;   // frame the rendered object's bounds from azimuth / elevation
+    Camera camera;        // used as is when `framing` is false
+    bool framing = true;  // frame the rendered object's bounds from azimuth / elevation
     float azimuth = 0.0f;
     float elevation = 0.0f;
     float fill = 0.9f;
@@ -58,8 +58,8 @@ struct Scene {
     std::map<std::string, VolumeSource> volumes;
     std::map<std::string, TransferFunction> transfer_functions;
     std::map<std::string, ObjectSpec> objects;
-    std::string render_object;              // the object rendered
-    std::string render_transfer_function;   // per-sample lookup (empty: none)
+    std::string render_object;             // the object rendered
+    std::string render_transfer_function;  // per-sample lookup (empty: none)
     CameraSpec camera;
     RenderSettings settings;
     OutputSpec output;

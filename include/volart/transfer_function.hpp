@@ -1,11 +1,11 @@
-// Transfer functions (paper 3.1, f_lookup): piecewise-linear colour and opacity over the data value.
-// One definition serves both uses: classification of a volume before rendering (Classify, model.hpp)
-// and lookup per sample inside the ray caster. Both read the same device table built here.
+// Transfer functions (paper 3.1, f_lookup): piecewise-linear colour and opacity over the data
+// value. One definition serves both uses: classification of a volume before rendering (Classify,
+// model.hpp) and lookup per sample inside the ray caster. Both read the same device table built
+// here.
 #pragma once
 
-#include <vector>
-
 #include <glm/glm.hpp>
+#include <vector>
 
 #include "volart/context.hpp"
 
@@ -45,7 +45,8 @@ class TransferFunction {
 
 // A transfer function baked into a device table of `kTableSize` entries spanning [MinValue,
 // MaxValue], read with linear interpolation between entries. Between control points closer than a
-// table step the device value can differ from Evaluate by up to the slope change times a table step.
+// table step the device value can differ from Evaluate by up to the slope change times a table
+// step.
 class DeviceTransferFunction {
   public:
     static constexpr int kTableSize = 4096;

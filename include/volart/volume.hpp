@@ -1,13 +1,12 @@
 // Volume objects (paper section 2.1): a device-resident regular grid with named float channels
-// ("geo" for the data, "opacity", "red", "green", "blue" from classification, and any other a filter
-// adds), placed in the world by a transform. Move-only: a Volume owns its device memory.
+// ("geo" for the data, "opacity", "red", "green", "blue" from classification, and any other a
+// filter adds), placed in the world by a transform. Move-only: a Volume owns its device memory.
 #pragma once
 
+#include <glm/glm.hpp>
 #include <map>
 #include <string>
 #include <vector>
-
-#include <glm/glm.hpp>
 
 #include "volart/context.hpp"
 #include "volart/host_volume.hpp"

@@ -44,7 +44,8 @@ __kernel void occupancy_from_table(__global const float2* minmax, int count,
     }
     const float scale = (float)(table_size - 1);
     const int first = (int)floor(clamp((m.x - lo) * inv_range, 0.0f, 1.0f) * scale);
-    const int last = min((int)ceil(clamp((m.y - lo) * inv_range, 0.0f, 1.0f) * scale), table_size - 1);
+    const int last =
+        min((int)ceil(clamp((m.y - lo) * inv_range, 0.0f, 1.0f) * scale), table_size - 1);
     occupied[i] = nonzero_before[last + 1] - nonzero_before[first] > 0 ? 0 : SKIP_CAP;
 }
 

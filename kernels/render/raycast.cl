@@ -12,10 +12,10 @@
 // distance and anisotropic spacing and the object's transform are honoured. Rays leap over bricks
 // that cannot contribute (occupancy.cl's skip map), staying on their sample lattice
 // t_start + k * step.
-#include "common/volume.clh"
-#include "common/transfer.clh"
 #include "common/random.clh"
 #include "common/shading.clh"
+#include "common/transfer.clh"
+#include "common/volume.clh"
 #if HYPERTEXTURE
 #include "render/hypertexture.clh"
 #endif
@@ -30,18 +30,18 @@
 typedef struct {
     float4 light_vec[VOLART_MAX_LIGHTS];
     float4 light_color[VOLART_MAX_LIGHTS];
-    float4 ambient;        // rgb ambient light
-    float4 material;       // ambient, diffuse, specular, shininess
-    float4 eye;            // perspective: eye; orthographic: centre of the image plane
-    float4 forward;        // unit viewing direction
-    float4 right;          // half the view's width: per unit distance (perspective) or world
-    float4 up;             // half the view's height, likewise
-    float4 w2i[3];         // world -> index, affine rows
+    float4 ambient;           // rgb ambient light
+    float4 material;          // ambient, diffuse, specular, shininess
+    float4 eye;               // perspective: eye; orthographic: centre of the image plane
+    float4 forward;           // unit viewing direction
+    float4 right;             // half the view's width: per unit distance (perspective) or world
+    float4 up;                // half the view's height, likewise
+    float4 w2i[3];            // world -> index, affine rows
     float4 grad_to_world[3];  // index-space gradient -> world-space gradient, rows
     float4 background;
     float4 surface_color;
     int4 size;
-    int4 bricks;           // bricks of BRICK^3 voxels per axis
+    int4 bricks;  // bricks of BRICK^3 voxels per axis
     int width, height, light_count, lut_size;
     float step, opacity_exponent, iso, early_termination;
     float depth_threshold, lut_lo, lut_inv_range;
@@ -89,8 +89,8 @@ inline float leap(float t, float t_start, float dt, float3 o, float3 d, int3 b, 
 
 // Unit world-space normal along an index-space gradient gi, facing the viewer; 0 where flat.
 inline float3 facing_normal(const RenderParams* P, float3 gi, float3 dir) {
-    const float3 gw = affine_vector(P->grad_to_world[0], P->grad_to_world[1],
-                                    P->grad_to_world[2], gi);
+    const float3 gw =
+        affine_vector(P->grad_to_world[0], P->grad_to_world[1], P->grad_to_world[2], gi);
     const float len = length(gw);
     if (!(len > 1e-20f)) return (float3)(0.0f);
     const float3 n = gw / len;
@@ -152,9 +152,10 @@ __kernel void raycast(__global const float* geo, __global const float* opacity,
                       __global float* samples_out, __global const uchar* skip,
                       __global const float2* brick_minmax, __global const float4* gradients
 #if HYPERTEXTURE
-                      , __global const float* distance, const HypertextureParams hyper
+                      ,
+                      __global const float* distance, const HypertextureParams hyper
 #endif
-                      ) {
+) {
     const int px = get_global_id(0);
     const int py = get_global_id(1);
     const RenderParams* P = &params;
@@ -178,8 +179,8 @@ __kernel void raycast(__global const float* geo, __global const float* opacity,
 #else
     const float3 grow = (float3)(0.0f);
 #endif
-    const float2 span = intersect_box(o_i, d_i, (float3)(-0.5f) - grow,
-                                      convert_float3(P->size.xyz) - 0.5f + grow);
+    const float2 span =
+        intersect_box(o_i, d_i, (float3)(-0.5f) - grow, convert_float3(P->size.xyz) - 0.5f + grow);
     float3 half_vec[VOLART_MAX_LIGHTS];
     ray_half_vectors(-dir, P->light_vec, P->light_count, half_vec);
     const float t_near = fmax(span.x, 0.0f);
@@ -205,7 +206,8 @@ __kernel void raycast(__global const float* geo, __global const float* opacity,
 #if HYPERTEXTURE
             // Beyond the grid (in the grown box) only the hypertexture lives: never skip there.
             const float3 q = o_i + t * d_i;
-            const bool beyond = any(q < (float3)(-0.5f)) || any(q > convert_float3(P->size.xyz) - 0.5f);
+            const bool beyond =
+                any(q < (float3)(-0.5f)) || any(q > convert_float3(P->size.xyz) - 0.5f);
             const int k = beyond ? 0 : skip[brick_index(b, P->bricks)];
 #else
             const int k = skip[brick_index(b, P->bricks)];
@@ -224,13 +226,15 @@ __kernel void raycast(__global const float* geo, __global const float* opacity,
                 if (any(p < (float3)(-0.5f)) || any(p > convert_float3(P->size.xyz) - 0.5f))
                     c = (float4)(0.0f);  // no data beyond the grid
                 float ramp;
-                const float density = ht_density(distance, P->size, P->w2i[0], P->w2i[1],
-                                                 P->w2i[2], &hyper, x, &ramp);
+                const float density = ht_density(distance, P->size, P->w2i[0], P->w2i[1], P->w2i[2],
+                                                 &hyper, x, &ramp);
                 // Opacity of `step` voxels of this density; native exp2/log2 as a power is dear.
-                const float a_h = density > 0.0f
-                    ? 1.0f - native_exp2(P->opacity_exponent *
-                                         native_log2(1.0f - fmin(density * hyper.shape.w, 0.999f)))
-                    : 0.0f;
+                const float a_h =
+                    density > 0.0f
+                        ? 1.0f -
+                              native_exp2(P->opacity_exponent *
+                                          native_log2(1.0f - fmin(density * hyper.shape.w, 0.999f)))
+                        : 0.0f;
                 const bool contributes = c.w > 0.0f || a_h > 0.0f;
 #else
                 const float a_h = 0.0f;
@@ -257,7 +261,8 @@ __kernel void raycast(__global const float* geo, __global const float* opacity,
 #if HYPERTEXTURE
                     if (a_h > 0.0f) {
                         // The hypertexture is shaded with the normal of the distance field.
-                        float3 rgb_h = mix(hyper.inner.xyz, hyper.outer.xyz, clamp(ramp, 0.0f, 1.0f));
+                        float3 rgb_h =
+                            mix(hyper.inner.xyz, hyper.outer.xyz, clamp(ramp, 0.0f, 1.0f));
                         float3 n_h = (float3)(0.0f);
                         if (need_normal) {
                             n_h = facing_normal(P, gradient_central(distance, P->size, p), dir);

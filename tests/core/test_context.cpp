@@ -25,8 +25,7 @@ TEST_CASE("devices are listed and the CPU device can be chosen", "[kernel]") {
 
 TEST_CASE("VOLART_DEVICE chooses the device and a bad selector names the devices", "[error]") {
     ::setenv("VOLART_DEVICE", "no-such-device-anywhere", 1);
-    REQUIRE_THROWS_MATCHES(Context(), Error,
-                           Catch::Matchers::Predicate<Error>([](const Error& e) {
+    REQUIRE_THROWS_MATCHES(Context(), Error, Catch::Matchers::Predicate<Error>([](const Error& e) {
                                const std::string m = e.what();
                                return m.find("no-such-device-anywhere") != std::string::npos &&
                                       m.find("VOLART_DEVICE") != std::string::npos &&
@@ -104,7 +103,8 @@ TEST_CASE("programs are built once per source and options", "[kernel]") {
 
 TEST_CASE("launches cover sizes that are not multiples of the work-group size", "[kernel]") {
     Context& ctx = test::TestContext();
-    for (std::size_t n : {std::size_t(1), std::size_t(255), std::size_t(257), std::size_t(100003)}) {
+    for (std::size_t n :
+         {std::size_t(1), std::size_t(255), std::size_t(257), std::size_t(100003)}) {
         std::vector<unsigned char> src(n);
         std::iota(src.begin(), src.end(), 0);
         Buffer in = ctx.Upload(src.data(), n);

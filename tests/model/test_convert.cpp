@@ -42,7 +42,8 @@ void CheckType(VoxelType type) {
         std::vector<float> want(h.geometry.VoxelCount());
         const T* src = reinterpret_cast<const T*>(h.data.data());
         for (std::size_t i = 0; i < want.size(); ++i) want[i] = static_cast<float>(src[i]);
-        INFO("type " << VoxelTypeName(type) << ", size " << size.x << "x" << size.y << "x" << size.z);
+        INFO("type " << VoxelTypeName(type) << ", size " << size.x << "x" << size.y << "x"
+                     << size.z);
         // Integer to float conversion rounds to nearest on both sides: exact agreement.
         VOLART_CHECK_CLOSE(v.Download("geo"), want, test::Tolerance{});
     }

@@ -61,7 +61,8 @@ double RoundingBound(const RandomTf& r) {
     for (const auto& curve : r.curves)
         for (std::size_t i = 0; i + 1 < curve.size(); ++i) {
             const double dx = curve[i + 1].first - curve[i].first;
-            if (dx > 0) slope = std::max(slope, std::abs(curve[i + 1].second - curve[i].second) / dx);
+            if (dx > 0)
+                slope = std::max(slope, std::abs(curve[i + 1].second - curve[i].second) / dx);
         }
     return 2e-6 + slope * 4300.0 * 4.0 / 16777216.0;
 }
@@ -94,8 +95,7 @@ TEST_CASE("Classify matches the piecewise-linear reference on random inputs", "[
         CheckClassify(r, size, rng, RoundingBound(r));  // points on table nodes: rounding only
 }
 
-TEST_CASE("Classify is within the table's stated bound for arbitrary control points",
-          "[kernel]") {
+TEST_CASE("Classify is within the table's stated bound for arbitrary control points", "[kernel]") {
     VOLART_SEEDED_RNG(rng);
     const RandomTf r = MakeTf(rng, true);
     // Bound from transfer_function.hpp: slope change times a table step, over all curves.
@@ -145,7 +145,8 @@ TEST_CASE("transfer functions reject impossible control points", "[error]") {
     CHECK_THROWS_WITH(TransferFunction({{std::nanf(""), {1, 1, 1}}}, {{0, 1}}),
                       Contains("not finite"));
     Volume v(test::TestContext(), VolumeGeometry{});
-    CHECK_THROWS_AS(Classify(v, DeviceTransferFunction(test::TestContext(),
-                                                       TransferFunction({{0, {1, 1, 1}}}, {{0, 1}}))),
-                    InvalidArgument);  // no "geo" channel
+    CHECK_THROWS_AS(
+        Classify(v, DeviceTransferFunction(test::TestContext(),
+                                           TransferFunction({{0, {1, 1, 1}}}, {{0, 1}}))),
+        InvalidArgument);  // no "geo" channel
 }

@@ -37,7 +37,8 @@ TEST_CASE("trilinear samples and gradients match the reference", "[kernel]") {
     VOLART_SEEDED_RNG(rng);
     for (glm::ivec3 size : {glm::ivec3(1, 1, 1), glm::ivec3(2, 3, 2), glm::ivec3(13, 9, 21)}) {
         const Case c = RandomCase(rng, size);
-        Volume v = Volume::FromHost(test::TestContext(), HostVolume::FromFloat(c.geometry, c.values));
+        Volume v =
+            Volume::FromHost(test::TestContext(), HostVolume::FromFloat(c.geometry, c.values));
         v.set_transform(c.transform);
         const glm::dmat4 w2i = glm::inverse(glm::dmat4(v.IndexToWorld()));
         // Points inside and beyond the grid (clamped there), plus voxel centres exactly.
@@ -63,7 +64,8 @@ TEST_CASE("trilinear samples and gradients match the reference", "[kernel]") {
             for (int a = 0; a < 3; ++a) got_grad.push_back(g[a]);
         INFO("size " << size.x << "x" << size.y << "x" << size.z);
         // Float positions of magnitude ~10 after the transform: ~1e-5 relative in the index.
-        VOLART_CHECK_CLOSE(ProbeSamples(v, "geo", points), want_values, (test::Tolerance{5e-3, 1e-5}));
+        VOLART_CHECK_CLOSE(ProbeSamples(v, "geo", points), want_values,
+                           (test::Tolerance{5e-3, 1e-5}));
         VOLART_CHECK_CLOSE(got_grad, want_grad, (test::Tolerance{5e-3, 1e-4}));
     }
 }

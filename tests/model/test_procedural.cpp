@@ -24,7 +24,8 @@ std::vector<double> Reference(const VolumeGeometry& g, const Procedure& p) {
     for (int z = 0; z < g.size.z; ++z)
         for (int y = 0; y < g.size.y; ++y)
             for (int x = 0; x < g.size.x; ++x) {
-                const glm::dvec3 pos = glm::dvec3(g.origin) + glm::dvec3(x, y, z) * glm::dvec3(g.spacing);
+                const glm::dvec3 pos =
+                    glm::dvec3(g.origin) + glm::dvec3(x, y, z) * glm::dvec3(g.spacing);
                 const glm::dvec3 c(p.center);
                 if (p.kind == Procedure::Kind::kSphere) {
                     out.push_back(p.radius - glm::length(pos - c));
@@ -68,9 +69,11 @@ TEST_CASE("procedural fields match their formulas", "[kernel]") {
         for (const Procedure* p : {&sphere, &torus, &blobs}) {
             Volume v(test::TestContext(), g);
             Generate(v, *p, "field");
-            INFO("procedure " << int(p->kind) << ", size " << size.x << "x" << size.y << "x" << size.z);
+            INFO("procedure " << int(p->kind) << ", size " << size.x << "x" << size.y << "x"
+                              << size.z);
             // Float evaluation of world positions of magnitude ~50: about 1e-5 absolute.
-            VOLART_CHECK_CLOSE(v.Download("field"), Reference(g, *p), (test::Tolerance{2e-4, 1e-5}));
+            VOLART_CHECK_CLOSE(v.Download("field"), Reference(g, *p),
+                               (test::Tolerance{2e-4, 1e-5}));
         }
     }
 }

@@ -44,7 +44,8 @@ TEST_CASE("load, classify and render the CT head with no host transfer between p
     RenderSettings iso = s;
     iso.mode = RenderMode::kIso;
     iso.iso = 1500;
-    const ImageBuffers bone = Render(head, &table, Camera::Framing(head.WorldBounds(), 180, 0), iso);
+    const ImageBuffers bone =
+        Render(head, &table, Camera::Framing(head.WorldBounds(), 180, 0), iso);
     const TransferStats rendered = ctx.stats();
     CHECK(rendered.bytes_up == uploaded.bytes_up);
     CHECK(rendered.bytes_down == uploaded.bytes_down);

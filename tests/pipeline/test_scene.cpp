@@ -72,40 +72,49 @@ TEST_CASE("bad scene files name the key path of the problem", "[error]") {
                 "transfer_functions.t.opacity[1]: values must not decrease");
     ExpectError(Replace(kGood, R"("type": "point")", R"("type": "spot")"),
                 "lights[1].type: unknown value 'spot' (expected one of: directional, point)");
-    ExpectError(Replace(kGood, R"("transfer_function": "t" } ])", R"("transfer_function": "u" } ])"),
-                "objects.b.filters[0].transfer_function: no transfer function named 'u'");
+    ExpectError(
+        Replace(kGood, R"("transfer_function": "t" } ])", R"("transfer_function": "u" } ])"),
+        "objects.b.filters[0].transfer_function: no transfer function named 'u'");
     ExpectError(Replace(kGood, R"("size": [8, 8, 8])", R"("size": [8, 0, 8])"),
                 "volumes.ball.size[1]: expected an integer in [1, 4096]");
     ExpectError(Replace(kGood, R"(, "transfer_function": "t", "width")", R"(, "width")"),
                 "render: DVR with post-classification needs 'transfer_function'");
     ExpectError(R"({"volumes": {}, "objects": {}})", "(top level): missing key 'render'");
-    const std::string render = R"("render": { "object": "b", "transfer_function": "t", "width": 32, "height": 16 })";
+    const std::string render =
+        R"("render": { "object": "b", "transfer_function": "t", "width": 32, "height": 16 })";
     auto with_render = [&](const std::string& r) { return Replace(kGood, render, r); };
     ExpectError(with_render(R"("render": { "object": "b", "mode": "iso" })"),
                 "render: mode 'iso' needs 'iso'");
     ExpectError(with_render(R"("render": { "object": "b", "mode": "mip" })"),
                 "render: MIP needs 'transfer_function'");
-    ExpectError(with_render(R"("render": { "object": "b", "mode": "iso", "iso": 1, "classification": "pre" })"),
-                "render.classification: 'pre' applies to mode 'dvr' only");
-    ExpectError(with_render(R"("render": { "object": "b", "classification": "pre", "transfer_function": "t" })"),
-                "render.transfer_function: pre-classified DVR takes colour from the object's lookup");
-    ExpectError(Replace(kGood, R"("transform": { "translate": [1, 2, 3] })",
-                        R"("transform": { "matrix": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,1,1]] })"),
-                "objects.b.transform.matrix[3]: the last row of an affine transform must be [0, 0, 0, 1]");
+    ExpectError(
+        with_render(
+            R"("render": { "object": "b", "mode": "iso", "iso": 1, "classification": "pre" })"),
+        "render.classification: 'pre' applies to mode 'dvr' only");
+    ExpectError(
+        with_render(
+            R"("render": { "object": "b", "classification": "pre", "transfer_function": "t" })"),
+        "render.transfer_function: pre-classified DVR takes colour from the object's lookup");
+    ExpectError(
+        Replace(kGood, R"("transform": { "translate": [1, 2, 3] })",
+                R"("transform": { "matrix": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,1,1]] })"),
+        "objects.b.transform.matrix[3]: the last row of an affine transform must be [0, 0, 0, 1]");
     ExpectError(Replace(kGood, R"("transform": { "translate": [1, 2, 3] })",
                         R"("transform": { "matrix": [[1,0,0,0],[0,1,0,0],[0,0,0,0],[0,0,0,1]] })"),
                 "objects.b.transform.matrix: the matrix is singular");
     const std::string lights = R"("lights": [)";
-    ExpectError(Replace(kGood, lights, R"("camera": { "eye": [0, 0, 5], "target": [0, 0, 0], "up": [0, 0, 1] }, "lights": [)"),
-                "camera: 'up' is parallel to the viewing direction");
+    ExpectError(
+        Replace(
+            kGood, lights,
+            R"("camera": { "eye": [0, 0, 5], "target": [0, 0, 0], "up": [0, 0, 1] }, "lights": [)"),
+        "camera: 'up' is parallel to the viewing direction");
     ExpectError(Replace(kGood, lights, R"("camera": { "azimuth": 10, "height": 3 }, "lights": [)"),
                 "camera.height: needs 'eye' and 'target'");
     ExpectError(Replace(kGood, lights, R"("output": { "png": false, "exr": false }, "lights": [)"),
                 "output: png and exr are both false");
 }
 
-TEST_CASE("a scene whose volume file is missing fails at render time naming the file",
-          "[error]") {
+TEST_CASE("a scene whose volume file is missing fails at render time naming the file", "[error]") {
     Scene s = Parse(kGood);
     s.render_object = "c";
     Context ctx("cpu");

@@ -5,10 +5,9 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <glm/glm.hpp>
 #include <limits>
 #include <vector>
-
-#include <glm/glm.hpp>
 
 #include "tests/reference/noise_ref.hpp"
 #include "tests/reference/volume_ref.hpp"
@@ -18,7 +17,7 @@ namespace volart::ref {
 
 struct RayImage {
     int width = 0, height = 0;
-    std::vector<float> color;   // RGBA
+    std::vector<float> color;  // RGBA
     std::vector<float> depth;
     std::vector<float> normal;  // xyz
     std::vector<float> shade;
@@ -47,7 +46,7 @@ struct RayInputs {
     const Grid* opacity = nullptr;
     const Grid *red = nullptr, *green = nullptr, *blue = nullptr;
     glm::dmat4 world_to_index{1.0};
-    double voxel = 1.0;  // smallest world spacing
+    double voxel = 1.0;                    // smallest world spacing
     std::function<glm::dvec4(double)> tf;  // empty: surface colour, opacity 1
     const Grid* distance = nullptr;        // the hypertexture's signed distance volume
 };
@@ -71,7 +70,8 @@ inline double HypertextureDensity(const RayInputs& in, const Hypertexture& h, gl
     }
     const glm::dvec3 qi = glm::dvec3(in.world_to_index * glm::dvec4(xs, 1.0));
     glm::dvec3 inside = qi;
-    for (int a = 0; a < 3; ++a) inside[a] = std::clamp(qi[a], 0.0, double(in.distance->size[a] - 1));
+    for (int a = 0; a < 3; ++a)
+        inside[a] = std::clamp(qi[a], 0.0, double(in.distance->size[a] - 1));
     const double d = Trilinear(*in.distance, qi) + glm::length(qi - inside) * in.voxel;
     const double s = d / h.reach;
     *ramp_out = s;
@@ -96,7 +96,8 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
     const glm::dvec3 right = glm::normalize(glm::cross(fwd, glm::dvec3(cam.up)));
     const glm::dvec3 up = glm::cross(right, fwd);
     const bool persp = cam.projection == Camera::Projection::kPerspective;
-    const double half_h = persp ? std::tan(glm::radians(double(cam.fov_y)) / 2) : cam.ortho_height / 2;
+    const double half_h =
+        persp ? std::tan(glm::radians(double(cam.fov_y)) / 2) : cam.ortho_height / 2;
     const double half_w = half_h * s.width / s.height;
     const glm::dmat3 lin(in.world_to_index);
     const glm::dvec3 size(in.geo.size);
@@ -107,7 +108,8 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
     glm::dvec3 grow(0.0);
     if (hyper) {
         const double margin = double(ht.reach) * (1.0 + ht.amplitude) + ht.displacement;
-        for (int a = 0; a < 3; ++a) grow[a] = margin * glm::length(glm::dvec3(lin[0][a], lin[1][a], lin[2][a]));
+        for (int a = 0; a < 3; ++a)
+            grow[a] = margin * glm::length(glm::dvec3(lin[0][a], lin[1][a], lin[2][a]));
     }
     auto beyond_grid = [&](glm::dvec3 p) {
         for (int a = 0; a < 3; ++a)
@@ -124,7 +126,8 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
         if (std::abs(glm::dot(nn, dir)) < 1e-3) out.ambiguous[current_pixel] = 1;
         return glm::dot(nn, dir) > 0 ? -nn : nn;
     };
-    auto shade = [&](glm::dvec3 base, glm::dvec3 nn, glm::dvec3 dir, glm::dvec3 x, double* intensity) {
+    auto shade = [&](glm::dvec3 base, glm::dvec3 nn, glm::dvec3 dir, glm::dvec3 x,
+                     double* intensity) {
         if (!s.shading || glm::dot(nn, nn) == 0.0) {
             *intensity = 1.0;
             return base;
@@ -142,7 +145,8 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
             *intensity += m.diffuse * ndotl * (c.x + c.y + c.z) / 3.0;
             if (ndotl > 0 && m.specular > 0) {
                 const glm::dvec3 h = glm::normalize(lv - dir);
-                spec += c * (m.specular * std::pow(std::max(glm::dot(nn, h), 0.0), double(m.shininess)));
+                spec += c * (m.specular *
+                             std::pow(std::max(glm::dot(nn, h), 0.0), double(m.shininess)));
             }
         }
         return base * diffuse + spec;
@@ -163,8 +167,10 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
             const double u = (px + 0.5) / s.width * 2 - 1;
             const double v = 1 - (py + 0.5) / s.height * 2;
             glm::dvec3 origin = glm::dvec3(cam.eye), dir = fwd;
-            if (persp) dir = glm::normalize(fwd + u * half_w * right + v * half_h * up);
-            else origin += u * half_w * right + v * half_h * up;
+            if (persp)
+                dir = glm::normalize(fwd + u * half_w * right + v * half_h * up);
+            else
+                origin += u * half_w * right + v * half_h * up;
             const glm::dvec3 oi = glm::dvec3(in.world_to_index * glm::dvec4(origin, 1.0));
             const glm::dvec3 di = lin * dir;
             double t0 = -1e300, t1 = 1e300;
@@ -190,12 +196,15 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
                     for (double t = start; t <= t1; t += dt) {
                         glm::dvec4 c = classify(at(t));
                         if (hyper && beyond_grid(at(t))) c = glm::dvec4(0.0);
-                        const double a_tf = c.w > 0 ? 1 - std::pow(1 - std::min(c.w, 1.0), double(s.step)) : 0.0;
+                        const double a_tf =
+                            c.w > 0 ? 1 - std::pow(1 - std::min(c.w, 1.0), double(s.step)) : 0.0;
                         double a_h = 0.0, ramp = 0.0;
                         if (hyper) {
-                            const double density = HypertextureDensity(in, ht, origin + t * dir, &ramp);
+                            const double density =
+                                HypertextureDensity(in, ht, origin + t * dir, &ramp);
                             if (density > 0)
-                                a_h = 1 - std::pow(1 - std::min(density * ht.density, 0.999), double(s.step));
+                                a_h = 1 - std::pow(1 - std::min(density * ht.density, 0.999),
+                                                   double(s.step));
                         }
                         if (!(a_tf > 0) && !(a_h > 0)) continue;
                         const double a = 1 - (1 - a_tf) * (1 - a_h);
@@ -207,14 +216,17 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
                         const bool need_normal = s.shading || crossing;
                         if (need_normal && a_tf > 0) {
                             nn = normal_at(at(t), dir);
-                            const glm::dvec3 shaded = shade(rgb, nn, dir, origin + t * dir, &intensity);
+                            const glm::dvec3 shaded =
+                                shade(rgb, nn, dir, origin + t * dir, &intensity);
                             if (s.shading) rgb = shaded;
                         }
                         if (a_h > 0) {
-                            glm::dvec3 rgb_h = glm::mix(glm::dvec3(ht.color_inner), glm::dvec3(ht.color_outer),
-                                                        std::clamp(ramp, 0.0, 1.0));
+                            glm::dvec3 rgb_h =
+                                glm::mix(glm::dvec3(ht.color_inner), glm::dvec3(ht.color_outer),
+                                         std::clamp(ramp, 0.0, 1.0));
                             if (need_normal) {
-                                const glm::dvec3 g = glm::transpose(lin) * Gradient(*in.distance, at(t));
+                                const glm::dvec3 g =
+                                    glm::transpose(lin) * Gradient(*in.distance, at(t));
                                 glm::dvec3 nh(0.0);
                                 if (glm::length(g) > 1e-20) {
                                     nh = glm::normalize(g);
@@ -222,7 +234,8 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
                                     if (glm::dot(nh, dir) > 0) nh = -nh;
                                 }
                                 double ih;
-                                const glm::dvec3 shaded = shade(rgb_h, nh, dir, origin + t * dir, &ih);
+                                const glm::dvec3 shaded =
+                                    shade(rgb_h, nh, dir, origin + t * dir, &ih);
                                 if (s.shading) rgb_h = shaded;
                                 if (a_h > a_tf) {
                                     nn = nh;
@@ -250,7 +263,12 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
                             double a = tp, b = tc, fa = fp;
                             while (b - a > 1e-7 * in.voxel) {
                                 const double m = 0.5 * (a + b), fm = f(m);
-                                if ((fm >= 0) == (fa >= 0)) { a = m; fa = fm; } else { b = m; }
+                                if ((fm >= 0) == (fa >= 0)) {
+                                    a = m;
+                                    fa = fm;
+                                } else {
+                                    b = m;
+                                }
                             }
                             hit = 0.5 * (a + b);
                         }
@@ -261,17 +279,22 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
                     if (!std::isinf(hit)) {
                         const glm::dvec4 c = classify(at(hit));
                         nrm = normal_at(at(hit), dir);
-                        acc = glm::dvec4(shade(glm::dvec3(c), nrm, dir, origin + hit * dir, &sh), 1.0);
+                        acc = glm::dvec4(shade(glm::dvec3(c), nrm, dir, origin + hit * dir, &sh),
+                                         1.0);
                         depth = hit;
                     }
                 } else {
                     double best = -1e300, tb = std::numeric_limits<double>::infinity();
                     for (double t = start; t <= t1; t += dt) {
                         const double val = Trilinear(in.geo, at(t));
-                        if (val > best) { best = val; tb = t; }
+                        if (val > best) {
+                            best = val;
+                            tb = t;
+                        }
                     }
                     if (!std::isinf(tb)) {
-                        const glm::dvec4 c = in.tf ? in.tf(best) : glm::dvec4(glm::dvec3(s.surface_color), 1.0);
+                        const glm::dvec4 c =
+                            in.tf ? in.tf(best) : glm::dvec4(glm::dvec3(s.surface_color), 1.0);
                         acc = glm::dvec4(glm::dvec3(c) * c.w, c.w);
                         depth = tb;
                         nrm = normal_at(at(tb), dir);

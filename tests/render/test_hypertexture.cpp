@@ -18,7 +18,8 @@ namespace {
 std::vector<float> Blobs(glm::ivec3 n, std::mt19937& rng) {
     std::uniform_real_distribution<float> u(0.3f, 0.7f);
     std::vector<glm::vec4> blobs;
-    for (int i = 0; i < 3; ++i) blobs.push_back({u(rng) * n.x, u(rng) * n.y, u(rng) * n.z, 3.0f + 2 * u(rng)});
+    for (int i = 0; i < 3; ++i)
+        blobs.push_back({u(rng) * n.x, u(rng) * n.y, u(rng) * n.z, 3.0f + 2 * u(rng)});
     std::vector<float> v;
     for (int z = 0; z < n.z; ++z)
         for (int y = 0; y < n.y; ++y)
@@ -47,7 +48,8 @@ TEST_CASE("hypertextures match the CPU ray marcher", "[kernel]") {
     v.set_transform(glm::rotate(glm::mat4(1.0f), 0.3f, glm::vec3(1, 0.2f, 0)));
     DistanceVolume(v, DistanceOptions{0.5f, DistanceMode::kSurface, true});
     const std::vector<float> distance = v.Download("distance");
-    const TransferFunction tf({{0, {0.8f, 0.7f, 0.6f}}, {2, {1, 1, 1}}}, {{0.6f, 0}, {1.0f, 0.8f}, {2, 0.9f}});
+    const TransferFunction tf({{0, {0.8f, 0.7f, 0.6f}}, {2, {1, 1, 1}}},
+                              {{0.6f, 0}, {1.0f, 0.8f}, {2, 0.9f}});
     DeviceTransferFunction table(ctx, tf);
 
     ref::RayInputs in;
@@ -59,7 +61,8 @@ TEST_CASE("hypertextures match the CPU ray marcher", "[kernel]") {
     in.tf = [&](double x) { return glm::dvec4(tf.Evaluate(float(x))); };
 
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
-    for (auto kind : {Hypertexture::Kind::kShell, Hypertexture::Kind::kMelt, Hypertexture::Kind::kFire}) {
+    for (auto kind :
+         {Hypertexture::Kind::kShell, Hypertexture::Kind::kMelt, Hypertexture::Kind::kFire}) {
         for (bool shading : {true, false}) {
             RenderSettings s;
             s.width = 33;
@@ -88,7 +91,8 @@ TEST_CASE("hypertextures match the CPU ray marcher", "[kernel]") {
             INFO("kind " << int(kind) << " shading " << shading);
             const ImageBuffers img = Render(v, &table, cam, s);
             const ref::RayImage want = ref::RayMarch(in, cam, s);
-            std::vector<float> got_color = img.Download(BufferKind::kColor), want_color = want.color;
+            std::vector<float> got_color = img.Download(BufferKind::kColor),
+                               want_color = want.color;
             const std::size_t ambiguous = ref::BlankAmbiguous(got_color, want_color, want);
             INFO(ambiguous << " pixels met a normal perpendicular to the ray");
             CHECK(ambiguous <= want.ambiguous.size() / 20);

@@ -46,7 +46,8 @@ TEST_CASE("the EXR holds every buffer as named float channels", "[kernel]") {
     WriteExr(dir / "all.exr", img);
     OIIO::ImageSpec spec;
     const auto pixels = ReadAll(dir / "all.exr", &spec);
-    const std::vector<std::string> names = {"R", "G", "B", "A", "Z", "N.X", "N.Y", "N.Z", "shade", "mask"};
+    const std::vector<std::string> names = {"R",   "G",   "B",   "A",     "Z",
+                                            "N.X", "N.Y", "N.Z", "shade", "mask"};
     REQUIRE(spec.nchannels == 10);
     int column = 0;
     for (BufferKind k : img.Kinds()) {

@@ -1,9 +1,8 @@
 // The ray caster against the CPU ray marcher (tests/reference/raycast_ref.hpp) on random volumes,
 // and direct surface rendering against analytic ray-sphere intersections.
 #include <cmath>
-#include <limits>
-
 #include <glm/gtc/matrix_transform.hpp>
+#include <limits>
 
 #include "tests/reference/raycast_ref.hpp"
 #include "tests/support/compare.hpp"
@@ -36,8 +35,10 @@ std::vector<float> SmoothField(glm::ivec3 n, std::mt19937& rng) {
                 const int edge = std::min({x, y, z, n.x - 1 - x, n.y - 1 - y, n.z - 1 - z});
                 // tanh compresses overlapping bumps into the transfer function's range without a
                 // flat plateau (whose zero gradient would leave normals to rounding).
-                v[i] = edge < 2 ? 0.0f
-                                : float(4000.0 * std::tanh(s / 4000.0) * std::min(1.0, (edge - 1) / 2.0));
+                v[i] =
+                    edge < 2
+                        ? 0.0f
+                        : float(4000.0 * std::tanh(s / 4000.0) * std::min(1.0, (edge - 1) / 2.0));
             }
     return v;
 }
@@ -152,9 +153,11 @@ TEST_CASE("DVR with per-sample classification matches the CPU ray marcher", "[ke
                 s.jitter = jitter;
                 s.seed = rng();
                 s.background = {0.1f, 0.2f, 0.3f};
-                Camera cam = Camera::Framing(v.WorldBounds(), 360.0f * (rng() % 1000) / 1000.0f, 20.0f);
+                Camera cam =
+                    Camera::Framing(v.WorldBounds(), 360.0f * (rng() % 1000) / 1000.0f, 20.0f);
                 cam.projection = projection;
-                INFO("projection " << int(projection) << " shading " << shading << " jitter " << jitter);
+                INFO("projection " << int(projection) << " shading " << shading << " jitter "
+                                   << jitter);
                 CompareImages(Render(v, &table, cam, s), ref::RayMarch(in, cam, s), 2e-3);
             }
         }
@@ -190,8 +193,9 @@ TEST_CASE("early termination changes a pixel by at most what the rest of the ray
     const Scene sc = RandomScene(rng);
     Volume v = Volume::FromHost(ctx, HostVolume::FromFloat(sc.geometry, sc.values));
     // Dense enough that rays through the bumps reach the threshold.
-    DeviceTransferFunction table(ctx, TransferFunction({{0, {0.2f, 0.5f, 0.9f}}, {4095, {1, 0.8f, 0.3f}}},
-                                                       {{0, 0}, {300, 0}, {900, 0.6f}, {4095, 0.9f}}));
+    DeviceTransferFunction table(
+        ctx, TransferFunction({{0, {0.2f, 0.5f, 0.9f}}, {4095, {1, 0.8f, 0.3f}}},
+                              {{0, 0}, {300, 0}, {900, 0.6f}, {4095, 0.9f}}));
     RenderSettings full = SmallSettings();
     full.buffers = {BufferKind::kSamples};
     full.material.specular = 0.0f;  // shaded colours then stay within [0, 1]
@@ -233,7 +237,8 @@ TEST_CASE("iso-surface depth matches the analytic ray-sphere intersection", "[ke
     Context& ctx = test::TestContext();
     VOLART_SEEDED_RNG(rng);
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-    for (glm::vec3 spacing : {glm::vec3(1, 1, 1), glm::vec3(1, 1, 2), glm::vec3(0.7f, 1.1f, 1.6f)}) {
+    for (glm::vec3 spacing :
+         {glm::vec3(1, 1, 1), glm::vec3(1, 1, 2), glm::vec3(0.7f, 1.1f, 1.6f)}) {
         VolumeGeometry g;
         g.spacing = spacing;
         g.size = glm::ivec3(glm::ceil(glm::vec3(44.0f) / spacing));
@@ -243,7 +248,8 @@ TEST_CASE("iso-surface depth matches the analytic ray-sphere intersection", "[ke
         sphere.center = {2 * u(rng), 2 * u(rng), 2 * u(rng)};
         sphere.radius = 15.0f;
         Generate(v, sphere);
-        for (auto projection : {Camera::Projection::kOrthographic, Camera::Projection::kPerspective}) {
+        for (auto projection :
+             {Camera::Projection::kOrthographic, Camera::Projection::kPerspective}) {
             Camera cam = Camera::Framing(v.WorldBounds(), 360 * (u(rng) + 1), 60 * u(rng));
             cam.projection = projection;
             RenderSettings s;
@@ -265,7 +271,8 @@ TEST_CASE("iso-surface depth matches the analytic ray-sphere intersection", "[ke
             int hits = 0;
             for (int py = 0; py < s.height; ++py) {
                 for (int px = 0; px < s.width; ++px) {
-                    const double x = (px + 0.5) / s.width * 2 - 1, y = 1 - (py + 0.5) / s.height * 2;
+                    const double x = (px + 0.5) / s.width * 2 - 1,
+                                 y = 1 - (py + 0.5) / s.height * 2;
                     glm::dvec3 o(cam.eye), d = f;
                     if (projection == Camera::Projection::kPerspective)
                         d = glm::normalize(f + x * half * r + y * half * up);
@@ -279,9 +286,11 @@ TEST_CASE("iso-surface depth matches the analytic ray-sphere intersection", "[ke
                     // Depth is checked where rays meet the surface at under ~53 degrees; grazing
                     // rays turn the field's interpolation error into a larger depth error.
                     if (impact < 0.8 * sphere.radius) {
-                        const double t = -b - std::sqrt(sphere.radius * sphere.radius - impact * impact);
+                        const double t =
+                            -b - std::sqrt(sphere.radius * sphere.radius - impact * impact);
                         worst = std::max(worst, std::abs(depth[i] - t));
-                        const glm::dvec3 want_n = glm::normalize(o + t * d - glm::dvec3(sphere.center));
+                        const glm::dvec3 want_n =
+                            glm::normalize(o + t * d - glm::dvec3(sphere.center));
                         const glm::dvec3 got_n(normal[i * 3], normal[i * 3 + 1], normal[i * 3 + 2]);
                         CHECK(glm::dot(got_n, want_n) > 0.995);
                         ++hits;
@@ -378,7 +387,10 @@ TEST_CASE("impossible render settings are rejected before any device work", "[er
     bad([](RenderSettings& s, Camera&) { s.step = 0; }, "step");
     bad([](RenderSettings& s, Camera&) { s.iso = std::nanf(""); }, "iso is not finite");
     bad([](RenderSettings& s, Camera&) { s.lights.assign(9, Light{}); }, "at most 8 lights");
-    bad([](RenderSettings& s, Camera&) { s.lights[0].direction = {0, 0, 0}; },
+    bad(
+        [](RenderSettings& s, Camera&) {
+            s.lights[0].direction = {0, 0, 0};
+        },
         "lights[0].direction");
     bad([](RenderSettings&, Camera& c) { c.eye = c.target; }, "eye equals its target");
     bad([](RenderSettings&, Camera& c) { c.up = c.target - c.eye; }, "up is parallel");

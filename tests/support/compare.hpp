@@ -1,14 +1,14 @@
-// The one tolerance policy of the test suites: |got - want| <= abs + rel * |want| per element (exact
-// when both are 0), NaN equal only to NaN. A failure reports the first bad element and the count.
+// The one tolerance policy of the test suites: |got - want| <= abs + rel * |want| per element
+// (exact when both are 0), NaN equal only to NaN. A failure reports the first bad element and the
+// count.
 #pragma once
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstddef>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 namespace volart::test {
 
@@ -66,9 +66,9 @@ CompareResult CompareArrays(const std::vector<A>& got, const std::vector<B>& wan
 }  // namespace volart::test
 
 // Checks two arrays under the tolerance policy and prints the first bad element on failure.
-#define VOLART_CHECK_CLOSE(got, want, tol)                                       \
-    do {                                                                         \
+#define VOLART_CHECK_CLOSE(got, want, tol)                                            \
+    do {                                                                              \
         const auto volart_cmp_ = ::volart::test::CompareArrays((got), (want), (tol)); \
-        INFO(volart_cmp_.message);                                               \
-        CHECK(volart_cmp_.bad == 0);                                             \
+        INFO(volart_cmp_.message);                                                    \
+        CHECK(volart_cmp_.bad == 0);                                                  \
     } while (0)

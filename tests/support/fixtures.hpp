@@ -3,13 +3,12 @@
 // temporary folders.
 #pragma once
 
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
 #include <string>
-
-#include <catch2/catch.hpp>
 
 #include "tests/support/test_end_hook.hpp"
 #include "volart/context.hpp"
@@ -28,8 +27,8 @@ inline std::uint32_t FreshSeed() {
     return std::random_device{}();
 }
 
-#define VOLART_SEEDED_RNG(rng)                                \
-    const std::uint32_t rng##_seed = ::volart::test::FreshSeed(); \
+#define VOLART_SEEDED_RNG(rng)                                          \
+    const std::uint32_t rng##_seed = ::volart::test::FreshSeed();       \
     INFO("random seed (replay with VOLART_TEST_SEED): " << rng##_seed); \
     std::mt19937 rng(rng##_seed)
 
