@@ -41,7 +41,8 @@ volart_add_test(NAME test_model LABEL kernel SOURCES
     model/test_convert.cpp model/test_expression.cpp model/test_lookup.cpp model/test_noise.cpp
     model/test_probe.cpp model/test_procedural.cpp)
 volart_add_test(NAME test_render LABEL kernel SOURCES
-    render/test_raycast.cpp render/test_image_buffers.cpp render/test_hypertexture.cpp)
+    render/test_hypertexture.cpp render/test_image_buffers.cpp render/test_occupancy.cpp
+    render/test_raycast.cpp)
 target_link_libraries(test_render PRIVATE OpenImageIO::OpenImageIO)
 volart_add_test(NAME test_pipeline LABEL pipeline SLOW SOURCES
     pipeline/test_pipeline.cpp pipeline/test_scene.cpp)

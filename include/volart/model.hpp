@@ -50,9 +50,9 @@ struct Procedure {
 void Generate(Volume& volume, const Procedure& procedure, const std::string& channel = "geo");
 
 // Trilinear samples of channel `channel` at world points (clamped to the grid's edge), and
-// gradients by central differences of that trilinear field (one voxel apart, in world units). Both
-// run on the device and download the result: these are for inspection and tests, not for chains of
-// passes.
+// gradients by central differences of that trilinear field one voxel apart at the point clamped to
+// the grid (world units). Both run on the device and download the result: these are for
+// inspection and tests, not for chains of passes.
 std::vector<float> ProbeSamples(const Volume& volume, const std::string& channel,
                                 const std::vector<glm::vec3>& world_points);
 std::vector<glm::vec3> ProbeGradients(const Volume& volume, const std::string& channel,

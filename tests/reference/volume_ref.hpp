@@ -40,8 +40,10 @@ inline double Trilinear(const Grid& g, glm::dvec3 p) {
     return sum;
 }
 
-// Gradient per index unit: central differences of the trilinear field one voxel apart.
+// Gradient per index unit at p clamped to the grid: central differences of the trilinear field
+// one voxel apart.
 inline glm::dvec3 Gradient(const Grid& g, glm::dvec3 p) {
+    for (int a = 0; a < 3; ++a) p[a] = std::clamp(p[a], 0.0, double(g.size[a] - 1));
     glm::dvec3 out;
     for (int a = 0; a < 3; ++a) {
         glm::dvec3 e(0.0);

@@ -1,0 +1,111 @@
+// The ray caster's acceleration structures against brute force: brick min/max, occupancy, the
+// capped Chebyshev skip map, and the gradient volume (with the same render with and without it).
+#include <algorithm>
+#include <limits>
+
+#include "host/render/gradient.hpp"
+#include "host/render/occupancy.hpp"
+#include "tests/reference/volume_ref.hpp"
+#include "tests/support/compare.hpp"
+#include "tests/support/fixtures.hpp"
+#include "volart/render.hpp"
+
+using namespace volart;
+
+namespace {
+
+std::vector<std::uint8_t> DownloadBytes(Context& ctx, const Buffer& b) {
+    std::vector<std::uint8_t> out(b.bytes());
+    ctx.Download(b, out.data(), out.size());
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("brick value ranges, occupancy and skip maps match brute force", "[kernel]") {
+    VOLART_SEEDED_RNG(rng);
+    Context& ctx = test::TestContext();
+    for (glm::ivec3 size : {glm::ivec3(1, 1, 1), glm::ivec3(13, 9, 30), glm::ivec3(41, 17, 6)}) {
+        VolumeGeometry g;
+        g.size = size;
+        std::uniform_real_distribution<float> u(0.0f, 1.0f);
+        std::vector<float> values(g.VoxelCount());
+        for (auto& v : values) v = u(rng) < 0.97f ? 0.1f * u(rng) : 1.0f + u(rng);  // sparse
+        Volume v = Volume::FromHost(ctx, HostVolume::FromFloat(g, values));
+        const ref::Grid grid{size, &values};
+        const int b = detail::kBrickSize;
+        const glm::ivec3 n = detail::BrickCounts(size);
+        // Min/max over each brick's voxels and the next layer, which its samples read.
+        std::vector<float> want_minmax, got_minmax(std::size_t(n.x) * n.y * n.z * 2);
+        std::vector<bool> occupied;
+        for (int bz = 0; bz < n.z; ++bz)
+            for (int by = 0; by < n.y; ++by)
+                for (int bx = 0; bx < n.x; ++bx) {
+                    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+                    for (int z = bz * b; z <= std::min(bz * b + b, size.z - 1); ++z)
+                        for (int y = by * b; y <= std::min(by * b + b, size.y - 1); ++y)
+                            for (int x = bx * b; x <= std::min(bx * b + b, size.x - 1); ++x) {
+                                lo = std::min(lo, float(grid.At(x, y, z)));
+                                hi = std::max(hi, float(grid.At(x, y, z)));
+                            }
+                    want_minmax.push_back(lo);
+                    want_minmax.push_back(hi);
+                    occupied.push_back(hi >= 1.0f);
+                }
+        ctx.Download(detail::BrickMinMax(v, "geo"), got_minmax.data(), got_minmax.size() * 4);
+        INFO("size " << size.x << "x" << size.y << "x" << size.z);
+        VOLART_CHECK_CLOSE(got_minmax, want_minmax, test::Tolerance{});
+
+        // Occupied where the range meets [1, inf); the skip map is the capped L-infinity distance.
+        const auto skip = DownloadBytes(
+            ctx, detail::SkipMap(v, detail::OccupancyFromRange(
+                                        v, "geo", 1.0f, std::numeric_limits<float>::infinity())));
+        std::vector<int> want_skip, got_skip(skip.begin(), skip.end());
+        for (int bz = 0; bz < n.z; ++bz)
+            for (int by = 0; by < n.y; ++by)
+                for (int bx = 0; bx < n.x; ++bx) {
+                    int d = detail::kSkipCap;
+                    for (int qz = 0; qz < n.z; ++qz)
+                        for (int qy = 0; qy < n.y; ++qy)
+                            for (int qx = 0; qx < n.x; ++qx)
+                                if (occupied[qx + n.x * (qy + n.y * qz)])
+                                    d = std::min(d, std::max({std::abs(qx - bx), std::abs(qy - by),
+                                                              std::abs(qz - bz)}));
+                    want_skip.push_back(d);
+                }
+        VOLART_CHECK_CLOSE(got_skip, want_skip, test::Tolerance{});
+    }
+}
+
+TEST_CASE("the gradient volume holds central differences and renders like the direct path",
+          "[kernel]") {
+    VOLART_SEEDED_RNG(rng);
+    Context& ctx = test::TestContext();
+    VolumeGeometry g;
+    g.size = {11, 7, 5};
+    std::uniform_real_distribution<float> u(-10.0f, 10.0f);
+    std::vector<float> values(g.VoxelCount());
+    for (auto& v : values) v = u(rng);
+    Volume v = Volume::FromHost(ctx, HostVolume::FromFloat(g, values));
+    std::vector<float> got(g.VoxelCount() * 4), want;
+    ctx.Download(detail::GradientVolume(v, "geo"), got.data(), got.size() * 4);
+    const ref::Grid grid{g.size, &values};
+    for (int z = 0; z < g.size.z; ++z)
+        for (int y = 0; y < g.size.y; ++y)
+            for (int x = 0; x < g.size.x; ++x) {
+                const glm::dvec3 d = ref::Gradient(grid, glm::dvec3(x, y, z));
+                want.insert(want.end(), {float(d.x), float(d.y), float(d.z), 0.0f});
+            }
+    VOLART_CHECK_CLOSE(got, want, (test::Tolerance{1e-5, 1e-6}));
+
+    DeviceTransferFunction table(ctx,
+                                 TransferFunction({{-10, {0.2f, 0.4f, 1}}, {10, {1, 0.6f, 0.2f}}},
+                                                  {{-10, 0}, {0, 0.1f}, {10, 0.6f}}));
+    RenderSettings s;
+    s.width = s.height = 24;
+    const Camera cam = Camera::Framing(v.WorldBounds(), 40, 20);
+    const auto with = Render(v, &table, cam, s).Download(BufferKind::kColor);
+    s.gradient_volume = false;
+    const auto without = Render(v, &table, cam, s).Download(BufferKind::kColor);
+    VOLART_CHECK_CLOSE(with, without, (test::Tolerance{1e-4}));
+}
