@@ -140,8 +140,10 @@ VolumeGeometry RandomGeometry(std::mt19937& rng, glm::ivec3 size) {
 
 // A small random expression generator over every operator and function. Arguments of functions
 // that blow up are tamed (exp of a clamp, pow of small exponents, divisions by 0.5 + |h|) so that
-// most voxels are far from float overflow; discontinuities are left in and handled by the
-// sensitivity check above.
+// most voxels are far from float overflow, and periodic functions (sin, cos, tan, fract, mod) see
+// arguments within +-50: of a value near 1e6 float keeps no digits a period can show, so device
+// and host would disagree by design. Discontinuities are left in and handled by the sensitivity
+// check above.
 class RandomExpression {
   public:
     explicit RandomExpression(std::mt19937& rng) : rng_(rng) {}
@@ -173,21 +175,21 @@ class RandomExpression {
             case 10:
                 return "(" + a + " != " + b + ") * 2";
             case 11:
-                return "sin(" + a + ")";
+                return "sin(" + Tame(a) + ")";
             case 12:
-                return "cos(" + a + ")";
+                return "cos(" + Tame(a) + ")";
             case 13:
-                return "tan(" + a + " * 0.1)";
+                return "tan(" + Tame(a) + " * 0.1)";
             case 14:
-                return "asin(sin(" + a + "))";
+                return "asin(sin(" + Tame(a) + "))";
             case 15:
-                return "acos(cos(" + a + ") * 0.9)";
+                return "acos(cos(" + Tame(a) + ") * 0.9)";
             case 16:
                 return "atan(" + a + ")";
             case 17:
                 return "atan2(" + a + ", " + b + ")";
             case 18:
-                return "exp(clamp(" + a + ", -20, 20))";
+                return "exp(clamp(" + a + ", -4, 4))";
             case 19:
                 return "log(abs(" + a + ") + 0.25)";
             case 20:
@@ -199,9 +201,9 @@ class RandomExpression {
             case 23:
                 return "ceil(" + a + ")";
             case 24:
-                return "fract(" + a + ")";
+                return "fract(" + Tame(a) + ")";
             case 25:
-                return "mod(" + a + ", 0.5 + abs(" + b + "))";
+                return "mod(" + Tame(a) + ", 0.5 + abs(" + b + "))";
             case 26:
                 return "min(" + a + ", " + b + ")";
             case 27:
@@ -227,6 +229,7 @@ class RandomExpression {
 
   private:
     int Pick(int n) { return int(rng_() % unsigned(n)); }
+    static std::string Tame(const std::string& a) { return "clamp(" + a + ", -50, 50)"; }
     std::string Leaf() {
         static const char* kNames[] = {"x", "y", "z", "u", "v", "w", "a", "b", "pi", "e"};
         if (Pick(4) == 0) {
