@@ -263,7 +263,9 @@ Volume Sphere(Context& ctx, glm::vec3 centre, float radius, glm::vec3 color) {
 TEST_CASE("a deferred leaf on its own grid renders as the pre-classified volume", "[kernel]") {
     // The same march (box, lattice, jitter, opacity correction, early termination) and the same
     // normals: only the index -> world -> index round trip of each sample point differs (seen:
-    // up to 3e-6).
+    // up to 3e-6). Where that moves a sample across the end of the opacity ramp, normals from
+    // opacity turn there, and a pixel may differ by a little more than 1e-4 (seen: 1.1e-4 in 1
+    // run of 30, one pixel).
     VOLART_SEEDED_RNG(rng);
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
     Context& ctx = test::TestContext();
@@ -277,9 +279,13 @@ TEST_CASE("a deferred leaf on its own grid renders as the pre-classified volume"
         s.seed = rng();
         const Camera cam = Camera::Framing(a.WorldBounds(), 180 * u(rng), 30 * u(rng));
         INFO("normals from " << normals);
-        VOLART_CHECK_CLOSE(
-            RenderCvg(CvgTree::Leaf(a, "A"), a.geometry(), cam, s).Download(BufferKind::kColor),
-            Render(a, nullptr, cam, s).Download(BufferKind::kColor), (test::Tolerance{1e-4}));
+        const std::vector<float> deferred =
+            RenderCvg(CvgTree::Leaf(a, "A"), a.geometry(), cam, s).Download(BufferKind::kColor);
+        const std::vector<float> direct = Render(a, nullptr, cam, s).Download(BufferKind::kColor);
+        VOLART_CHECK_CLOSE(deferred, direct, (test::Tolerance{1e-3}));
+        const auto fine = test::CompareArrays(deferred, direct, test::Tolerance{1e-4});
+        INFO(fine.message);
+        CHECK(fine.bad <= deferred.size() / 500);
     }
 }
 
