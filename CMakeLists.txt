@@ -72,8 +72,9 @@ volart_embed_kernels(TARGET volart
             model/convert model/cvg model/distort model/lookup model/materialise model/procedural
             model/probe model/scale model/stroke
             render/gradient render/occupancy render/raycast render/step_table
-    HEADERS common/control.clh common/cvg.clh common/noise.clh common/procedure.clh common/random.clh
-            common/shading.clh common/transfer.clh common/volume.clh render/hypertexture.clh
+    HEADERS common/control.clh common/cvg.clh common/lanes.clh common/noise.clh common/packet.clh
+            common/procedure.clh common/random.clh common/shading.clh common/transfer.clh
+            common/volume.clh render/hypertexture.clh
 )
 target_include_directories(volart PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(volart

@@ -41,6 +41,13 @@ volart_add_test(NAME test_model LABEL kernel SOURCES
     model/test_control.cpp model/test_convert.cpp model/test_cvg.cpp model/test_expression.cpp
     model/test_filters.cpp model/test_lookup.cpp model/test_noise.cpp model/test_probe.cpp
     model/test_procedural.cpp model/test_stroke.cpp)
+# The model suite again with one-lane filter kernels (what GPUs run; kernels/common/lanes.clh),
+# which CPU devices with 16-float vectors do not pick themselves. (The spec is the kernel spec in
+# another order: Catch names the file of discovered tests after the spec, not the prefix.)
+catch_discover_tests(test_model TEST_SPEC "~[slow]~[error]" TEST_PREFIX "lanes1: "
+                     PROPERTIES LABELS kernel
+                                ENVIRONMENT "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache"
+                                ENVIRONMENT_MODIFICATION "VOLART_FILTER_LANES=set:1")
 volart_add_test(NAME test_render LABEL kernel SOURCES
     render/test_hypertexture.cpp render/test_image_buffers.cpp render/test_occupancy.cpp
     render/test_raycast.cpp)

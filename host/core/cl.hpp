@@ -29,6 +29,7 @@ struct Context::Impl {
     cl::CommandQueue queue;
     DeviceInfo info;
     TransferStats stats;
+    int filter_lanes = 1;
     // key: program name + '\n' + options + '\n' + generated code
     std::map<std::string, cl::Program> programs;
     std::map<std::string, cl::Kernel> kernels;  // key: program key + '\n' + entry point
@@ -72,6 +73,9 @@ class Kernel {
     // 16-iteration x loop before the loop vectoriser sees it, which then vectorises the y loop
     // across rows with gathers (docs/performance.md, "Modelling filters").
     static constexpr glm::ivec3 kRowGroup{256, 1, 1};
+    // A kernel written for `lanes` voxels of a row per work-item (kernels/common/lanes.clh) over
+    // a grid of `size`: whole-row groups at one lane, groups of 16 work-items at 16.
+    void LaunchRows(glm::ivec3 size, int lanes);
 
   private:
     void SetArg(cl_uint index, const Buffer& buffer);

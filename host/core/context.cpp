@@ -37,6 +37,7 @@ DeviceInfo Describe(const cl::Platform& platform, const cl::Device& device) {
     info.max_allocation = device.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
     info.compute_units = device.getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>();
     info.max_work_group_size = device.getInfo<CL_DEVICE_MAX_WORK_GROUP_SIZE>();
+    info.native_float_width = device.getInfo<CL_DEVICE_NATIVE_VECTOR_WIDTH_FLOAT>();
     return info;
 }
 
@@ -152,6 +153,14 @@ Context::Context(const std::string& selector) : impl_(std::make_unique<Impl>()) 
         Candidate c = Choose(selector);
         impl_->device = c.device;
         impl_->info = c.info;
+        impl_->filter_lanes = c.info.type == "cpu" && c.info.native_float_width >= 16 ? 16 : 1;
+        if (const char* env = std::getenv("VOLART_FILTER_LANES")) {
+            const std::string lanes = env;
+            if (lanes != "1" && lanes != "16") {
+                throw InvalidArgument("VOLART_FILTER_LANES is '" + lanes + "', want 1 or 16");
+            }
+            impl_->filter_lanes = std::stoi(lanes);
+        }
         impl_->context = cl::Context(c.device);
         impl_->queue = cl::CommandQueue(impl_->context, c.device);
     } catch (const cl::Error&) {
@@ -173,6 +182,14 @@ Context& Context::operator=(Context&&) noexcept = default;
 
 const DeviceInfo& Context::device() const { return impl_->info; }
 TransferStats Context::stats() const { return impl_->stats; }
+
+int Context::filter_lanes() const { return impl_->filter_lanes; }
+
+void Context::set_filter_lanes(int lanes) {
+    if (lanes != 1 && lanes != 16)
+        throw InvalidArgument("filter lanes: " + std::to_string(lanes) + ", want 1 or 16");
+    impl_->filter_lanes = lanes;
+}
 
 Buffer Context::Allocate(std::size_t bytes) {
     if (bytes == 0) throw InvalidArgument("Context::Allocate: a buffer of 0 bytes");
@@ -337,6 +354,11 @@ void Kernel::Launch2D(std::size_t width, std::size_t height, std::size_t local_x
 void Kernel::Launch3D(glm::ivec3 size, glm::ivec3 local) {
     Launch(3, {std::size_t(size.x), std::size_t(size.y), std::size_t(size.z)},
            {std::size_t(local.x), std::size_t(local.y), std::size_t(local.z)});
+}
+
+void Kernel::LaunchRows(glm::ivec3 size, int lanes) {
+    if (lanes == 1) return Launch3D(size, kRowGroup);
+    Launch3D({(size.x + lanes - 1) / lanes, size.y, size.z}, {16, 1, 1});
 }
 
 void Kernel::Launch(int dims, std::array<std::size_t, 3> global, std::array<std::size_t, 3> local) {

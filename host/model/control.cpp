@@ -39,11 +39,11 @@ Buffer Dummy(Context& context) {
     return context.Upload(&zero, sizeof zero);
 }
 
-// "(float4)(a, b, 0.0f, 0.0f)" from up to four component expressions.
+// "VFLOAT4(a, b, (vfloat)0.0f, (vfloat)0.0f)" from up to four component expressions.
 std::string Float4Of(const std::vector<std::string>& parts) {
-    std::string s = "(float4)(";
+    std::string s = "VFLOAT4(";
     for (int i = 0; i < 4; ++i)
-        s += (i ? ", " : "") + (i < int(parts.size()) ? parts[i] : std::string("0.0f"));
+        s += (i ? ", " : "") + (i < int(parts.size()) ? parts[i] : std::string("(vfloat)0.0f"));
     return s + ")";
 }
 
@@ -149,9 +149,13 @@ struct ControlInfo {
 namespace {
 
 // The opening of control function `name`'s definition, as CONTROL_DECLARE declares it.
-std::string ControlHead(const std::string& name) {
-    return "VOLART_INLINE float4 " + name + "(float3 p, float3 uvw, size_t at, CONTROL_ARGS(" +
-           name + ")) {\n";
+std::string ControlHead(const std::string& name) { return "CONTROL_DECLARE(" + name + ") {\n"; }
+
+// Whether `volume`'s grid can be gathered from at 16 lanes: the pair reads along x need two
+// voxels, the indices are 32-bit.
+bool GathersInLanes16(const Volume& volume) {
+    const glm::ivec3 n = volume.geometry().size;
+    return n.x >= 2 && double(n.x) * double(n.y) * double(n.z) < 2147483647.0;
 }
 
 }  // namespace
@@ -163,8 +167,8 @@ bool ReadsVoxelByVoxel(const ControlVolume& control, const Volume* target) {
            target->IndexToWorld() == c.volume->IndexToWorld();
 }
 
-std::string ControlCode(const ControlVolume& control, const std::string& name,
-                        const Volume* target) {
+std::string ControlCode(const ControlVolume& control, const std::string& name, const Volume* target,
+                        const FilterShape& shape) {
     const auto& c = control.impl();
     std::string body;
     std::vector<std::string> parts;
@@ -175,33 +179,50 @@ std::string ControlCode(const ControlVolume& control, const std::string& name,
             for (int k = 0; k < c.components; ++k) {
                 const std::string buf = name + "_c" + std::to_string(k);
                 parts.push_back(
-                    no_nan(direct ? buf + "[at]"
-                                  : "control_stored_read(" + buf + ", &" + name + "_info, p)"));
+                    no_nan(direct ? "row_load(" + buf + ", t->at, t->count)"
+                                  : "control_stored_read(" + buf + ", &" + name + "_info, t->p)"));
             }
             break;
         }
         case ControlVolume::Kind::kExpression: {
             const std::string fn = name + "_expression";
-            const std::string type =
-                c.components > 1 ? "float" + std::to_string(c.components) : std::string("float");
-            body = ToOpenCL(c.expressions, fn);
+            body = ExpressionComponentsCode(c.expressions, fn, shape.lanes, shape.yz_in_rows);
+            const std::string at = shape.lanes == 16 ? "(t, " : "(t->p, t->uvw, ";
             for (int k = 0; k < c.components; ++k)
-                parts.push_back(no_nan(c.components > 1 ? std::string("v.") + "xyzw"[k] : "v"));
-            body += ControlHead(name) + "    const " + type + " v = " + fn + "(p, uvw, " + name +
-                    "_params);\n    return " + Float4Of(parts) + ";\n}\n";
-            return body;
+                parts.push_back(no_nan(fn + "_c" + std::to_string(k) + at + name + "_params)"));
+            return body + ControlHead(name) + "    return " + Float4Of(parts) + ";\n}\n";
         }
         case ControlVolume::Kind::kProcedure: {
             body = "    __global const ProcedureParams* P = (__global const ProcedureParams*)" +
                    name + "_params;\n";
             for (int k = 0; k < c.components; ++k) {
                 parts.push_back(no_nan(ProcedureFunction(c.procedures[k].kind) + "(P + " +
-                                       std::to_string(k) + ", p)"));
+                                       std::to_string(k) + ", t->p)"));
             }
             break;
         }
     }
     return ControlHead(name) + body + "    return " + Float4Of(parts) + ";\n}\n";
+}
+
+FilterShape FilterShapeOf(const Volume& volume, const TargetGrid& grid,
+                          const ControlVolume* control) {
+    FilterShape shape;
+    // Index x moves world y and z by the grid's i2w[1].x and i2w[2].x.
+    shape.yz_in_rows = grid.i2w[1].s[0] == 0.0f && grid.i2w[2].s[0] == 0.0f;
+    if (volume.context().filter_lanes() != 16 || !GathersInLanes16(volume)) return shape;
+    if (control) {
+        const auto& c = control->impl();
+        if (c.kind == ControlVolume::Kind::kStored && !GathersInLanes16(*c.volume)) return shape;
+        for (const auto& e : c.expressions)
+            if (!RunsInLanes16(e)) return shape;
+    }
+    shape.lanes = 16;
+    return shape;
+}
+
+std::string LanesOption(const FilterShape& shape) {
+    return " -DLANES=" + std::to_string(shape.lanes);
 }
 
 bool ReadsBuffer(const ControlVolume& control, const Buffer& buffer) {
@@ -213,7 +234,7 @@ bool ReadsBuffer(const ControlVolume& control, const Buffer& buffer) {
 }
 
 std::string UnitControlCode(const std::string& name) {
-    return ControlHead(name) + "    return (float4)(1.0f, 0.0f, 0.0f, 0.0f);\n}\n";
+    return ControlHead(name) + "    return " + Float4Of({"(vfloat)1.0f"}) + ";\n}\n";
 }
 
 void BindUnitControl(Kernel& kernel, const Buffer& stand_in) {

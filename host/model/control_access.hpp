@@ -29,12 +29,28 @@ ProcedureParams PackProcedure(const Procedure& p);
 // The device function of the kind, "procedure_<kind>".
 std::string ProcedureFunction(Procedure::Kind kind);
 
-// OpenCL C defining the control function `name` declared by CONTROL_DECLARE(name). `target` is
-// the grid the consuming kernel's work-items walk at its world points (the voxel index being the
-// `at` argument), or null when the consumer reads at other points: a stored control volume on
-// the same grid as `target` is then read voxel by voxel, without interpolation.
-std::string ControlCode(const ControlVolume& control, const std::string& name,
-                        const Volume* target);
+// How a filter's program is built (kernels/common/lanes.clh): its lanes, and whether world y and
+// z are the same along each row of the grid its work-items walk (the grid's rows run along world
+// x), so that the parts of an expression that depend on nothing else are emitted once a row.
+struct FilterShape {
+    int lanes = 1;
+    bool yz_in_rows = false;
+};
+// The shape of a filter over `volume` walking `grid`, driven by `control` (null: none): the
+// context's filter_lanes(), or 1 lane where a grid it gathers from has one voxel across x or 2^31
+// voxels (the 16-lane reads take pairs along x, with 32-bit indices), or an expression has no
+// 16-lane form (bias and gain, or fbm and turbulence with varying lacunarity or gain).
+FilterShape FilterShapeOf(const Volume& volume, const TargetGrid& grid,
+                          const ControlVolume* control);
+// The build option for `shape`.
+std::string LanesOption(const FilterShape& shape);
+// OpenCL C defining the control function `name` declared by CONTROL_DECLARE(name), for a program
+// of `shape`. `target` is the grid the consuming kernel's work-items walk at its world points
+// (the voxel index being TargetVoxel::at), or null when the consumer reads at other points: a
+// stored control volume on the same grid as `target` is then read voxel by voxel, without
+// interpolation.
+std::string ControlCode(const ControlVolume& control, const std::string& name, const Volume* target,
+                        const FilterShape& shape);
 // Whether the device function of `control` reads `buffer` (one of a stored control volume's
 // channels), so that a kernel must not write it.
 bool ReadsBuffer(const ControlVolume& control, const Buffer& buffer);

@@ -18,13 +18,17 @@ void Distort(Volume& volume, const std::string& channel, const ControlVolume& of
     if (!direct) result = volume.context().Allocate(volume.voxel_count() * sizeof(float));
     const Buffer& out = direct ? volume.channel(target) : result;
     const auto w2i = detail::AffineRows(volume.WorldToIndex());
+    const detail::TargetGrid grid = detail::MakeTargetGrid(volume);
+    const detail::FilterShape shape = detail::FilterShapeOf(volume, grid, &offset);
     detail::Kernel kernel(
         volume.context(), "model/distort", "distort",
-        boundary == ControlVolume::Boundary::kZero ? "-DZERO_OUTSIDE=1" : "-DZERO_OUTSIDE=0",
-        detail::ControlCode(offset, "offset", &volume));
-    kernel.Args(source, out, detail::MakeTargetGrid(volume), w2i);  // AffineMap
+        std::string(boundary == ControlVolume::Boundary::kZero ? "-DZERO_OUTSIDE=1"
+                                                               : "-DZERO_OUTSIDE=0") +
+            detail::LanesOption(shape),
+        detail::ControlCode(offset, "offset", &volume, shape));
+    kernel.Args(source, out, grid, w2i);  // AffineMap
     detail::BindControl(kernel, offset);
-    kernel.Launch3D(volume.geometry().size, detail::Kernel::kRowGroup);
+    kernel.LaunchRows(volume.geometry().size, shape.lanes);
     if (direct) return;
     if (!volume.HasChannel(target)) volume.AddChannel(target);
     volume.channel(target) = std::move(result);

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <set>
 #include <string_view>
 
@@ -851,14 +852,12 @@ std::string FloatLiteral(double value) {
     return s + "f";
 }
 
-// The helpers every emitted function may call. volart_expr_sin and volart_expr_cos are sin and cos
-// without branches or calls, so that PoCL's loop vectoriser can run work-items in SIMD lanes (its
-// sin and cos call a range reduction it does not inline): Cody-Waite reduction by pi/2 in three
-// parts, the quadrant chosen with selects, and Cephes' sinf/cosf minimax polynomials on
-// [-pi/4, pi/4]; absolute error about 1e-7 for |a| <= 65536 (docs/expressions.md), NaN for
-// infinite or NaN arguments. The text holds no comments: tests check every identifier in it.
-constexpr const char* kHelpers = R"(#ifndef VOLART_EXPRESSION_HELPERS
-#define VOLART_EXPRESSION_HELPERS
+// The helpers every emitted function may call, written once for both widths: $T is the value
+// type (float, or float16 at 16 lanes), $S the names' suffix ("" or "16"), and $SINQ the sin and
+// cos kernel of that width (below). The text holds no comments: tests check
+// every identifier in it.
+constexpr const char* kHelpersTemplate = R"(#ifndef VOLART_EXPRESSION_HELPERS$S
+#define VOLART_EXPRESSION_HELPERS$S
 #ifndef VOLART_INLINE
 #if defined(__clang__)
 #define VOLART_INLINE inline __attribute__((always_inline))
@@ -866,7 +865,30 @@ constexpr const char* kHelpers = R"(#ifndef VOLART_EXPRESSION_HELPERS
 #define VOLART_INLINE inline
 #endif
 #endif
-#if defined(__clang__) && __has_builtin(__builtin_rintf)
+$SINQ
+VOLART_INLINE $T volart_expr_sin$S($T a) { return volart_expr_sinq$S(a, 0); }
+VOLART_INLINE $T volart_expr_cos$S($T a) { return volart_expr_sinq$S(a, 1); }
+inline $T volart_expr_fract$S($T a) { return a - floor(a); }
+inline $T volart_expr_mod$S($T a, $T b) { return a - b * floor(a / b); }
+inline $T volart_expr_clamp$S($T a, $T lo, $T hi) { return fmin(fmax(a, lo), hi); }
+inline $T volart_expr_mix$S($T a, $T b, $T t) { return a + (b - a) * t; }
+inline $T volart_expr_step$S($T edge, $T a) { return a < edge ? ($T)0.0f : ($T)1.0f; }
+inline $T volart_expr_smoothstep$S($T e0, $T e1, $T a) {
+    const $T t = volart_expr_clamp$S((a - e0) / (e1 - e0), ($T)0.0f, ($T)1.0f);
+    return t * t * (3.0f - 2.0f * t);
+}
+#endif
+)";
+
+// sin and cos without branches or calls, so that work-items run in SIMD lanes (PoCL's sin and cos
+// call a range reduction it does not inline); volart_expr_sinq(a, 1) is cos(a). Both widths have
+// an absolute error of about 1e-7 for |a| <= 65536 (docs/expressions.md) and give NaN for
+// infinite and NaN arguments.
+// One lane: Cody-Waite reduction by pi/2 in three parts, the quadrant chosen with selects, and
+// Cephes' sinf/cosf minimax polynomials on [-pi/4, pi/4]. PoCL's implicit vectoriser takes it
+// (a reduction by pi with the quadrant's bits, as at 16 lanes, gets two calls' bit tests packed
+// into a <2 x i32> by the SLP vectoriser, and a loop holding that is not vectorised).
+constexpr const char* kSinqLane = R"(#if defined(__clang__) && __has_builtin(__builtin_rintf)
 #define VOLART_EXPR_RINT(v) __builtin_rintf(v)
 #else
 #define VOLART_EXPR_RINT(v) rint(v)
@@ -881,44 +903,109 @@ VOLART_INLINE float volart_expr_sinq(float a, int shift) {
     const int n = (int)q + shift;
     const float v = (n & 1) ? c : s;
     return (n & 2) ? -v : v;
+})";
+// 16 lanes, fewer operations (the cost of an expression on CPU devices): k = rint(a / pi - h) by
+// adding 1.5 * 2^23 in one fused product, which leaves k in the sum's low bits (|a| < 6.5e6), with
+// h = 1/2 for cos; r = a - (k + h) pi in two fused parts, so that sin(a) = (-1)^k sin(r) and
+// cos(a) = (-1)^(k+1) sin(r); sin(r) on [-pi/2, pi/2] by an odd minimax polynomial of degree 9
+// (coefficients fitted for volart).
+constexpr const char* kSinq16 = R"(VOLART_INLINE float16 volart_expr_sinq16(float16 a, int shift) {
+    const float h = shift ? 0.5f : 0.0f;
+    const float16 t = fma(a, (float16)0.318309886f, (float16)-h) + 12582912.0f;
+    const float16 k = t - 12582912.0f;
+    const float16 m = shift ? k + h : k;
+    const float16 r = fma(-m, (float16)-8.74227800037248e-8f,
+                          fma(-m, (float16)3.14159274101257324f, a));
+    const float16 z = r * r;
+    const float16 c9 = 2.599862910e-6f, c7 = -1.980652887e-4f;
+    const float16 c5 = 8.333016187e-3f, c3 = -1.666665673e-1f;
+    const float16 p = fma(z, fma(z, fma(z, c9, c7), c5), c3);
+    const float16 s = fma(r * z, p, r);
+    return ((as_int16(t) + shift) & 1) != 0 ? -s : s;
+})";
+
+void ReplaceAll(std::string& s, const std::string& from, const std::string& to) {
+    for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
+        s.replace(at, from.size(), to);
 }
-VOLART_INLINE float volart_expr_sin(float a) { return volart_expr_sinq(a, 0); }
-VOLART_INLINE float volart_expr_cos(float a) { return volart_expr_sinq(a, 1); }
-inline float volart_expr_fract(float a) { return a - floor(a); }
-inline float volart_expr_mod(float a, float b) { return a - b * floor(a / b); }
-inline float volart_expr_clamp(float a, float lo, float hi) { return fmin(fmax(a, lo), hi); }
-inline float volart_expr_mix(float a, float b, float t) { return a + (b - a) * t; }
-inline float volart_expr_step(float edge, float a) { return a < edge ? 0.0f : 1.0f; }
-inline float volart_expr_smoothstep(float e0, float e1, float a) {
-    const float t = volart_expr_clamp((a - e0) / (e1 - e0), 0.0f, 1.0f);
-    return t * t * (3.0f - 2.0f * t);
+
+// The helpers at `lanes` (1 or 16).
+std::string Helpers(int lanes) {
+    std::string s = kHelpersTemplate;
+    const bool wide = lanes == 16;
+    ReplaceAll(s, "$SINQ", wide ? kSinq16 : kSinqLane);
+    ReplaceAll(s, "$T", wide ? "float16" : "float");
+    ReplaceAll(s, "$S", wide ? "16" : "");
+    return s;
 }
-#endif
-)";
 
 constexpr const char* kNoiseCheck = R"(#ifndef VOLART_NOISE_CLH
 #error "this expression calls noise functions: the kernel must include common/noise.clh"
 #endif
 )";
 
-std::string Emit(const Expression::Impl& impl, const std::string& name) {
-    std::string out = kHelpers;
-    if (impl.uses_noise) out += kNoiseCheck;
-    out +=
-        "VOLART_INLINE float " + name + "(float3 p, float3 uvw, __global const float* params) {\n";
-    // One SSA temporary per inner node; leaves are written in place.
-    std::vector<std::string> ref(impl.nodes.size());
-    static constexpr const char* kCoord[6] = {"p.x", "p.y", "p.z", "uvw.x", "uvw.y", "uvw.z"};
-    for (std::size_t i = 0; i < impl.nodes.size(); ++i) {
+// A division by a number literal is emitted as a product with its reciprocal rounded to float
+// (within 1.5 ulp of the quotient, where OpenCL's `/` may be 2.5 ulp off): a division takes as
+// long as a dozen products on CPU devices. The literal of the reciprocal, or none where the number
+// or its reciprocal is not a normal float.
+std::optional<std::string> ReciprocalOf(const Node& divisor) {
+    if (divisor.op != Op::kNumber) return std::nullopt;
+    const float c = float(divisor.value), rc = float(1.0 / double(c));
+    if (!std::isnormal(c) || !std::isnormal(rc)) return std::nullopt;
+    return FloatLiteral(rc);
+}
+
+// `name`'s definition at `lanes` 1 (`float name(float3 p, float3 uvw, params)`) or 16
+// (`float16 name(const TargetVoxel* t, params)`, kernels/common/control.clh, for expressions
+// that RunsInLanes16). At 16 lanes the nodes whose value every lane shares (numbers,
+// parameters, v, w, and y and z where `yz_in_rows`: the grid's rows run along world x) are
+// computed in scalar code from the row's values, which the compiler hoists out of the
+// work-group's loop: once a row of 16 work-items instead of once a lane.
+std::string Emit(const Expression::Impl& impl, const std::string& name, int lanes = 1,
+                 bool yz_in_rows = false) {
+    const bool wide = lanes == 16;
+    const std::size_t count_nodes = impl.nodes.size();
+    std::vector<char> shared(count_nodes, 1);  // at 1 lane every node is a scalar
+    for (std::size_t i = 0; wide && i < count_nodes; ++i) {
         const Node& n = impl.nodes[i];
-        auto arg = [&](std::size_t k) { return ref[std::size_t(n.args[k])]; };
+        if (n.op == Op::kCoord)
+            shared[i] = n.index >= 4 || (yz_in_rows && (n.index == 1 || n.index == 2));
+        for (int a : n.args) shared[i] = shared[i] && shared[std::size_t(a)];
+    }
+    std::string out = Helpers(1) + (wide ? Helpers(16) : std::string());
+    if (impl.uses_noise) out += kNoiseCheck;
+    const auto type = [&](std::size_t i) { return shared[i] ? "float" : "float16"; };
+    out += std::string("VOLART_INLINE ") + (wide ? "float16 " : "float ") + name +
+           (wide ? "(const TargetVoxel* t, __global const float* params) {\n"
+                 : "(float3 p, float3 uvw, __global const float* params) {\n");
+    // One SSA temporary per inner node; leaves are written in place.
+    std::vector<std::string> ref(count_nodes);
+    static constexpr const char* kCoord[6] = {"p.x", "p.y", "p.z", "uvw.x", "uvw.y", "uvw.z"};
+    // At 16 lanes: x y z u per lane, v and w the row's (shared), y and z the row's where shared.
+    static constexpr const char* kLaneCoord[6] = {"t->p.x",   "t->p.y",   "t->p.z",
+                                                  "t->uvw.x", "t->row_v", "t->row_w"};
+    for (std::size_t i = 0; i < count_nodes; ++i) {
+        const Node& n = impl.nodes[i];
+        // A lane value from a shared one: the built-ins have no mixed scalar-vector overloads.
+        const auto lane_value = [&](const std::string& v) {
+            return shared[i] ? v : "(float16)(" + v + ")";
+        };
+        auto arg = [&](std::size_t k) {
+            const std::size_t a = std::size_t(n.args[k]);
+            return shared[a] ? lane_value(ref[a]) : ref[a];
+        };
+        const std::string suffix = shared[i] ? "" : "16";
+        const std::string one = lane_value("1.0f"), zero = lane_value("0.0f");
         std::string e;
         switch (n.op) {
             case Op::kNumber:
                 ref[i] = FloatLiteral(n.value);
                 continue;
             case Op::kCoord:
-                ref[i] = kCoord[n.index];
+                ref[i] = !wide                       ? kCoord[n.index]
+                         : shared[i] && n.index == 1 ? "t->row_y"
+                         : shared[i] && n.index == 2 ? "t->row_z"
+                                                     : kLaneCoord[n.index];
                 continue;
             case Op::kParam:
                 ref[i] = "params[" + std::to_string(n.index) + "]";
@@ -935,32 +1022,34 @@ std::string Emit(const Expression::Impl& impl, const std::string& name) {
             case Op::kMul:
                 e = arg(0) + " * " + arg(1);
                 break;
-            case Op::kDiv:
-                e = arg(0) + " / " + arg(1);
+            case Op::kDiv: {
+                const auto rc = ReciprocalOf(impl.nodes[std::size_t(n.args[1])]);
+                e = arg(0) + (rc ? " * " + lane_value(*rc) : " / " + arg(1));
                 break;
+            }
             case Op::kPow:
                 e = "pow(" + arg(0) + ", " + arg(1) + ")";
                 break;
             case Op::kLt:
-                e = arg(0) + " < " + arg(1) + " ? 1.0f : 0.0f";
+                e = "(" + arg(0) + " < " + arg(1) + ") ? " + one + " : " + zero;
                 break;
             case Op::kLe:
-                e = arg(0) + " <= " + arg(1) + " ? 1.0f : 0.0f";
+                e = "(" + arg(0) + " <= " + arg(1) + ") ? " + one + " : " + zero;
                 break;
             case Op::kGt:
-                e = arg(0) + " > " + arg(1) + " ? 1.0f : 0.0f";
+                e = "(" + arg(0) + " > " + arg(1) + ") ? " + one + " : " + zero;
                 break;
             case Op::kGe:
-                e = arg(0) + " >= " + arg(1) + " ? 1.0f : 0.0f";
+                e = "(" + arg(0) + " >= " + arg(1) + ") ? " + one + " : " + zero;
                 break;
             case Op::kEq:
-                e = arg(0) + " == " + arg(1) + " ? 1.0f : 0.0f";
+                e = "(" + arg(0) + " == " + arg(1) + ") ? " + one + " : " + zero;
                 break;
             case Op::kNe:
-                e = arg(0) + " != " + arg(1) + " ? 1.0f : 0.0f";
+                e = "(" + arg(0) + " != " + arg(1) + ") ? " + one + " : " + zero;
                 break;
             case Op::kSelect:
-                e = arg(0) + " != 0.0f ? " + arg(1) + " : " + arg(2);
+                e = "(" + arg(0) + " != 0.0f) ? " + arg(1) + " : " + arg(2);
                 break;
             case Op::kCall: {
                 const std::size_t count = n.args.size();
@@ -970,14 +1059,22 @@ std::string Emit(const Expression::Impl& impl, const std::string& name) {
                     return s + ")";
                 };
                 auto point = [&] {
-                    return "(float3)(" + arg(0) + ", " + arg(1) + ", " + arg(2) + ")";
+                    const std::string xyz = arg(0) + ", " + arg(1) + ", " + arg(2);
+                    return shared[i] ? "(float3)(" + xyz + ")" : xyz;
+                };
+                // Argument k of fbm or turbulence, or `otherwise` where it is not given; in lane
+                // code its constant value (RunsInLanes16).
+                auto scalar_arg = [&](std::size_t k, double otherwise) {
+                    if (count <= k) return FloatLiteral(otherwise);
+                    if (shared[i]) return arg(k);
+                    return FloatLiteral(impl.EvalNode(n.args[k], {}, {}, nullptr));
                 };
                 switch (n.fn) {
                     case Fn::kSin:
-                        e = call("volart_expr_sin", 1);
+                        e = call(("volart_expr_sin" + suffix).c_str(), 1);
                         break;
                     case Fn::kCos:
-                        e = call("volart_expr_cos", 1);
+                        e = call(("volart_expr_cos" + suffix).c_str(), 1);
                         break;
                     case Fn::kTan:
                         e = call("tan", 1);
@@ -1016,10 +1113,10 @@ std::string Emit(const Expression::Impl& impl, const std::string& name) {
                         e = call("ceil", 1);
                         break;
                     case Fn::kFract:
-                        e = call("volart_expr_fract", 1);
+                        e = call(("volart_expr_fract" + suffix).c_str(), 1);
                         break;
                     case Fn::kMod:
-                        e = call("volart_expr_mod", 2);
+                        e = call(("volart_expr_mod" + suffix).c_str(), 2);
                         break;
                     case Fn::kMin:
                         e = call("fmin", 2);
@@ -1028,16 +1125,16 @@ std::string Emit(const Expression::Impl& impl, const std::string& name) {
                         e = call("fmax", 2);
                         break;
                     case Fn::kClamp:
-                        e = call("volart_expr_clamp", 3);
+                        e = call(("volart_expr_clamp" + suffix).c_str(), 3);
                         break;
                     case Fn::kMix:
-                        e = call("volart_expr_mix", 3);
+                        e = call(("volart_expr_mix" + suffix).c_str(), 3);
                         break;
                     case Fn::kStep:
-                        e = call("volart_expr_step", 2);
+                        e = call(("volart_expr_step" + suffix).c_str(), 2);
                         break;
                     case Fn::kSmoothstep:
-                        e = call("volart_expr_smoothstep", 3);
+                        e = call(("volart_expr_smoothstep" + suffix).c_str(), 3);
                         break;
                     case Fn::kLength:
                         if (count == 1)
@@ -1050,14 +1147,15 @@ std::string Emit(const Expression::Impl& impl, const std::string& name) {
                                 arg(1) + " + " + arg(2) + " * " + arg(2) + ")";
                         break;
                     case Fn::kNoise:
-                        e = "improved_noise(" + point() + ")";
+                        e = "improved_noise" + suffix + "(" + point() + ")";
                         break;
                     case Fn::kFbm:
                     case Fn::kTurbulence:
-                        e = std::string(n.fn == Fn::kFbm ? "fbm_noise(" : "turbulence_noise(") +
-                            point() + ", " + std::to_string(n.index) + ", " +
-                            (count > 4 ? arg(4) : FloatLiteral(kDefaultLacunarity)) + ", " +
-                            (count > 5 ? arg(5) : FloatLiteral(kDefaultGain)) + ")";
+                        // At 16 lanes the lacunarity and gain are constants (RunsInLanes16).
+                        e = std::string(n.fn == Fn::kFbm ? "fbm_noise" : "turbulence_noise") +
+                            suffix + "(" + point() + ", " + std::to_string(n.index) + ", " +
+                            scalar_arg(4, kDefaultLacunarity) + ", " + scalar_arg(5, kDefaultGain) +
+                            ")";
                         break;
                     case Fn::kBias:
                         e = call("perlin_bias", 2);
@@ -1071,9 +1169,10 @@ std::string Emit(const Expression::Impl& impl, const std::string& name) {
         }
         ref[i] = std::to_string(i);
         ref[i].insert(0, 1, 't');
-        out += "    const float " + ref[i] + " = " + e + ";\n";
+        out += "    const " + std::string(type(i)) + " " + ref[i] + " = " + e + ";\n";
     }
-    out += "    return " + ref.back() + ";\n}\n";
+    const bool splat = wide && shared.back();
+    out += "    return " + (splat ? "(float16)(" + ref.back() + ")" : ref.back()) + ";\n}\n";
     return out;
 }
 
@@ -1163,4 +1262,31 @@ std::string ToOpenCL(const std::vector<Expression>& components, const std::strin
     return out;
 }
 
+namespace detail {
+
+bool RunsInLanes16(const Expression& e) {
+    const auto& nodes = e.impl_->nodes;
+    for (const auto& n : nodes) {
+        if (n.op != Op::kCall) continue;
+        if (n.fn == Fn::kBias || n.fn == Fn::kGain) return false;  // scalar in noise.clh
+        if (n.fn == Fn::kFbm || n.fn == Fn::kTurbulence) {
+            for (std::size_t k = 4; k < n.args.size(); ++k)
+                if (!nodes[std::size_t(n.args[k])].constant) return false;
+        }
+    }
+    return true;
+}
+
+std::string ExpressionComponentsCode(const std::vector<Expression>& components,
+                                     const std::string& name, int lanes, bool yz_in_rows) {
+    std::string out;
+    for (std::size_t i = 0; i < components.size(); ++i) {
+        if (lanes == 16 && !RunsInLanes16(components[i]))
+            throw InvalidArgument("expression '" + components[i].text() + "' has no 16-lane form");
+        out += Emit(*components[i].impl_, name + "_c" + std::to_string(i), lanes, yz_in_rows);
+    }
+    return out;
+}
+
+}  // namespace detail
 }  // namespace volart

@@ -28,14 +28,17 @@ void LookupImpl(Volume& volume, const ControlVolume& source, const DeviceTransfe
     Buffer* out[4];
     for (std::size_t k = 0; k < 4; ++k)
         out[k] = &volume.channel(targets[k < targets.size() ? k : 0].channel);
-    const std::string options =
-        "-DOUTPUTS=" + std::to_string(targets.size()) + (keep_nan ? " -DCONTROL_KEEP_NAN" : "");
+    const detail::TargetGrid grid = detail::MakeTargetGrid(volume);
+    const detail::FilterShape shape = detail::FilterShapeOf(volume, grid, &source);
+    const std::string options = "-DOUTPUTS=" + std::to_string(targets.size()) +
+                                (keep_nan ? " -DCONTROL_KEEP_NAN" : "") +
+                                detail::LanesOption(shape);
     detail::Kernel kernel(volume.context(), "model/lookup", "lookup", options,
-                          detail::ControlCode(source, "source", &volume));
-    kernel.Args(*out[0], *out[1], *out[2], *out[3], component, detail::MakeTargetGrid(volume),
-                lut.table(), cl_int(DeviceTransferFunction::kTableSize), lut.lo(), lut.inv_range());
+                          detail::ControlCode(source, "source", &volume, shape));
+    kernel.Args(*out[0], *out[1], *out[2], *out[3], component, grid, lut.table(), lut.entry_pairs(),
+                cl_int(DeviceTransferFunction::kTableSize), lut.lo(), lut.inv_range());
     detail::BindControl(kernel, source);
-    kernel.Launch3D(volume.geometry().size, detail::Kernel::kRowGroup);
+    kernel.LaunchRows(volume.geometry().size, shape.lanes);
 }
 
 }  // namespace

@@ -23,14 +23,18 @@ void MaterialiseAt(Volume& volume, const ControlVolume& control,
     Buffer* out[4];
     for (int k = 0; k < 4; ++k)
         out[k] = &volume.channel(channels[k < int(channels.size()) ? k : 0]);
-    const std::string options =
-        "-DCOMPONENTS=" + std::to_string(channels.size()) + (keep_nan ? " -DCONTROL_KEEP_NAN" : "");
+    const detail::TargetGrid grid = detail::MakeTargetGrid(volume, index_to_point);
+    const detail::FilterShape shape = detail::FilterShapeOf(volume, grid, &control);
+    const std::string options = "-DCOMPONENTS=" + std::to_string(channels.size()) +
+                                (keep_nan ? " -DCONTROL_KEEP_NAN" : "") +
+                                detail::LanesOption(shape);
     // Voxel-by-voxel reads of a stored control volume are right only at world points.
-    detail::Kernel kernel(volume.context(), "model/materialise", "materialise", options,
-                          detail::ControlCode(control, "control", world ? &volume : nullptr));
-    kernel.Args(*out[0], *out[1], *out[2], *out[3], detail::MakeTargetGrid(volume, index_to_point));
+    detail::Kernel kernel(
+        volume.context(), "model/materialise", "materialise", options,
+        detail::ControlCode(control, "control", world ? &volume : nullptr, shape));
+    kernel.Args(*out[0], *out[1], *out[2], *out[3], grid);
     detail::BindControl(kernel, control);
-    kernel.Launch3D(volume.geometry().size, detail::Kernel::kRowGroup);
+    kernel.LaunchRows(volume.geometry().size, shape.lanes);
 }
 
 }  // namespace

@@ -116,8 +116,6 @@ void Check(const Procedure& p) {
     }
 }
 
-bool IsNoise(K kind) { return kind == K::kNoise || kind == K::kFbm || kind == K::kTurbulence; }
-
 }  // namespace
 
 const char* ProcedureKindName(Procedure::Kind kind) {
@@ -165,21 +163,12 @@ void Generate(Volume& volume, const Procedure& procedure, const std::string& cha
     Context& context = volume.context();
     // In a buffer, not a by-value argument: the procedures read it through a __global pointer.
     const Buffer params = context.Upload(&packed, sizeof packed);
-    const bool noise = IsNoise(procedure.kind);
+    const detail::FilterShape shape = detail::FilterShapeOf(volume, grid, nullptr);
     const std::string options =
-        "-DPROCEDURE=" + detail::ProcedureFunction(procedure.kind) +
-        (noise ? std::string(" -DNOISE16=noise16_") + ProcedureKindName(procedure.kind)
-               : std::string());
-    if (noise && context.device().type == "cpu") {
-        // 16 voxels of a row per work-item: explicit float16 code (noise.clh explains why).
-        detail::Kernel(context, "model/procedural", "procedural_noise_rows", options)
-            .Args(volume.channel(channel), grid, params)
-            .Launch3D({(size.x + 15) / 16, size.y, size.z}, {4, 4, 1});
-        return;
-    }
+        "-DPROCEDURE=" + detail::ProcedureFunction(procedure.kind) + detail::LanesOption(shape);
     detail::Kernel(context, "model/procedural", "procedural_field", options)
         .Args(volume.channel(channel), grid, params)
-        .Launch3D(size);
+        .LaunchRows(size, shape.lanes);
 }
 
 }  // namespace volart

@@ -7,11 +7,13 @@ namespace volart {
 void Scale(Volume& volume, const std::string& channel, const ControlVolume& factor) {
     volume.channel(channel);  // throws, naming the channels there are
     detail::CheckControl(factor, 1, volume, "scale");
-    detail::Kernel kernel(volume.context(), "model/scale", "scale", {},
-                          detail::ControlCode(factor, "factor", &volume));
-    kernel.Args(volume.channel(channel), detail::MakeTargetGrid(volume));
+    const detail::TargetGrid grid = detail::MakeTargetGrid(volume);
+    const detail::FilterShape shape = detail::FilterShapeOf(volume, grid, &factor);
+    detail::Kernel kernel(volume.context(), "model/scale", "scale", detail::LanesOption(shape),
+                          detail::ControlCode(factor, "factor", &volume, shape));
+    kernel.Args(volume.channel(channel), grid);
     detail::BindControl(kernel, factor);
-    kernel.Launch3D(volume.geometry().size, detail::Kernel::kRowGroup);
+    kernel.LaunchRows(volume.geometry().size, shape.lanes);
 }
 
 }  // namespace volart

@@ -142,7 +142,7 @@ StrokeParams Pack(const Volume& volume, const std::string& channel, const Stroke
 
 // The density control's code, or a constant 1 when there is none.
 std::string DensityCode(const StrokeSettings& s) {
-    return s.density_control ? detail::ControlCode(*s.density_control, "density", nullptr)
+    return s.density_control ? detail::ControlCode(*s.density_control, "density", nullptr, {})
                              : detail::UnitControlCode("density");
 }
 

@@ -81,6 +81,15 @@ DeviceTransferFunction::DeviceTransferFunction(Context& context, const TransferF
         table[i] = tf.Evaluate(lo_ + range * float(i) / float(kTableSize - 1));
     }
     table_ = context.Upload(table.data(), table.size() * sizeof(glm::vec4));
+    std::vector<float> pairs(std::size_t(8) * kTableSize);
+    for (int k = 0; k < 4; ++k) {
+        for (int i = 0; i < kTableSize; ++i) {
+            const std::size_t at = 2 * (std::size_t(k) * kTableSize + std::size_t(i));
+            pairs[at] = table[i][k];
+            pairs[at + 1] = table[std::min(i + 1, kTableSize - 1)][k];
+        }
+    }
+    entry_pairs_ = context.Upload(pairs.data(), pairs.size() * sizeof(float));
     std::vector<std::int32_t> nonzero_before(kTableSize + 1, 0);
     for (int i = 0; i < kTableSize; ++i)
         nonzero_before[i + 1] = nonzero_before[i] + (table[i].a > 0.0f ? 1 : 0);

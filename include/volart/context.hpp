@@ -24,6 +24,7 @@ struct DeviceInfo {
     std::uint64_t max_allocation = 0;
     std::uint32_t compute_units = 0;
     std::size_t max_work_group_size = 0;
+    std::uint32_t native_float_width = 1;  // floats in the device's native vector (16: AVX-512)
 };
 
 // Every OpenCL device of every platform. Throws Error naming the package to install when the system
@@ -96,6 +97,15 @@ class Context {
 
     // Waits for every enqueued pass.
     void Finish() const;
+
+    // The voxels of a row one work-item of the modelling filters handles
+    // (kernels/common/lanes.clh): 16 in float16 values on CPU devices whose native vector holds 16
+    // floats (AVX-512), where that beats the implicit vectoriser's 8 lanes, else 1; the
+    // VOLART_FILTER_LANES environment variable (1 or 16) overrides that when the context is made.
+    // Setting 1 picks the one-voxel kernels on any device (the tests check both); InvalidArgument
+    // for other values than 1 and 16.
+    int filter_lanes() const;
+    void set_filter_lanes(int lanes);
 
     struct Impl;
     Impl& impl() const { return *impl_; }

@@ -14,6 +14,15 @@
 
 namespace volart {
 
+class Expression;
+
+namespace detail {
+// Internal (host/model/control_access.hpp): the control-volume code of expression components.
+bool RunsInLanes16(const Expression& e);
+std::string ExpressionComponentsCode(const std::vector<Expression>& components,
+                                     const std::string& name, int lanes, bool yz_in_rows);
+}  // namespace detail
+
 class Expression {
   public:
     // Parses `text`. `parameters` names the parameters the text may use, in the order of the
@@ -56,6 +65,10 @@ class Expression {
   private:
     friend std::string ToOpenCL(const std::vector<Expression>& components,
                                 const std::string& function_name);
+    friend bool detail::RunsInLanes16(const Expression& e);
+    friend std::string detail::ExpressionComponentsCode(const std::vector<Expression>& components,
+                                                        const std::string& name, int lanes,
+                                                        bool yz_in_rows);
     explicit Expression(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
     std::shared_ptr<const Impl> impl_;  // immutable, so copies share it
 };

@@ -55,6 +55,10 @@ class DeviceTransferFunction {
 
     const TransferFunction& function() const { return function_; }
     const Buffer& table() const { return table_; }
+    // The table by component: 2 kTableSize floats a component (red, green, blue, opacity), entry
+    // i holding the component at i and at i + 1 (the last entry twice), for lookups that read
+    // both in one 64-bit load (kernels/common/transfer.clh).
+    const Buffer& entry_pairs() const { return entry_pairs_; }
     // kTableSize + 1 ints: entry i counts the table entries below i with opacity > 0 (the renderer
     // uses it to find bricks the function leaves empty).
     const Buffer& nonzero_before() const { return nonzero_before_; }
@@ -64,6 +68,7 @@ class DeviceTransferFunction {
   private:
     TransferFunction function_;
     Buffer table_;  // kTableSize float4 (r, g, b, opacity)
+    Buffer entry_pairs_;
     Buffer nonzero_before_;
     float lo_ = 0.0f;
     float inv_range_ = 0.0f;

@@ -1,11 +1,13 @@
-// f_scale(X, C): every voxel multiplied by the control volume at its centre.
+// f_scale(X, C): every voxel multiplied by the control volume at its centre (LANES voxels a
+// work-item, common/lanes.clh).
 #include "common/control.clh"
 
 CONTROL_DECLARE(factor);
 
 __kernel void scale(__global float* x, const TargetGrid grid, CONTROL_ARGS(factor)) {
-    const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
-    if (i >= grid.size.x || j >= grid.size.y || k >= grid.size.z) return;
-    const TargetVoxel t = target_voxel(&grid, i, j, k);
-    x[t.at] *= factor(t.p, t.uvw, t.at, CONTROL_PASS(factor)).x;
+    const int j = get_global_id(1), k = get_global_id(2);
+    if (!target_on_grid(&grid, j, k)) return;
+    const TargetVoxel t = target_voxel(&grid, j, k);
+    const vfloat f = factor(&t, CONTROL_PASS(factor)).x;
+    row_store(row_load(x, t.at, t.count) * f, x, t.at, t.count);
 }

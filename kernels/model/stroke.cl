@@ -72,9 +72,17 @@ __kernel void stroke_candidates(__global const float* x, const int4 size, const 
     const float3 c = P.origin.xyz + in_cell * P.origin.w;
 
     const float3 index = affine_point(w2i_0, w2i_1, w2i_2, c);
-    const float3 uvw = (index + 0.5f) / convert_float3(size.xyz);
+    TargetVoxel at_c;  // not a voxel: the density control is built to read at its points
+    at_c.at = 0;
+    at_c.count = 1;
+    at_c.p = c;
+    at_c.uvw = (index + 0.5f) / convert_float3(size.xyz);
+    at_c.row_y = c.y;
+    at_c.row_z = c.z;
+    at_c.row_v = at_c.uvw.y;
+    at_c.row_w = at_c.uvw.z;
     const float p =
-        P.accept.x * density(c, uvw, 0, CONTROL_PASS(density)).x * attractor_factor(&P, c);
+        P.accept.x * density(&at_c, CONTROL_PASS(density)).x * attractor_factor(&P, c);
     const float xc = sample_trilinear(x, size, index);
     const bool keep = random3(h, STREAM_ACCEPT, P.seed) < clamp(p, 0.0f, 1.0f) &&
                       xc >= P.accept.z && xc <= P.accept.w;
@@ -112,9 +120,9 @@ inline float stroke_coverage(const StrokeParams* P, float3 d, float3 axis) {
 
 __kernel void stroke_apply(__global const float* x, __global float* out, const TargetGrid grid,
                            const StrokeParams P, __global const float4* records) {
-    const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
-    if (i >= grid.size.x || j >= grid.size.y || k >= grid.size.z) return;
-    const TargetVoxel t = target_voxel(&grid, i, j, k);
+    const int j = get_global_id(1), k = get_global_id(2);
+    if (!target_on_grid(&grid, j, k)) return;
+    const TargetVoxel t = target_voxel(&grid, j, k);
     const float3 u = (t.p - P.origin.xyz) / P.origin.w;
     const int3 lo = max(convert_int3(floor(u - P.shape.w)), (int3)(0));
     const int3 hi = min(convert_int3(floor(u + P.shape.w)), P.cells.xyz - 1);

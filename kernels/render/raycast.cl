@@ -21,6 +21,7 @@
 // distance and anisotropic spacing and the object's transform are honoured. Rays leap over bricks
 // that cannot contribute (occupancy.cl's skip map), staying on their sample lattice
 // t_start + k * step.
+#include "common/packet.clh"  // the PACKET kernel
 #include "common/random.clh"
 #include "common/shading.clh"
 #include "common/transfer.clh"
@@ -436,56 +437,6 @@ __kernel void raycast(RAYCAST_PARAMS
 // does exactly what the scalar march does for its ray (the same lattice, leaps, samples,
 // compositing and early termination, or the same crossing, bisection and shading), so the images
 // agree to rounding; Render picks it on CPU devices only.
-#if defined(__clang__) && defined(__AVX512F__) && __has_builtin(__builtin_ia32_gathersiv16sf) && \
-    __has_builtin(__builtin_ia32_gathersiv16si)
-#define PK_GATHER(base, i) \
-    __builtin_ia32_gathersiv16sf((float16)0.0f, (const void*)(size_t)(base), (i), (ushort)0xffff, 4)
-// The skip map is bytes: aligned words, so that no read crosses the allocation's last word.
-#define PK_GATHER_BYTE(base, i)                                                     \
-    ((__builtin_ia32_gathersiv16si((int16)0, (const void*)(size_t)(base), (i) & ~3, \
-                                   (ushort)0xffff, 1) >>                            \
-      (((i)&3) * 8)) &                                                              \
-     0xff)
-#if __has_builtin(__builtin_ia32_gathersiv8di)
-#define PK_GATHER_PAIRS(base, i) \
-    __builtin_ia32_gathersiv8di((long8)0, (const void*)(size_t)(base), (i), (uchar)0xff, 8)
-#define PK_GATHER_PAIRS4(base, i) \
-    __builtin_ia32_gathersiv8di((long8)0, (const void*)(size_t)(base), (i), (uchar)0xff, 4)
-#endif
-#else
-#define PK_GATHER(base, i) pk_gather(base, i)
-#define PK_GATHER_BYTE(base, i) pk_gather_byte(base, i)
-#define PK_LANES16(e)                                                                        \
-    (e(0), e(1), e(2), e(3), e(4), e(5), e(6), e(7), e(8), e(9), e(10), e(11), e(12), e(13), \
-     e(14), e(15))
-inline float16 pk_gather(__global const float* b, int16 i) {
-    int l[16];
-    vstore16(i, 0, l);
-#define PK_AT(k) b[l[k]]
-    return (float16)PK_LANES16(PK_AT);
-#undef PK_AT
-}
-inline int16 pk_gather_byte(__global const uchar* b, int16 i) {
-    int l[16];
-    vstore16(i, 0, l);
-#define PK_AT(k) (int)b[l[k]]
-    return (int16)PK_LANES16(PK_AT);
-#undef PK_AT
-}
-#endif
-
-// Whether any lane of a mask is set. PoCL's any() on int16 tests the lanes one by one (16
-// extractions and branches), and the march asks it six times an iteration.
-VOLART_INLINE bool pk_any(int16 m) {
-#if defined(__clang__) && defined(__AVX512DQ__) && __has_builtin(__builtin_ia32_cvtd2mask512)
-    return __builtin_ia32_cvtd2mask512(m) != 0;
-#else
-    const int8 a = m.lo | m.hi;
-    const int4 b = a.lo | a.hi;
-    const int2 c = b.lo | b.hi;
-    return (c.x | c.y) < 0;
-#endif
-}
 
 #if defined(__clang__) && __has_builtin(__builtin_elementwise_ceil)
 #define PK_CEIL(v) __builtin_elementwise_ceil(v)
@@ -493,17 +444,6 @@ VOLART_INLINE bool pk_any(int16 m) {
 #define PK_CEIL(v) ceil(v)
 #endif
 
-typedef struct {
-    float16 x, y, z;
-} Pk3;
-
-VOLART_INLINE Pk3 pk3(float16 x, float16 y, float16 z) {
-    Pk3 r;
-    r.x = x;
-    r.y = y;
-    r.z = z;
-    return r;
-}
 
 VOLART_INLINE Pk3 pk_along(Pk3 o, float16 t, Pk3 d) {
     return pk3(o.x + t * d.x, o.y + t * d.y, o.z + t * d.z);
@@ -525,55 +465,6 @@ VOLART_INLINE Pk3 pk_select(Pk3 a, Pk3 b, int16 m) {
     return pk3(select(a.x, b.x, m), select(a.y, b.y, m), select(a.z, b.z, m));
 }
 
-// The eight corners of each lane's trilinear cell (clamped as sample_trilinear_xyz clamps), in
-// the order 000, 100, 010, 110, 001, 101, 011, 111, and the fractions; the value and the gradient
-// volume share them.
-typedef struct {
-    int16 corner[8];
-    float16 fx, fy, fz;
-} PkCell;
-
-VOLART_INLINE PkCell pk_cell(int4 n, Pk3 p) {
-    const float16 x = fmin(fmax(p.x, 0.0f), (float)(n.x - 1));
-    const float16 y = fmin(fmax(p.y, 0.0f), (float)(n.y - 1));
-    const float16 z = fmin(fmax(p.z, 0.0f), (float)(n.z - 1));
-    const float16 x0f = VOLART_FLOOR16(x), y0f = VOLART_FLOOR16(y), z0f = VOLART_FLOOR16(z);
-    PkCell c;
-    c.fx = x - x0f;
-    c.fy = y - y0f;
-    c.fz = z - z0f;
-    const int16 x0 = __builtin_convertvector(x0f, int16);
-    const int16 y0 = __builtin_convertvector(y0f, int16);
-    const int16 z0 = __builtin_convertvector(z0f, int16);
-    const int16 dx = select((int16)0, (int16)1, x0 + 1 < n.x);
-    const int16 sy = select((int16)0, (int16)n.x, y0 + 1 < n.y);
-    const int16 sz = select((int16)0, (int16)(n.x * n.y), z0 + 1 < n.z);
-    const int16 i = x0 + n.x * (y0 + n.y * z0);
-    c.corner[0] = i;
-    c.corner[1] = i + dx;
-    c.corner[2] = i + sy;
-    c.corner[3] = i + sy + dx;
-    c.corner[4] = i + sz;
-    c.corner[5] = i + sz + dx;
-    c.corner[6] = i + sy + sz;
-    c.corner[7] = i + sy + sz + dx;
-    return c;
-}
-
-// Component `comp` of a grid of `stride` floats a voxel, interpolated as sample_trilinear_xyz
-// and sample_trilinear4 interpolate.
-VOLART_INLINE float16 pk_lerp8(const float16* s, const PkCell* c) {
-    const float16 c00 = s[0] + (s[1] - s[0]) * c->fx, c10 = s[2] + (s[3] - s[2]) * c->fx;
-    const float16 c01 = s[4] + (s[5] - s[4]) * c->fx, c11 = s[6] + (s[7] - s[6]) * c->fx;
-    const float16 c0 = c00 + (c10 - c00) * c->fy, c1 = c01 + (c11 - c01) * c->fy;
-    return c0 + (c1 - c0) * c->fz;
-}
-
-VOLART_INLINE float16 pk_trilinear(__global const float* v, const PkCell* c, int stride, int comp) {
-    float16 s[8];
-    for (int k = 0; k < 8; ++k) s[k] = PK_GATHER(v, c->corner[k] * stride + comp);
-    return pk_lerp8(s, c);
-}
 
 // x^w for x in [2^-100, 1] and w >= 1 (pk_power's other case) inline: PoCL's native_log2 on
 // float16 is a call to its full log2 (6 % of the packet kernel's time). log2 by the atanh series on
@@ -600,28 +491,6 @@ VOLART_INLINE float16 pk_pow(float16 x, float w) {
     return as_float16(as_int16(p) + (__builtin_convertvector(n, int16) << 23));
 }
 
-// The trilinear value of a float grid (sample_trilinear_xyz): with 64-bit gathers, the two corners
-// along x of a lane as one element; at the grid's last x (no neighbour) the pair starting one voxel
-// earlier, whose second float is then both corners.
-VOLART_INLINE float16 pk_value(__global const float* v, const PkCell* c) {
-#if defined(PK_GATHER_PAIRS)
-    const int16 edge = c->corner[1] == c->corner[0];
-    float16 s[8];
-    for (int k = 0; k < 8; k += 2) {
-        const int16 b = c->corner[k] + edge;  // edge lanes: -1
-        const float16 lo = as_float16(PK_GATHER_PAIRS4(v, b.lo));
-        const float16 hi = as_float16(PK_GATHER_PAIRS4(v, b.hi));
-        const float16 first = __builtin_shufflevector(lo, hi, 0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20,
-                                                      22, 24, 26, 28, 30);
-        s[k + 1] = __builtin_shufflevector(lo, hi, 1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25,
-                                           27, 29, 31);
-        s[k] = select(first, s[k + 1], edge);
-    }
-    return pk_lerp8(s, c);
-#else
-    return pk_trilinear(v, c, 1, 0);
-#endif
-}
 
 // x^w for the specular power, 0 below `cut` (where x^w < 2^-100; see the kernel's spec_cut):
 // without the cut the squarings and the products after them reach denormal floats, whose
@@ -686,10 +555,6 @@ VOLART_INLINE void pk_table2(__global const float4* lut, int16 i, float16 f, int
     const float16 hi0 = as_float16(PK_GATHER_PAIRS4(table, at.hi));
     const float16 lo1 = as_float16(PK_GATHER_PAIRS4(table, at.lo + 4));
     const float16 hi1 = as_float16(PK_GATHER_PAIRS4(table, at.hi + 4));
-#define PK_EVEN(u, v) \
-    __builtin_shufflevector(u, v, 0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30)
-#define PK_ODD(u, v) \
-    __builtin_shufflevector(u, v, 1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31)
     const float16 a0 = PK_EVEN(lo0, hi0), a1 = PK_EVEN(lo1, hi1);
     const float16 b0 = PK_ODD(lo0, hi0), b1 = PK_ODD(lo1, hi1);
 #else

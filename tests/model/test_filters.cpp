@@ -6,8 +6,8 @@
 #include "tests/reference/control_ref.hpp"
 #include "tests/support/compare.hpp"
 #include "tests/support/fixtures.hpp"
-#include "volart/error.hpp"
 #include "volart/cvg.hpp"
+#include "volart/error.hpp"
 #include "volart/filters.hpp"
 #include "volart/stroke.hpp"
 
@@ -37,6 +37,15 @@ Fixture RandomVolume(std::mt19937& rng, glm::ivec3 size) {
                               f.values.size() * sizeof(float));
     return f;
 }
+
+// The context's filter lanes for one scope (the test context is shared).
+struct LanesFor {
+    explicit LanesFor(int lanes) : saved(test::TestContext().filter_lanes()) {
+        test::TestContext().set_filter_lanes(lanes);
+    }
+    ~LanesFor() { test::TestContext().set_filter_lanes(saved); }
+    int saved;
+};
 
 ref::PlacedGrid Placed(const Fixture& f) {
     return {f.values, f.volume.geometry().size, glm::dmat4(f.volume.IndexToWorld())};
@@ -214,6 +223,73 @@ TEST_CASE("f_lookup defines channels from a lookup of any source", "[kernel]") {
     std::vector<double> alpha;
     for (float v : f.values) alpha.push_back(tf.Evaluate(v).w);
     VOLART_CHECK_CLOSE(f.volume.Download("green"), alpha, (test::Tolerance{1e-5, 0}));
+}
+
+TEST_CASE("filters give the reference's values at 1 and 16 lanes, on axis-aligned grids too",
+          "[kernel]") {
+    // Rows of 37 voxels: two full pieces of 16 lanes and a short one. On an axis-aligned grid the
+    // parts of an expression in y, z, v and w are computed once a row (Emit's shared nodes), so
+    // the expressions mix shared and per-lane parts in every kind of node, noise and fbm
+    // included; bias makes the program fall back to one lane.
+    VOLART_SEEDED_RNG(rng);
+    const std::vector<std::string> texts = {
+        "0.7 * sin(y / 2) * cos(x / 3) + (v < 0.5 ? w : u) + mix(y, z, 0.3) / 7",
+        "fbm(y / 4, z / 4, 1, 3) + noise(x / 3, y / 3, z / 5) * smoothstep(0, 1, w)",
+        "max(abs(z), 1) ^ 0.5 + bias(0.3, v) - fract(y / 3) * mod(x, 2)"};
+    const std::vector<Expression> exprs = Expression::ParseList(texts);
+    const ref::ControlFn want_exprs = [&](glm::dvec3 p, glm::dvec3 uvw, bool*) {
+        return glm::dvec4(exprs[0].Evaluate(p, uvw), exprs[1].Evaluate(p, uvw),
+                          exprs[2].Evaluate(p, uvw), 0.0);
+    };
+    for (const bool aligned : {true, false}) {
+        for (const int lanes : {1, 16}) {
+            const LanesFor scope(lanes);
+            Fixture f = RandomVolume(rng, {37, 6, 5});
+            if (aligned) f.volume.set_transform(glm::translate(glm::mat4(1.0f), {0.5f, -1, 2}));
+            const Fixture other = RandomVolume(rng, {8, 7, 9});
+            INFO((aligned ? "axis-aligned" : "rotated") << " grid, " << lanes << " lanes");
+            std::vector<Driver> drivers = Drivers(rng, 1, other);
+            for (std::size_t k = 0; k < exprs.size(); ++k) {
+                drivers.push_back({"expression " + texts[k],
+                                   ControlVolume::Expressions(test::TestContext(), {exprs[k]}),
+                                   [&, k](glm::dvec3 p, glm::dvec3 uvw, bool* a) {
+                                       return glm::dvec4(want_exprs(p, uvw, a)[int(k)], 0, 0, 0);
+                                   }});
+            }
+            for (const Driver& d : drivers) {
+                INFO(d.name);
+                test::TestContext().Write(f.volume.channel("geo"), f.values.data(),
+                                          f.values.size() * sizeof(float));
+                std::vector<bool> ambiguous;
+                const auto want = ref::Scale(Placed(f), d.want, &ambiguous);
+                Scale(f.volume, "geo", d.control);
+                CheckClose(f.volume.Download("geo"), want, ambiguous, {2e-4, 1e-5});
+            }
+            // Three components at once, as distort offsets (small, so that most points stay
+            // inside): the components' functions side by side in one program.
+            test::TestContext().Write(f.volume.channel("geo"), f.values.data(),
+                                      f.values.size() * sizeof(float));
+            const auto offsets = ControlVolume::Expressions(
+                test::TestContext(),
+                Expression::ParseList({"0.3 * sin(y)", "0.2 * cos(x + z)", "0.25 * fract(w * 3)"}));
+            const auto offsets_ref = [&](glm::dvec3 p, glm::dvec3 uvw, bool*) {
+                return glm::dvec4(0.3 * std::sin(p.y), 0.2 * std::cos(p.x + p.z),
+                                  0.25 * (uvw.z * 3 - std::floor(uvw.z * 3)), 0);
+            };
+            std::vector<bool> ambiguous;
+            const auto want = ref::Distort(Placed(f), offsets_ref, false, &ambiguous);
+            Distort(f.volume, "geo", offsets, ControlVolume::Boundary::kClamp, "moved");
+            CheckClose(f.volume.Download("moved"), want, ambiguous, {2e-4, 0});
+        }
+    }
+}
+
+TEST_CASE("filter lanes are 1 or 16", "[error]") {
+    const int lanes = test::TestContext().filter_lanes();
+    CHECK((lanes == 1 || lanes == 16));
+    CHECK_THROWS_WITH(test::TestContext().set_filter_lanes(8),
+                      Contains("filter lanes: 8, want 1 or 16"));
+    CHECK(test::TestContext().filter_lanes() == lanes);
 }
 
 TEST_CASE("a chain of filters runs with no host transfer", "[kernel]") {
