@@ -71,20 +71,42 @@ inline double ProcessCpuMs() {
     return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
+// Runs each of `works` `warmup` times untimed, then `iters` rounds that run each once, in turn;
+// each must finish the device. Ratios of the medians then compare the same stretches of time,
+// which matters on a machine whose other jobs come and go. `before`, if given, runs untimed
+// before every run (e.g. to restore data that a work changes in place).
+inline std::vector<Timing> MeasureInterleaved(int warmup, int iters,
+                                              const std::vector<std::function<void()>>& works,
+                                              const std::function<void()>& before = {}) {
+    for (const auto& work : works) {
+        for (int i = 0; i < warmup; ++i) {
+            if (before) before();
+            work();
+        }
+    }
+    std::vector<std::vector<double>> wall(works.size()), cpu(works.size());
+    for (int i = 0; i < std::max(iters, 1); ++i) {
+        for (std::size_t w = 0; w < works.size(); ++w) {
+            if (before) before();
+            const double c0 = ProcessCpuMs();
+            const auto t0 = std::chrono::steady_clock::now();
+            works[w]();
+            wall[w].push_back(
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                    .count());
+            cpu[w].push_back(ProcessCpuMs() - c0);
+        }
+    }
+    std::vector<Timing> out;
+    for (std::size_t w = 0; w < works.size(); ++w)
+        out.push_back(
+            {Median(wall[w]), *std::min_element(wall[w].begin(), wall[w].end()), Median(cpu[w])});
+    return out;
+}
+
 // Runs `work` `warmup` times untimed, then `iters` times timed; `work` must finish the device.
 inline Timing Measure(int warmup, int iters, const std::function<void()>& work) {
-    for (int i = 0; i < warmup; ++i) work();
-    std::vector<double> wall, cpu;
-    for (int i = 0; i < std::max(iters, 1); ++i) {
-        const double c0 = ProcessCpuMs();
-        const auto t0 = std::chrono::steady_clock::now();
-        work();
-        wall.push_back(
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                .count());
-        cpu.push_back(ProcessCpuMs() - c0);
-    }
-    return {Median(wall), *std::min_element(wall.begin(), wall.end()), Median(cpu)};
+    return MeasureInterleaved(warmup, iters, {work})[0];
 }
 
 // "model name" of /proc/cpuinfo and the hardware threads.

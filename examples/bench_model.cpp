@@ -1,16 +1,22 @@
 // Modelling-filter benchmark at size^3 float on one device: a plain copy kernel (the bandwidth
 // reference, measured in the same run), f_scale, f_lookup and f_distort driven by stored,
 // expression and procedure control volumes, MaterialiseCvg of the union of two volume objects and
-// f_stroke. Each is first checked against a C++ reference at sampled voxels. Prints one parsable
+// f_stroke. The expression is 0.75 + 0.25 sin(z / 7) cos(x / 11), whose z part every voxel of a
+// row shares (computed once a row on axis-aligned grids), and expression_x the same in x alone.
+// Each is first checked against a C++ reference at sampled voxels. Prints one parsable
 // line per configuration (the stroke line gives voxels_per_s and the strokes accepted instead):
 //   bench=model filter=NAME control=KIND size=S^3 bytes_per_voxel=B median_ms=... min_ms=...
 //         cpu_ms=... gb_per_s=... of_copy=... of_copy_cpu=... vs_stored=... vs_stored_cpu=...
-//         iters=... device="..."
+//         iters=... lanes=... device="..."
 // bytes_per_voxel counts the float streams a voxel reads and writes once (a trilinear read of a
 // grid counts as one stream); of_copy is the filter's bandwidth over the copy kernel's, vs_stored
 // its time over the same filter driven by a stored control volume, from wall medians; the _cpu
-// ratios use CPU-time medians, steadier when other jobs share the machine.
-// Usage: bench_model [--size N] [--iters N] [--warmup N] [--device SEL]
+// ratios use CPU-time medians, steadier when other jobs share the machine. The runs of a filter
+// alternate with those of the copy kernel and of its stored-control run
+// (bench::MeasureInterleaved), so each ratio compares the same stretches of time; the copy line is
+// the scale group's.
+// --lanes 1 or 16 overrides the filters' lanes (Context::set_filter_lanes; default: the device's).
+// Usage: bench_model [--size N] [--iters N] [--warmup N] [--device SEL] [--lanes 1|16]
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -49,12 +55,12 @@ void Print(const char* filter, const char* control, int size, int bytes, const b
     std::printf(
         "bench=model filter=%s control=%s size=%d^3 bytes_per_voxel=%d median_ms=%.2f "
         "min_ms=%.2f cpu_ms=%.1f gb_per_s=%.2f of_copy=%.2f of_copy_cpu=%.2f vs_stored=%.2f "
-        "vs_stored_cpu=%.2f iters=%d device=\"%s\"\n",
+        "vs_stored_cpu=%.2f iters=%d lanes=%d device=\"%s\"\n",
         filter, control, size, bytes, t.median_ms, t.min_ms, t.cpu_median_ms, gbs,
         ratio(bytes * copy.median_ms, 8 * t.median_ms),
         ratio(bytes * copy.cpu_median_ms, 8 * t.cpu_median_ms),
         ratio(t.median_ms, stored.median_ms), ratio(t.cpu_median_ms, stored.cpu_median_ms), iters,
-        ctx.device().name.c_str());
+        ctx.filter_lanes(), ctx.device().name.c_str());
 }
 
 // Largest difference between `got` and `want(at, world point, uvw)` at 300 sampled voxels.
@@ -87,8 +93,10 @@ int main(int argc, char** argv) try {
     bench::Flags flags(argc, argv);
     const int size = flags.Int("size", 256);
     const int iters = flags.Int("iters", 9), warmup = flags.Int("warmup", 2);
+    const int lanes = flags.Int("lanes", 0);
     Context ctx(flags.Get("device", ""));
     flags.CheckAllUsed();
+    if (lanes) ctx.set_filter_lanes(lanes);
     if (size < 2) throw std::invalid_argument("--size must be at least 2");
     bench::PrintHeader(ctx);
 
@@ -106,6 +114,9 @@ int main(int argc, char** argv) try {
     // Control volumes of both arities, each as an expression and stored on the same grid.
     const std::string factor_text = "0.75 + 0.25 * sin(z / 7) * cos(x / 11)";
     const auto factor_expr = ControlVolume::Expressions(ctx, {Expression::Parse(factor_text)});
+    // The same operations in x alone: no part of it is shared by a row of voxels.
+    const std::string factor_x_text = "0.75 + 0.25 * sin(x / 7) * cos(x / 11)";
+    const auto factor_x_expr = ControlVolume::Expressions(ctx, {Expression::Parse(factor_x_text)});
     const auto offset_list = Expression::ParseList({"3 * sin(y / 9)", "2 * cos(z / 13)", "0"});
     const auto offset_expr = ControlVolume::Expressions(ctx, offset_list);
     Materialise(v, factor_expr, {"factor"});
@@ -133,19 +144,26 @@ int main(int argc, char** argv) try {
     const glm::ivec3 group = detail::Kernel::kRowGroup;
     const cl::NDRange global(pad(size, group.x), pad(size, group.y), pad(size, group.z)),
         local(group.x, group.y, group.z);
-    const bench::Timing tc = bench::Measure(warmup, iters, [&] {
+    const auto run_copy = [&] {
         impl.queue.enqueueNDRangeKernel(copy, cl::NullRange, global, local);
         ctx.Finish();
-    });
+    };
+    run_copy();
     Check("copy",
           SampledError(v, v.Download("out"), [&](std::size_t at, auto, auto) { return x[at]; }), 0);
     const bench::Timing none{};
-    Print("copy", "none", size, 8, tc, tc, none, iters, ctx);
 
     // f_scale: reads X and C, writes X' (in place: X is restored by a copy before each check).
-    const auto time_scale = [&](const ControlVolume& c, const char* name,
-                                const bench::Timing& stored, const ref::ControlFn& want) {
-        // The in-place product drifts over the timed runs; check the first one.
+    const Expression factor_e = Expression::Parse(factor_text);
+    const auto factor_ref = [&](glm::dvec3 p, glm::dvec3 uvw, bool*) {
+        return glm::dvec4(factor_e.Evaluate(p, uvw), 0, 0, 0);
+    };
+    const Expression factor_x_e = Expression::Parse(factor_x_text);
+    const auto factor_x_ref = [&](glm::dvec3 p, glm::dvec3 uvw, bool*) {
+        return glm::dvec4(factor_x_e.Evaluate(p, uvw), 0, 0, 0);
+    };
+    const auto check_scale = [&](const ControlVolume& c, const char* name,
+                                 const ref::ControlFn& want) {
         ctx.Write(v.channel("out"), x.data(), x.size() * sizeof(float));
         Scale(v, "out", c);
         Check(name,
@@ -155,50 +173,60 @@ int main(int argc, char** argv) try {
                                return x[at] * want(p, uvw, &amb).x;
                            }),
               1e-4);
-        const bench::Timing t = bench::Measure(warmup, iters, [&] {
-            Scale(v, "out", c);
-            ctx.Finish();
-        });
-        Print("scale", name, size, 12 - (c.kind() == ControlVolume::Kind::kStored ? 0 : 4), t, tc,
-              stored, iters, ctx);
-        return t;
     };
-    const Expression factor_e = Expression::Parse(factor_text);
-    const auto factor_ref = [&](glm::dvec3 p, glm::dvec3 uvw, bool*) {
-        return glm::dvec4(factor_e.Evaluate(p, uvw), 0, 0, 0);
-    };
-    const bench::Timing scale_stored = time_scale(factor_stored, "stored", none, factor_ref);
-    time_scale(factor_expr, "expression", scale_stored, factor_ref);
-    time_scale(factor_procedure, "procedure", scale_stored, [&](glm::dvec3 p, glm::dvec3, bool* a) {
+    check_scale(factor_stored, "scale stored", factor_ref);
+    check_scale(factor_expr, "scale expression", factor_ref);
+    check_scale(factor_x_expr, "scale expression_x", factor_x_ref);
+    check_scale(factor_procedure, "scale procedure", [&](glm::dvec3 p, glm::dvec3, bool* a) {
         return glm::dvec4(ref::ProcedureAt(sphere, p, a), 0, 0, 0);
     });
+    // In place: the copy restores X (untimed) before each run, so that every run scales the same
+    // data (repeated products would drift towards denormal floats, slow on x86).
+    const auto scale = [&](const ControlVolume& c) {
+        return [&] {
+            Scale(v, "out", c);
+            ctx.Finish();
+        };
+    };
+    const auto tsc = bench::MeasureInterleaved(warmup, iters,
+                                               {run_copy, scale(factor_stored), scale(factor_expr),
+                                                scale(factor_x_expr), scale(factor_procedure)},
+                                               run_copy);
+    Print("copy", "none", size, 8, tsc[0], tsc[0], none, iters, ctx);
+    Print("scale", "stored", size, 12, tsc[1], tsc[0], none, iters, ctx);
+    Print("scale", "expression", size, 8, tsc[2], tsc[0], tsc[1], iters, ctx);
+    Print("scale", "expression_x", size, 8, tsc[3], tsc[0], tsc[1], iters, ctx);
+    Print("scale", "procedure", size, 8, tsc[4], tsc[0], tsc[1], iters, ctx);
 
     // f_lookup: reads the source, writes one channel (the table stays in cache).
-    const auto time_lookup = [&](const ControlVolume& c, const char* name,
-                                 const bench::Timing& stored) {
-        Lookup(v, c, table, {{"out", LookupComponent::kOpacity}});
-        const bench::Timing t = bench::Measure(warmup, iters, [&] {
+    const auto lookup_source = ControlVolume::Stored(v, {"geo"});
+    const auto lookup = [&](const ControlVolume& c) {
+        return [&] {
             Lookup(v, c, table, {{"out", LookupComponent::kOpacity}});
             ctx.Finish();
-        });
-        Print("lookup", name, size, c.kind() == ControlVolume::Kind::kStored ? 8 : 4, t, tc, stored,
-              iters, ctx);
-        return t;
+        };
     };
-    const bench::Timing lookup_stored =
-        time_lookup(ControlVolume::Stored(v, {"geo"}), "stored", none);
+    lookup(lookup_source)();
     Check("lookup",
           SampledError(
               v, v.Download("out"),
               [&](std::size_t at, auto, auto) { return table.function().Evaluate(x[at]).w; }),
           1e-4);
-    time_lookup(factor_expr, "expression", lookup_stored);
+    const auto tl = bench::MeasureInterleaved(
+        warmup, iters, {run_copy, lookup(lookup_source), lookup(factor_expr)});
+    Print("lookup", "stored", size, 8, tl[1], tl[0], none, iters, ctx);
+    Print("lookup", "expression", size, 4, tl[2], tl[0], tl[1], iters, ctx);
 
     // f_distort: reads X (trilinear) and a 3-component C, writes X'.
-    const auto time_distort = [&](const ControlVolume& c, const char* name,
-                                  const bench::Timing& stored) {
-        Distort(v, "geo", c, ControlVolume::Boundary::kClamp, "out");
-        Check(name,
+    const auto distort = [&](const ControlVolume& c) {
+        return [&] {
+            Distort(v, "geo", c, ControlVolume::Boundary::kClamp, "out");
+            ctx.Finish();
+        };
+    };
+    for (const ControlVolume* c : {&offset_stored, &offset_expr}) {
+        distort (*c)();
+        Check("distort",
               SampledError(v, v.Download("out"),
                            [&](std::size_t, glm::dvec3 p, glm::dvec3 uvw) {
                                const glm::dvec3 d(offset_list[0].Evaluate(p, uvw),
@@ -208,16 +236,11 @@ int main(int argc, char** argv) try {
                                return ref::SampleAt(xg, p + d, false, &amb);
                            }),
               1e-3);
-        const bench::Timing t = bench::Measure(warmup, iters, [&] {
-            Distort(v, "geo", c, ControlVolume::Boundary::kClamp, "out");
-            ctx.Finish();
-        });
-        Print("distort", name, size, c.kind() == ControlVolume::Kind::kStored ? 20 : 8, t, tc,
-              stored, iters, ctx);
-        return t;
-    };
-    const bench::Timing distort_stored = time_distort(offset_stored, "stored", none);
-    time_distort(offset_expr, "expression", distort_stored);
+    }
+    const auto td = bench::MeasureInterleaved(
+        warmup, iters, {run_copy, distort(offset_stored), distort(offset_expr)});
+    Print("distort", "stored", size, 20, td[1], td[0], none, iters, ctx);
+    Print("distort", "expression", size, 8, td[2], td[0], td[1], iters, ctx);
 
     // CVG: the union of two volume objects with all five channels on the same grid, materialised
     // onto that grid; reads 2 x 5 channels (trilinear at voxel centres), writes 5.
@@ -265,11 +288,11 @@ int main(int argc, char** argv) try {
     // Into an existing volume, as the copy kernel writes an existing buffer (a new one costs its
     // page faults first).
     Volume composite = MaterialiseCvg(ctx, tree, g);
-    const bench::Timing tcvg = bench::Measure(warmup, iters, [&] {
-        MaterialiseCvg(tree, composite);
-        ctx.Finish();
-    });
-    Print("cvg", "union2", size, 15 * 4, tcvg, tc, none, iters, ctx);
+    const auto tcvg = bench::MeasureInterleaved(warmup, iters, {run_copy, [&] {
+                                                                    MaterialiseCvg(tree, composite);
+                                                                    ctx.Finish();
+                                                                }});
+    Print("cvg", "union2", size, 15 * 4, tcvg[1], tcvg[0], none, iters, ctx);
 
     // f_stroke: spheres of radius 2 on a lattice of 4 voxels, half of them accepted, max blend.
     StrokeSettings strokes;
