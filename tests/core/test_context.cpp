@@ -37,6 +37,29 @@ TEST_CASE("VOLART_DEVICE chooses the device and a bad selector names the devices
     REQUIRE_THROWS_WITH(Context("gpu-that-is-not-here"), Contains("the device argument"));
 }
 
+TEST_CASE("VOLART_FILTER_LANES sets the filters' lanes, and other values are errors naming it",
+          "[error]") {
+    // The variable may be set for the whole run (the lanes1 suite): restore it afterwards.
+    const char* outer = std::getenv("VOLART_FILTER_LANES");
+    const std::string saved = outer ? outer : "";
+    ::unsetenv("VOLART_FILTER_LANES");
+    {
+        // Unset: 16 lanes on CPU devices whose vectors hold 16 floats.
+        const Context plain("cpu");
+        CHECK(plain.filter_lanes() == (plain.device().native_float_width >= 16 ? 16 : 1));
+    }
+    for (const char* lanes : {"1", "16"}) {
+        ::setenv("VOLART_FILTER_LANES", lanes, 1);
+        CHECK(Context("cpu").filter_lanes() == std::stoi(lanes));
+    }
+    ::setenv("VOLART_FILTER_LANES", "8", 1);
+    CHECK_THROWS_WITH(Context("cpu"), Contains("VOLART_FILTER_LANES is '8', want 1 or 16"));
+    if (outer)
+        ::setenv("VOLART_FILTER_LANES", saved.c_str(), 1);
+    else
+        ::unsetenv("VOLART_FILTER_LANES");
+}
+
 TEST_CASE("uploads and downloads round-trip and are counted", "[kernel]") {
     Context& ctx = test::TestContext();
     VOLART_SEEDED_RNG(rng);
