@@ -63,18 +63,23 @@ add_library(volart
     host/render/camera.cpp
     host/render/image_buffers.cpp
     host/render/gradient.cpp
+    host/render/image_plane.cpp
     host/render/occupancy.cpp
     host/render/raycast.cpp
+    host/render/render_filters.cpp
     host/scene/scene.cpp
 )
 volart_embed_kernels(TARGET volart
     KERNELS distance/edt
             model/convert model/cvg model/distort model/lookup model/materialise model/procedural
             model/probe model/scale model/stroke
-            render/gradient render/occupancy render/raycast render/step_table
+            render/gradient render/occupancy render/raycast render/raycast_packets render/splat
+            render/step_table
     HEADERS common/control.clh common/cvg.clh common/lanes.clh common/noise.clh common/packet.clh
             common/procedure.clh common/random.clh common/shading.clh common/transfer.clh
-            common/volume.clh render/hypertexture.clh
+            common/volume.clh render/hypertexture.clh render/march.clh render/march_dvr.clh
+            render/march_iso.clh render/march_mip.clh render/ray.clh render/render_layout.h
+            render/result.clh render/sample.clh render/sample_filters.clh
 )
 target_include_directories(volart PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(volart

@@ -136,9 +136,9 @@ std::string CvgCode(const CvgTree& tree, const std::vector<bool>& voxel_leaves) 
         if (n.leaf) {
             const std::string leaf = std::to_string(n.index);
             const bool voxel = std::size_t(n.index) < voxel_leaves.size() && voxel_leaves[n.index];
-            code += "    const CvgValue " + v + " = " +
+            code += "    const CvgValue " + v + " = cvg_with_id(" +
                     (voxel ? "cvg_leaf_voxel(at, " : "cvg_leaf(x, table, " + leaf + ", ") +
-                    "CVG_LEAF_ARG(" + leaf + "));\n";
+                    "CVG_LEAF_ARG(" + leaf + ")), " + leaf + ");\n";
         } else {
             code += "    const CvgValue " + v + " = cvg_" + CvgOpName(n.op) + "(v" +
                     std::to_string(n.a) + ", v" + std::to_string(n.b) + ");\n";

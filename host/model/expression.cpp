@@ -962,7 +962,7 @@ std::optional<std::string> ReciprocalOf(const Node& divisor) {
 // computed in scalar code from the row's values, which the compiler hoists out of the
 // work-group's loop: once a row of 16 work-items instead of once a lane.
 std::string Emit(const Expression::Impl& impl, const std::string& name, int lanes = 1,
-                 bool yz_in_rows = false) {
+                 bool yz_in_rows = false, const char* params_space = "__global ") {
     const bool wide = lanes == 16;
     const std::size_t count_nodes = impl.nodes.size();
     std::vector<char> shared(count_nodes, 1);  // at 1 lane every node is a scalar
@@ -976,8 +976,8 @@ std::string Emit(const Expression::Impl& impl, const std::string& name, int lane
     if (impl.uses_noise) out += kNoiseCheck;
     const auto type = [&](std::size_t i) { return shared[i] ? "float" : "float16"; };
     out += std::string("VOLART_INLINE ") + (wide ? "float16 " : "float ") + name +
-           (wide ? "(const TargetVoxel* t, __global const float* params) {\n"
-                 : "(float3 p, float3 uvw, __global const float* params) {\n");
+           (wide ? "(const TargetVoxel* t, " + std::string(params_space) + "const float* params) {\n"
+                 : "(float3 p, float3 uvw, " + std::string(params_space) + "const float* params) {\n");
     // One SSA temporary per inner node; leaves are written in place.
     std::vector<std::string> ref(count_nodes);
     static constexpr const char* kCoord[6] = {"p.x", "p.y", "p.z", "uvw.x", "uvw.y", "uvw.z"};
@@ -1275,6 +1275,11 @@ bool RunsInLanes16(const Expression& e) {
         }
     }
     return true;
+}
+
+std::string RenderExpressionCode(const Expression& e, const std::string& function_name) {
+    CheckFunctionName(function_name);
+    return Emit(*e.impl_, function_name, 1, false, "");
 }
 
 std::string ExpressionComponentsCode(const std::vector<Expression>& components,

@@ -6,32 +6,43 @@
 #include <cmath>
 
 #include "host/io/atomic_file.hpp"
+#include "host/render/buffer_registry.hpp"
 #include "volart/error.hpp"
 #include "volart/image.hpp"
 
 namespace volart {
-namespace {
+namespace detail {
 
-constexpr BufferKind kAllKinds[] = {BufferKind::kColor, BufferKind::kDepth, BufferKind::kNormal,
-                                    BufferKind::kShade, BufferKind::kMask,  BufferKind::kSamples};
-
-std::vector<std::string> ChannelNames(BufferKind kind) {
-    switch (kind) {
-        case BufferKind::kColor:
-            return {"R", "G", "B", "A"};
-        case BufferKind::kDepth:
-            return {"Z"};
-        case BufferKind::kNormal:
-            return {"N.X", "N.Y", "N.Z"};
-        case BufferKind::kShade:
-            return {"shade"};
-        case BufferKind::kMask:
-            return {"mask"};
-        case BufferKind::kSamples:
-            return {"samples"};
-    }
-    return {};
+std::span<const BufferInfo> BufferRegistry() {
+    static const std::vector<BufferInfo> kRegistry = {
+        {BufferKind::kColor,
+         "color",
+         {"R", "G", "B", "A"},
+         {"r->color.x + (1.0f - r->color.w) * P->background.x",
+          "r->color.y + (1.0f - r->color.w) * P->background.y",
+          "r->color.z + (1.0f - r->color.w) * P->background.z", "r->color.w"}},
+        {BufferKind::kDepth, "depth", {"Z"}, {"r->depth"}},
+        {BufferKind::kNormal,
+         "normal",
+         {"N.X", "N.Y", "N.Z"},
+         {"r->normal.x", "r->normal.y", "r->normal.z"}},
+        {BufferKind::kShade, "shade", {"shade"}, {"r->shade"}},
+        {BufferKind::kMask, "mask", {"mask"}, {"isinf(r->depth) ? 0.0f : 1.0f"}},
+        {BufferKind::kSamples, "samples", {"samples"}, {"r->samples"}},
+        {BufferKind::kId, "id", {"id"}, {"r->id"}},
+    };
+    return kRegistry;
 }
+
+const BufferInfo& BufferInfoOf(BufferKind kind) {
+    for (const BufferInfo& b : BufferRegistry())
+        if (b.kind == kind) return b;
+    throw Error("image buffer kind " + std::to_string(int(kind)) + " is not in the registry");
+}
+
+}  // namespace detail
+
+namespace {
 
 void WriteImage(const std::filesystem::path& path, const OIIO::ImageSpec& spec,
                 OIIO::TypeDesc pixel_type, const void* pixels) {
@@ -50,31 +61,21 @@ void WriteImage(const std::filesystem::path& path, const OIIO::ImageSpec& spec,
 
 }  // namespace
 
-const char* BufferName(BufferKind kind) {
-    switch (kind) {
-        case BufferKind::kColor:
-            return "color";
-        case BufferKind::kDepth:
-            return "depth";
-        case BufferKind::kNormal:
-            return "normal";
-        case BufferKind::kShade:
-            return "shade";
-        case BufferKind::kMask:
-            return "mask";
-        case BufferKind::kSamples:
-            return "samples";
-    }
-    return "?";
+const char* BufferName(BufferKind kind) { return detail::BufferInfoOf(kind).name; }
+
+const std::vector<std::string>& BufferChannelNames(BufferKind kind) {
+    return detail::BufferInfoOf(kind).exr_channels;
 }
 
-int BufferChannels(BufferKind kind) { return int(ChannelNames(kind).size()); }
+int BufferChannels(BufferKind kind) { return int(BufferChannelNames(kind).size()); }
 
 BufferKind ParseBufferKind(const std::string& name) {
-    for (BufferKind k : kAllKinds)
-        if (name == BufferName(k)) return k;
-    throw InvalidArgument("unknown image buffer '" + name +
-                          "' (expected color, depth, normal, shade, mask or samples)");
+    std::string names;
+    for (const auto& b : detail::BufferRegistry()) {
+        if (name == b.name) return b.kind;
+        names += (names.empty() ? "" : ", ") + std::string(b.name);
+    }
+    throw InvalidArgument("unknown image buffer '" + name + "' (expected one of: " + names + ")");
 }
 
 ImageBuffers::ImageBuffers(Context& context, int width, int height)
@@ -104,8 +105,8 @@ const Buffer& ImageBuffers::Get(BufferKind kind) const {
 
 std::vector<BufferKind> ImageBuffers::Kinds() const {
     std::vector<BufferKind> kinds;
-    for (BufferKind k : kAllKinds)
-        if (Has(k)) kinds.push_back(k);
+    for (const auto& b : detail::BufferRegistry())
+        if (Has(b.kind)) kinds.push_back(b.kind);
     return kinds;
 }
 
@@ -136,7 +137,7 @@ void WriteExr(const std::filesystem::path& path, const ImageBuffers& buffers) {
     std::vector<std::vector<float>> planes;
     std::vector<int> widths;
     for (BufferKind k : buffers.Kinds()) {
-        for (const auto& n : ChannelNames(k)) names.push_back(n);
+        for (const auto& n : BufferChannelNames(k)) names.push_back(n);
         planes.push_back(buffers.Download(k));
         widths.push_back(BufferChannels(k));
     }

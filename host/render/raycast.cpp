@@ -1,50 +1,33 @@
-// Render and RenderCvg: validate the settings, build (once, through the program cache) the
-// ray-casting kernel specialised for the mode, and launch it over the image. RenderCvg marches a
+// Render and RenderCvg: validate the settings, plan the ray caster's program (the build options
+// from one table, the filter hooks and the write stage generated for this render), and launch it
+// over the ray set. The stages are described in kernels/render/raycast.cl; RenderCvg marches a
 // virtual grid and samples a CVG term (include/volart/cvg.hpp) in place of a volume.
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <glm/gtc/matrix_access.hpp>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "host/core/cl.hpp"
 #include "host/model/cvg.hpp"
+#include "host/render/buffer_registry.hpp"
 #include "host/render/gradient.hpp"
+#include "host/render/image_plane.hpp"
 #include "host/render/occupancy.hpp"
+#include "host/render/render_filters.hpp"
+#include "kernels/render/render_layout.h"
 #include "volart/render.hpp"
 
 namespace volart {
 namespace {
 
-// Must match RenderParams in kernels/render/raycast.cl.
-struct RenderParams {
-    cl_float4 light_vec[RenderSettings::kMaxLights];
-    cl_float4 light_color[RenderSettings::kMaxLights];
-    cl_float4 ambient;
-    cl_float4 material;
-    cl_float4 eye, forward, right, up;
-    cl_float4 w2i[3];
-    cl_float4 grad_to_world[3];
-    cl_float4 background;
-    cl_float4 surface_color;
-    cl_int4 size;
-    cl_int4 bricks;
-    cl_int width, height, light_count, lut_size;
-    cl_float step, opacity_exponent, iso, early_termination;
-    cl_float depth_threshold, lut_lo, lut_inv_range;
-    cl_uint seed;
-    cl_int jitter, pad0, pad1, pad2;
-};
-static_assert(sizeof(RenderParams) ==
-              16 * (2 * RenderSettings::kMaxLights + 2 + 4 + 6 + 2 + 2 + 4));
-
-// Must match HypertextureParams in kernels/render/hypertexture.clh.
-struct HypertextureParams {
-    cl_float4 shape, ramp, up, inner, outer, grow;
-    cl_int octaves, pad0, pad1, pad2;
-    cl_float noise_gain, voxel, pad3, pad4;
-};
+static_assert(sizeof(RenderParams) == 16 * (2 * VOLART_MAX_LIGHTS + 21) + 4 * 20 +
+                                          16 * VOLART_MAX_PLANE_POINTS,
+              "RenderParams: C++ and OpenCL C layouts must agree");
 static_assert(sizeof(HypertextureParams) == 16 * 8);
+static_assert(RenderSettings::kMaxLights == VOLART_MAX_LIGHTS);
 
 bool Finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
@@ -93,13 +76,28 @@ void ValidateSettings(const Camera& camera, const RenderSettings& s) {
     else
         Require(camera.ortho_height > 0.0f && std::isfinite(camera.ortho_height),
                 "camera height must be positive");
+    const RaySet& r = s.rays;
+    if (r.kind == RaySet::Kind::kRandomPixels)
+        Require(r.fraction > 0.0f && r.fraction <= 1.0f, "rays.fraction must be in (0, 1]");
+    if (r.kind == RaySet::Kind::kRandomPoints) {
+        Require(r.count >= 1 && r.count <= RaySet::kMaxPoints,
+                "rays.count must be 1 to " + std::to_string(RaySet::kMaxPoints));
+        Require(std::isfinite(r.footprint) && r.footprint >= 0.0f && r.footprint <= 256.0f,
+                "rays.footprint must be 0 (automatic) to 256 pixels");
+    }
+    for (int r0 = 0; r0 < 4; ++r0)
+        for (int c = 0; c < 4; ++c)
+            Require(std::isfinite(s.object_transform[c][r0]), "object_transform is not finite");
+    Require(std::abs(glm::determinant(glm::mat3(s.object_transform))) > 1e-12f,
+            "object_transform is singular");
 }
 
 void Validate(const Volume& volume, const DeviceTransferFunction* tf, const Camera& camera,
-              const RenderSettings& s) {
+              const RenderSettings& s, bool classifies) {
     ValidateSettings(camera, s);
     if (s.mode == RenderMode::kDvr && s.classification == Classification::kPost)
-        Require(tf != nullptr, "DVR with per-sample classification needs a transfer function");
+        Require(tf != nullptr || classifies,
+                "DVR with per-sample classification needs a transfer function (or a tf2d filter)");
     volume.channel("geo");  // throws naming the channels if missing
     Require(volume.HasChannel(s.normal_channel),
             "normal_channel '" + s.normal_channel + "' is not a channel of the volume");
@@ -142,22 +140,130 @@ void Validate(const Volume& volume, const DeviceTransferFunction* tf, const Came
     }
 }
 
-// The parameters for marching a grid of `size` voxels, mapped from the world by `w2i`, whose
+
+// What decides the ray caster's program; every build option is a function of it (kOptions).
+struct Plan {
+    RenderMode mode = RenderMode::kDvr;
+    bool perspective = true;
+    const ImagePlane* plane = nullptr;
+    RaySet::Kind rays = RaySet::Kind::kPixels;
+    bool pre = false, lut = false, table_corrected = false, shading = false;
+    bool gradient_volume = false, writes_normal = false, deferred_cvg = false, opacity_normals = false;
+    Hypertexture::Kind hypertexture = Hypertexture::Kind::kNone;
+    const detail::FilterProgram* filters = nullptr;
+};
+
+struct BuildOption {
+    const char* name;
+    std::function<int(const Plan&)> value;
+};
+
+// The ray caster's build options (kernels/render/*.clh say what each selects), one table.
+const std::vector<BuildOption>& Options() {
+    using K = Hypertexture::Kind;
+    static const std::vector<BuildOption> kOptions = {
+        {"BRICK", [](const Plan&) { return detail::kBrickSize; }},
+        {"MARCH_DVR", [](const Plan& p) { return p.mode == RenderMode::kDvr; }},
+        {"MARCH_ISO", [](const Plan& p) { return p.mode == RenderMode::kIso; }},
+        {"MARCH_MIP", [](const Plan& p) { return p.mode == RenderMode::kMip; }},
+        {"PERSPECTIVE", [](const Plan& p) { return p.perspective; }},
+        {"CURVED_PLANE",
+         [](const Plan& p) {
+             return p.plane->shape == ImagePlane::Shape::kCurve   ? 1
+                    : p.plane->shape == ImagePlane::Shape::kPatch ? 2
+                                                                  : 0;
+         }},
+        {"CURVE_VERTICAL", [](const Plan& p) { return p.plane->vertical; }},
+        {"RAYS_ALONG_NORMAL",
+         [](const Plan& p) { return p.plane->rays == ImagePlane::Rays::kAlongNormal; }},
+        {"RAYS_SUBSET", [](const Plan& p) { return p.rays == RaySet::Kind::kRandomPixels; }},
+        {"RAYS_POINTS", [](const Plan& p) { return p.rays == RaySet::Kind::kRandomPoints; }},
+        {"PRE_CLASSIFIED", [](const Plan& p) { return p.pre; }},
+        {"HAS_LUT", [](const Plan& p) { return p.lut; }},
+        {"TABLE_CORRECTED", [](const Plan& p) { return p.table_corrected; }},
+        {"SHADING", [](const Plan& p) { return p.shading; }},
+        {"GRADIENT_VOLUME", [](const Plan& p) { return p.gradient_volume; }},
+        {"WRITES_NORMAL", [](const Plan& p) { return p.writes_normal; }},
+        {"DEFERRED_CVG", [](const Plan& p) { return p.deferred_cvg; }},
+        {"NORMAL_FIELD", [](const Plan& p) { return p.opacity_normals; }},
+        {"HYPERTEXTURE", [](const Plan& p) { return p.hypertexture == K::kShell ? 1
+                                                    : p.hypertexture == K::kMelt  ? 2
+                                                    : p.hypertexture == K::kFire  ? 3
+                                                                                  : 0; }},
+        {"GEOMETRY_FILTERS", [](const Plan& p) { return p.filters->geometry; }},
+        {"CUTAWAY_FILTERS", [](const Plan& p) { return p.filters->cutaway; }},
+        {"SAMPLE_FILTERS", [](const Plan& p) { return p.filters->sample; }},
+        {"NORMAL_FILTERS", [](const Plan& p) { return p.filters->normal; }},
+        {"SAMPLE_GRADIENT", [](const Plan& p) { return p.filters->sample && p.filters->gradient; }},
+        {"NO_SKIP", [](const Plan& p) { return p.filters->no_skip; }},
+    };
+    return kOptions;
+}
+
+std::string BuildOptions(const Plan& plan) {
+    std::string options;
+    for (const BuildOption& o : Options())
+        options += std::string(" -D") + o.name + "=" + std::to_string(o.value(plan));
+    return options;
+}
+
+// The output slots of the write stage: the requested buffers in registry order, colour first.
+constexpr int kOutputSlots = 7;
+
+ImageBuffers MakeImage(Context& context, const RenderSettings& s, std::vector<BufferKind>* slots) {
+    ImageBuffers out(context, s.width, s.height);
+    out.Add(BufferKind::kColor);
+    for (BufferKind k : s.buffers) out.Add(k);
+    *slots = out.Kinds();
+    return out;
+}
+
+// write_result (kernels/render/result.clh) for the buffers in `slots`.
+std::string WriteCode(const std::vector<BufferKind>& slots) {
+    std::string code =
+        "void write_result(__constant const RenderParams* P, const RayResult* r, size_t pixel,\n"
+        "                  OUTPUT_PARAMS) {\n";
+    for (std::size_t i = 0; i < slots.size(); ++i) {
+        const auto& info = detail::BufferInfoOf(slots[i]);
+        const std::size_t n = info.device_values.size();
+        for (std::size_t c = 0; c < n; ++c) {
+            code += "    out" + std::to_string(i) + "[pixel * " + std::to_string(n) + " + " +
+                    std::to_string(c) + "] = " + info.device_values[c] + ";\n";
+        }
+    }
+    return code + "}\n";
+}
+
+void BindOutputs(detail::Kernel& kernel, const ImageBuffers& out,
+                 const std::vector<BufferKind>& slots) {
+    for (int i = 0; i < kOutputSlots; ++i)
+        kernel.Args(out.Get(i < int(slots.size()) ? slots[std::size_t(i)] : BufferKind::kColor));
+}
+
+bool NeedsGradients(const RenderSettings& s) {
+    return s.shading || std::any_of(s.buffers.begin(), s.buffers.end(), [](BufferKind k) {
+               return k == BufferKind::kNormal || k == BufferKind::kShade;
+           });
+}
+
+// The parameters for marching a grid of `size` voxels placed by `i2w` (index -> world), whose
 // smallest world spacing is `voxel`; the table's range is left at 0.
-RenderParams MakeParams(const Camera& camera, const RenderSettings& s, const glm::mat4& w2i,
+RenderParams MakeParams(const Camera& camera, const RenderSettings& s, const glm::mat4& i2w,
                         glm::ivec3 size, float voxel) {
     RenderParams p{};
     const glm::vec3 forward = glm::normalize(camera.target - camera.eye);
     const glm::vec3 right = glm::normalize(glm::cross(forward, camera.up));
     const glm::vec3 up = glm::cross(right, forward);
     const float aspect = float(s.width) / float(s.height);
-    const float half_h = camera.projection == Camera::Projection::kPerspective
-                             ? std::tan(glm::radians(camera.fov_y) * 0.5f)
-                             : 0.5f * camera.ortho_height;
-    p.eye = detail::Float4(camera.eye);
+    const bool perspective = camera.projection == Camera::Projection::kPerspective;
+    const float half_h = perspective ? std::tan(glm::radians(camera.fov_y) * 0.5f)
+                                     : 0.5f * camera.ortho_height;
+    const glm::vec2 half(half_h * aspect, half_h);
+    p.eye = detail::Float4(camera.eye, glm::length(camera.target - camera.eye));
     p.forward = detail::Float4(forward);
-    p.right = detail::Float4(right * half_h * aspect);
-    p.up = detail::Float4(up * half_h);
+    p.right = detail::Float4(right);
+    p.up = detail::Float4(up);
+    p.half_extent = cl_float4{{half.x, half.y, 0.0f, 0.0f}};
     p.light_count = cl_int(s.lights.size());
     for (std::size_t i = 0; i < s.lights.size(); ++i) {
         const Light& l = s.lights[i];
@@ -169,12 +275,24 @@ RenderParams MakeParams(const Camera& camera, const RenderSettings& s, const glm
     p.ambient = detail::Float4(s.ambient_light);
     p.material = cl_float4{
         {s.material.ambient, s.material.diffuse, s.material.specular, s.material.shininess}};
+    const glm::mat4 w2i = glm::inverse(i2w);
     const auto rows = detail::AffineRows(w2i);
+    const auto back = detail::AffineRows(i2w);
     const auto grad = detail::GradientToWorldRows(w2i);
     for (int r = 0; r < 3; ++r) {
         p.w2i[r] = rows[r];
+        p.i2w[r] = back[r];
         p.grad_to_world[r] = grad[r];
     }
+    // The marched box's centre and radius in the world (depth ranges of the filters).
+    const glm::vec3 lo(-0.5f), hi = glm::vec3(size) - 0.5f;
+    const glm::vec3 centre = glm::vec3(i2w * glm::vec4(0.5f * (lo + hi), 1.0f));
+    float radius = 0.0f;
+    for (int c = 0; c < 8; ++c) {
+        const glm::vec3 corner((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
+        radius = std::max(radius, glm::length(glm::vec3(i2w * glm::vec4(corner, 1.0f)) - centre));
+    }
+    p.world_center = detail::Float4(centre, radius);
     p.background = detail::Float4(s.background, 1.0f);
     p.surface_color = detail::Float4(s.surface_color, 1.0f);
     p.size = detail::Int4(size);
@@ -188,83 +306,122 @@ RenderParams MakeParams(const Camera& camera, const RenderSettings& s, const glm
     p.depth_threshold = s.depth_threshold;
     p.seed = s.seed;
     p.jitter = s.jitter ? 1 : 0;
+    p.ray_count = s.rays.count;
+    p.ray_fraction = s.rays.fraction;
+    p.footprint = s.rays.footprint > 0.0f
+                      ? s.rays.footprint
+                      : 1.5f * std::sqrt(float(s.width) * float(s.height) /
+                                         float(std::max(s.rays.count, 1)));
+    detail::PackImagePlane(s.image_plane, half, perspective, p);
     return p;
 }
 
-// The image buffers of `s`, and the kernel's BUFFERS mask for them.
-ImageBuffers MakeImage(Context& context, const RenderSettings& s, int* mask) {
-    ImageBuffers out(context, s.width, s.height);
-    out.Add(BufferKind::kColor);
-    *mask = 0;
-    for (BufferKind k : s.buffers) {
-        out.Add(k);
-        if (k == BufferKind::kDepth) *mask |= 1;
-        if (k == BufferKind::kNormal) *mask |= 2;
-        if (k == BufferKind::kShade) *mask |= 4;
-        if (k == BufferKind::kMask) *mask |= 8;
-        if (k == BufferKind::kSamples) *mask |= 16;
-    }
-    return out;
+// The filters' view of the render (depth range, background, step, value range).
+detail::FilterContext MakeFilterContext(Context& context, const RenderSettings& s,
+                                        const RenderParams& p, const Camera& camera, float voxel,
+                                        const DeviceTransferFunction* tf) {
+    detail::FilterContext c;
+    c.context = &context;
+    const glm::vec3 centre(p.world_center.s[0], p.world_center.s[1], p.world_center.s[2]);
+    const float radius = p.world_center.s[3];
+    const float distance = camera.projection == Camera::Projection::kPerspective
+                               ? glm::length(centre - camera.eye)
+                               : glm::dot(centre - camera.eye,
+                                          glm::normalize(camera.target - camera.eye));
+    c.near = std::max(distance - radius, 0.0f);
+    c.far = std::max(distance + radius, c.near + 1e-6f);
+    c.background = s.background;
+    c.step = s.step * voxel;
+    c.voxel = voxel;
+    c.value_range = tf ? 1.0f / tf->inv_range() : 1.0f;
+    return c;
 }
 
-bool NeedsGradients(const RenderSettings& s) {
-    return s.shading ||
-           s.buffers.end() != std::find_if(s.buffers.begin(), s.buffers.end(), [](BufferKind k) {
-               return k == BufferKind::kNormal || k == BufferKind::kShade;
-           });
-}
-
-// The build options every ray-casting kernel shares.
-std::string CommonOptions(const Camera& camera, const RenderSettings& s, int mask) {
-    std::ostringstream options;
-    options << "-DBRICK=" << detail::kBrickSize << " -DMODE=" << int(s.mode)
-            << " -DSHADING=" << (s.shading ? 1 : 0) << " -DBUFFERS=" << mask
-            << " -DPERSPECTIVE=" << (camera.projection == Camera::Projection::kPerspective ? 1 : 0);
-    return options.str();
-}
-
-// The buffers a march reads; any of them may be a stand-in that the kernel's options never read
-// (OpenCL 1.2 has no null buffer arguments).
+// What one march binds besides the parameters and outputs (stand-ins where unused).
 struct MarchInputs {
     const Buffer *geo, *opacity, *red, *green, *blue, *lut, *skip, *minmax, *gradients, *normals;
+    const Buffer *distance, *hyper, *cvg_table;
 };
 
-// Binds the arguments the ray-casting kernels share, in raycast.cl's order.
-void BindMarch(detail::Kernel& kernel, const MarchInputs& in, const RenderParams& p,
-               const ImageBuffers& out) {
-    const Buffer& color = out.Get(BufferKind::kColor);
-    auto or_color = [&](BufferKind k) -> const Buffer& { return out.Has(k) ? out.Get(k) : color; };
-    kernel.Args(*in.geo, *in.opacity, *in.red, *in.green, *in.blue, *in.lut, p, color,
-                or_color(BufferKind::kDepth), or_color(BufferKind::kNormal),
-                or_color(BufferKind::kShade), or_color(BufferKind::kMask),
-                or_color(BufferKind::kSamples), *in.skip, *in.minmax, *in.gradients, *in.normals);
+// Builds the program for `plan` and launches the march over the ray set into `out` (and, for
+// rays from random points, the splat passes).
+void Launch(Context& context, const Plan& plan, const RenderParams& params,
+            const MarchInputs& in, ImageBuffers& out, const std::vector<BufferKind>& slots,
+            const detail::FilterProgram& filters, const std::string& extra_code,
+            const std::function<void(detail::Kernel&)>& bind_more, bool packets) {
+    const std::string options = BuildOptions(plan);
+    const std::string write = WriteCode(slots);
+    const Buffer p = context.Upload(&params, sizeof params);
+    const Buffer block =
+        context.Upload(filters.block.data(), filters.block.size() * sizeof(cl_float4));
+    const bool points = plan.rays == RaySet::Kind::kRandomPoints;
+    const std::size_t count = std::size_t(params.ray_count);
+    const Buffer record_store = points ? context.Allocate(count * 12 * sizeof(float)) : Buffer();
+    const Buffer& records = points ? record_store : *in.geo;  // a stand-in when unused
+    detail::Kernel kernel(context, packets ? "render/raycast_packets" : "render/raycast",
+                          packets ? "raycast_packets" : "raycast", options,
+                          extra_code + filters.code + write);
+    kernel.Args(*in.geo, *in.opacity, *in.red, *in.green, *in.blue, *in.lut, *in.skip, *in.minmax,
+                *in.gradients, *in.normals, p, block);
+    detail::BindFilterControls(kernel, filters, *in.geo);
+    kernel.Args(*in.distance, *in.hyper, *in.cvg_table);
+    BindOutputs(kernel, out, slots);
+    kernel.Args(records);
+    if (bind_more) bind_more(kernel);
+    if (packets)
+        kernel.Launch2D(std::size_t(params.width + 3) / 4, std::size_t(params.height + 3) / 4, 8, 8);
+    else if (points)
+        kernel.Launch1D(count, 64);
+    else
+        kernel.Launch2D(std::size_t(params.width), std::size_t(params.height), 8, 8);
+    if (!points) return;
+    // Each pixel takes the nearest ray's record (render/splat.cl).
+    const int pixels = params.width * params.height;
+    Buffer claims = context.Allocate(std::size_t(pixels) * sizeof(cl_int));
+    detail::Kernel(context, "render/splat", "splat_clear", options, write)
+        .Args(claims, cl_int(pixels))
+        .Launch1D(std::size_t(pixels), 64);
+    detail::Kernel(context, "render/splat", "splat_claim", options, write)
+        .Args(p, claims)
+        .Launch1D(count, 64);
+    detail::Kernel resolve(context, "render/splat", "splat_resolve", options, write);
+    resolve.Args(p, claims, records);
+    BindOutputs(resolve, out, slots);
+    resolve.Launch2D(std::size_t(params.width), std::size_t(params.height), 8, 8);
 }
 
 }  // namespace
 
 ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, const Camera& camera,
                     const RenderSettings& s) {
-    Validate(volume, tf, camera, s);
     Context& context = volume.context();
-    const glm::mat4 w2i = volume.WorldToIndex();
-    const float voxel = volume.MinWorldSpacing();
-    RenderParams p = MakeParams(camera, s, w2i, volume.geometry().size, voxel);
+    const glm::mat4 i2w = s.object_transform * volume.IndexToWorld();
+    const float voxel = std::min({glm::length(glm::vec3(i2w[0])), glm::length(glm::vec3(i2w[1])),
+                                  glm::length(glm::vec3(i2w[2]))});
+    ValidateSettings(camera, s);
+    RenderParams p = MakeParams(camera, s, i2w, volume.geometry().size, voxel);
+    const detail::FilterProgram filters = detail::CompileFilters(
+        s.filters, MakeFilterContext(context, s, p, camera, voxel, tf));
+    Validate(volume, tf, camera, s, filters.classifies);
     if (tf) {
         p.lut_size = DeviceTransferFunction::kTableSize;
         p.lut_lo = tf->lo();
         p.lut_inv_range = tf->inv_range();
     }
-    int mask = 0;
-    ImageBuffers out = MakeImage(context, s, &mask);
+    std::vector<BufferKind> slots;
+    ImageBuffers out = MakeImage(context, s, &slots);
     const bool pre = s.mode == RenderMode::kDvr && s.classification == Classification::kPre;
     const Hypertexture& ht = s.hypertexture;
     const bool hyper = ht.kind != Hypertexture::Kind::kNone;
+    const glm::mat4 w2i = glm::inverse(i2w);
     // How far beyond the surface the hypertexture can be non-zero.
     const float hyper_margin = ht.reach * (1.0f + ht.amplitude) + ht.displacement;
     // Which bricks can contribute: from the transfer function (DVR), the iso-value, or the
     // classified opacity, and the hypertexture's reach; MIP reads the brick maxima directly.
     Buffer occupancy;
-    if (s.mode == RenderMode::kDvr && pre) {
+    if (filters.no_skip) {
+        // nothing is skipped
+    } else if (s.mode == RenderMode::kDvr && pre) {
         occupancy = detail::OccupancyFromRange(volume, "opacity", std::numeric_limits<float>::min(),
                                                std::numeric_limits<float>::infinity());
     } else if (s.mode == RenderMode::kDvr) {
@@ -272,7 +429,7 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     } else if (s.mode == RenderMode::kIso) {
         occupancy = detail::OccupancyFromRange(volume, "geo", s.iso, s.iso);
     }
-    if (hyper) {
+    if (hyper && !occupancy.empty()) {
         const Buffer near = detail::OccupancyFromRange(
             volume, ht.distance_channel, -std::numeric_limits<float>::infinity(), hyper_margin);
         detail::UniteOccupancy(volume, occupancy, near);
@@ -280,34 +437,46 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     const Buffer skip =
         occupancy.empty() ? Buffer() : detail::SkipMap(volume, std::move(occupancy));
     const Buffer& minmax = detail::BrickMinMax(volume, "geo");
-    // DVR looks opacities up from a table corrected for this render's step.
+
+    Plan plan;
+    plan.mode = s.mode;
+    plan.perspective = camera.projection == Camera::Projection::kPerspective;
+    plan.plane = &s.image_plane;
+    plan.rays = s.rays.kind;
+    plan.pre = pre;
+    plan.lut = tf != nullptr;
+    // DVR looks opacities up from a table corrected for this render's step, unless sample
+    // filters change the opacity per voxel first.
+    plan.table_corrected = tf && s.mode == RenderMode::kDvr && !pre && !filters.sample;
+    plan.shading = s.shading;
+    plan.writes_normal = std::any_of(s.buffers.begin(), s.buffers.end(), [](BufferKind k) {
+        return k == BufferKind::kNormal || k == BufferKind::kShade;
+    });
+    plan.hypertexture = ht.kind;
+    plan.filters = &filters;
     Buffer step_table;
-    if (tf && s.mode == RenderMode::kDvr && !pre) {
+    if (plan.table_corrected) {
         step_table = context.Allocate(tf->table().bytes());
         detail::Kernel(context, "render/step_table", "step_corrected_table")
             .Args(tf->table(), cl_int(DeviceTransferFunction::kTableSize), s.step, step_table)
             .Launch1D(DeviceTransferFunction::kTableSize, 64);
     }
-
-    const bool gradient_volume =
-        NeedsGradients(s) && s.gradient_volume && detail::GradientVolumeFits(volume);
+    const bool wants_gradients = NeedsGradients(s) || filters.gradient || filters.normal;
+    plan.gradient_volume = wants_gradients && s.gradient_volume && detail::GradientVolumeFits(volume);
     const Buffer& gradients =
-        gradient_volume ? detail::GradientVolume(volume, s.normal_channel) : minmax;
+        plan.gradient_volume ? detail::GradientVolume(volume, s.normal_channel) : minmax;
 
-    // Packets of 16 rays on CPU devices (raycast.cl says why) for post-classified DVR and iso,
-    // where the corner indices of the gradient volume's floats fit their 32-bit gathers and x has
-    // two voxels (pairs along x are read as one element).
+    // Packets of 16 rays on CPU devices (raycast_packets.cl says why) for filter-free
+    // post-classified DVR and iso through the flat plane, where the corner indices of the gradient
+    // volume's floats fit their 32-bit gathers and x has two voxels (pairs along x are read as one
+    // element).
     const glm::ivec3 n = volume.geometry().size;
     const bool packets =
         s.ray_packets && context.device().type == "cpu" &&
         ((s.mode == RenderMode::kDvr && !pre && tf) || s.mode == RenderMode::kIso) && !hyper &&
-        (gradient_volume || !NeedsGradients(s)) && n.x >= 2 &&
-        4.0 * double(n.x) * double(n.y) * double(n.z) < 2147483647.0;
-    std::ostringstream options;
-    options << CommonOptions(camera, s, mask) << " -DPACKET=" << (packets ? 1 : 0)
-            << " -DPRE_CLASSIFIED=" << (pre ? 1 : 0) << " -DHAS_LUT=" << (tf ? 1 : 0)
-            << " -DGRADIENT_VOLUME=" << (gradient_volume ? 1 : 0)
-            << " -DHYPERTEXTURE=" << (hyper ? int(ht.kind) : 0) << " -DDEFERRED_CVG=0";
+        s.filters.empty() && s.image_plane.shape == ImagePlane::Shape::kFlat &&
+        s.rays.kind == RaySet::Kind::kPixels && (plan.gradient_volume || !NeedsGradients(s)) &&
+        n.x >= 2 && 4.0 * double(n.x) * double(n.y) * double(n.z) < 2147483647.0;
 
     const Buffer& geo = volume.channel("geo");
     const Buffer& opacity = pre ? volume.channel("opacity") : geo;
@@ -315,12 +484,7 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     const Buffer& green = pre ? volume.channel("green") : geo;
     const Buffer& blue = pre ? volume.channel("blue") : geo;
     const Buffer& table = !step_table.empty() ? step_table : tf ? tf->table() : geo;
-    detail::Kernel kernel(context, "render/raycast", packets ? "raycast_packets" : "raycast",
-                          options.str());
-    BindMarch(kernel,
-              {&geo, &opacity, &red, &green, &blue, &table, skip.empty() ? &minmax : &skip, &minmax,
-               &gradients, &volume.channel(s.normal_channel)},
-              p, out);
+    Buffer hyper_params;
     if (hyper) {
         HypertextureParams h{};
         h.shape = cl_float4{{ht.reach, ht.frequency, ht.amplitude, ht.density}};
@@ -337,12 +501,16 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
         h.octaves = ht.octaves;
         h.noise_gain = ht.noise_gain;
         h.voxel = voxel;
-        kernel.Args(volume.channel(ht.distance_channel), h);
+        hyper_params = context.Upload(&h, sizeof h);
+    } else {
+        const HypertextureParams none{};
+        hyper_params = context.Upload(&none, sizeof none);
     }
-    if (packets)
-        kernel.Launch2D(std::size_t(s.width + 3) / 4, std::size_t(s.height + 3) / 4, 8, 8);
-    else
-        kernel.Launch2D(std::size_t(s.width), std::size_t(s.height), 8, 8);
+    const Buffer& distance = hyper ? volume.channel(ht.distance_channel) : geo;
+    Launch(context, plan, p,
+           {&geo, &opacity, &red, &green, &blue, &table, skip.empty() ? &minmax : &skip, &minmax,
+            &gradients, &volume.channel(s.normal_channel), &distance, &hyper_params, &geo},
+           out, slots, filters, {}, {}, packets);
     return out;
 }
 
@@ -356,31 +524,40 @@ ImageBuffers RenderCvg(const CvgTree& tree, const VolumeGeometry& grid, const Ca
             "deferred CVG takes normals from 'geo' or 'opacity', not '" + s.normal_channel + "'");
     Context& context = detail::CheckCvg(tree, grid);
     // The virtual grid is placed in the world by its geometry alone, like a Volume with the
-    // identity transform.
-    const glm::mat4 i2w = grid.IndexToSpace();
+    // identity transform, then by the render's placement.
+    const glm::mat4 i2w = s.object_transform * grid.IndexToSpace();
     const float voxel = std::min({glm::length(glm::vec3(i2w[0])), glm::length(glm::vec3(i2w[1])),
                                   glm::length(glm::vec3(i2w[2]))});
-    const RenderParams p = MakeParams(camera, s, glm::inverse(i2w), grid.size, voxel);
-    int mask = 0;
-    ImageBuffers out = MakeImage(context, s, &mask);
+    const RenderParams p = MakeParams(camera, s, i2w, grid.size, voxel);
+    const detail::FilterProgram filters =
+        detail::CompileFilters(s.filters, MakeFilterContext(context, s, p, camera, voxel, nullptr));
+    Require(!filters.classifies, "deferred CVG is classified by its leaves, not by a tf2d filter");
+    std::vector<BufferKind> slots;
+    ImageBuffers out = MakeImage(context, s, &slots);
     const Buffer table = detail::CvgTable(context, tree, grid.IndexToSpace());
 
-    std::ostringstream options;
-    options << CommonOptions(camera, s, mask)
-            << " -DPRE_CLASSIFIED=0 -DHAS_LUT=0 -DGRADIENT_VOLUME=0 -DHYPERTEXTURE=0"
-            << " -DDEFERRED_CVG=1 -DPACKET=0 -DNORMAL_FIELD="
-            << (s.normal_channel == "opacity" ? 1 : 0);
+    Plan plan;
+    plan.mode = RenderMode::kDvr;
+    plan.perspective = camera.projection == Camera::Projection::kPerspective;
+    plan.plane = &s.image_plane;
+    plan.rays = s.rays.kind;
+    plan.shading = s.shading;
+    plan.writes_normal = std::any_of(s.buffers.begin(), s.buffers.end(), [](BufferKind k) {
+        return k == BufferKind::kNormal || k == BufferKind::kShade;
+    });
+    plan.deferred_cvg = true;
+    plan.opacity_normals = s.normal_channel == "opacity";
+    plan.filters = &filters;
     const Volume& leaf0 = *tree.objects()[0];
     const Buffer& unused = leaf0.channel("geo");
-    detail::Kernel kernel(context, "render/raycast", "raycast", options.str(), tree.ToOpenCL());
-    BindMarch(kernel,
-              {&leaf0.channel("geo"), &leaf0.channel("opacity"), &leaf0.channel("red"),
-               &leaf0.channel("green"), &leaf0.channel("blue"), &unused, &unused, &unused, &unused,
-               &unused},
-              p, out);
-    kernel.Args(table);
-    detail::BindCvgLeaves(kernel, tree, 1);
-    kernel.Launch2D(std::size_t(s.width), std::size_t(s.height), 8, 8);
+    const HypertextureParams none{};
+    const Buffer hyper_params = context.Upload(&none, sizeof none);
+    Launch(context, plan, p,
+           {&leaf0.channel("geo"), &leaf0.channel("opacity"), &leaf0.channel("red"),
+            &leaf0.channel("green"), &leaf0.channel("blue"), &unused, &unused, &unused, &unused,
+            &unused, &unused, &hyper_params, &table},
+           out, slots, filters, tree.ToOpenCL(),
+           [&](detail::Kernel& kernel) { detail::BindCvgLeaves(kernel, tree, 1); }, false);
     return out;
 }
 

@@ -21,6 +21,9 @@ namespace detail {
 bool RunsInLanes16(const Expression& e);
 std::string ExpressionComponentsCode(const std::vector<Expression>& components,
                                      const std::string& name, int lanes, bool yz_in_rows);
+// Internal (host/render/render_filters.cpp): `float name(float3 p, float3 uvw, const float*
+// params)` with the parameters in private memory (a render expression's per-sample variables).
+std::string RenderExpressionCode(const Expression& e, const std::string& function_name);
 }  // namespace detail
 
 class Expression {
@@ -66,6 +69,8 @@ class Expression {
     friend std::string ToOpenCL(const std::vector<Expression>& components,
                                 const std::string& function_name);
     friend bool detail::RunsInLanes16(const Expression& e);
+    friend std::string detail::RenderExpressionCode(const Expression& e,
+                                                    const std::string& function_name);
     friend std::string detail::ExpressionComponentsCode(const std::vector<Expression>& components,
                                                         const std::string& name, int lanes,
                                                         bool yz_in_rows);

@@ -1,15 +1,19 @@
 // Image buffers (paper 2.2, 2.3, 5): the 2D float buffers the ray caster writes and image-space
-// passes read, kept on the device until written or downloaded.
+// passes read, kept on the device until written or downloaded. Every buffer is one entry of the
+// registry in host/render/image_buffers.cpp (name, EXR channels, what the ray caster writes).
 //
 // Buffers and their channels (all float, row 0 at the top of the image):
-//   color  4  R, G, B (composited over the background) and A (coverage)
-//   depth  1  Z: world distance from the eye (the image plane for orthographic views) along the ray
-//             to the first hit, or to where accumulated opacity crossed the depth threshold;
-//             +infinity where nothing was hit
-//   normal 3  N.X, N.Y, N.Z: unit world-space normal there, facing the viewer; 0 where nothing was
-//   hit shade  1  diffuse light intensity there (ambient + sum of lights' Lambert terms) mask   1
-//   1 where the ray hit (depth is finite), else 0 samples 1 volume samples taken along the march
-//   (the ray's cost; not requested by default)
+//   color    R, G, B (composited over the background) and A (coverage)
+//   depth    Z: world distance from the ray's origin (the eye; the image plane for orthographic
+//            views and rays along a curved plane's normal) to the first hit, or to where the
+//            accumulated opacity crossed the depth threshold; +infinity where nothing was hit
+//   normal   N.X, N.Y, N.Z: unit world-space normal there (after the normal filters), facing the
+//            viewer; 0 where nothing was hit
+//   shade    diffuse light intensity there (ambient + sum of lights' Lambert terms)
+//   mask     1 where the ray hit (depth is finite), else 0
+//   samples  volume samples taken along the march (the ray's cost; not requested by default)
+//   id       the object at the depth point: 1 for a volume, 1 + the leaf's index for a CVG term
+//            rendered deferred (the leaf whose fields the term took there); 0 where nothing was hit
 #pragma once
 
 #include <filesystem>
@@ -21,12 +25,14 @@
 
 namespace volart {
 
-enum class BufferKind { kColor, kDepth, kNormal, kShade, kMask, kSamples };
+enum class BufferKind { kColor, kDepth, kNormal, kShade, kMask, kSamples, kId };
 
-// "color", "depth", "normal", "shade", "mask", "samples".
+// "color", "depth", "normal", "shade", "mask", "samples", "id".
 const char* BufferName(BufferKind kind);
-// Channels per pixel of a buffer (4, 1, 3, 1, 1, 1).
+// Channels per pixel of a buffer (4, 1, 3, 1, 1, 1, 1).
 int BufferChannels(BufferKind kind);
+// The EXR channel names of a buffer ("R" "G" "B" "A", "Z", ...).
+const std::vector<std::string>& BufferChannelNames(BufferKind kind);
 // Parses a buffer name; throws InvalidArgument listing the valid names.
 BufferKind ParseBufferKind(const std::string& name);
 
@@ -57,7 +63,7 @@ class ImageBuffers {
 // Writes the colour buffer as an 8-bit RGB PNG (values clamped to [0, 1]).
 void WritePng(const std::filesystem::path& path, const ImageBuffers& buffers);
 // Writes every buffer present as named float channels of one EXR:
-// R G B A Z N.X N.Y N.Z shade mask samples.
+// R G B A Z N.X N.Y N.Z shade mask samples id.
 void WriteExr(const std::filesystem::path& path, const ImageBuffers& buffers);
 // Both write to a temporary name and rename; they throw IoError naming the file on failure.
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "volart/image.hpp"
+#include "volart/render_filters.hpp"
 #include "volart/transfer_function.hpp"
 #include "volart/volume.hpp"
 
@@ -48,6 +49,49 @@ struct Material {
 };
 
 enum class RenderMode { kDvr, kIso, kMip };
+
+// f_ray(R, VW_att) -> R' (paper 4.1): the image plane as a curved surface from which the rays
+// leave, each keeping its link to its pixel of the flat image. Control points are in the camera's
+// frame: x right, y up, z forward, in units where the flat plane lies at z = 1 and spans
+// x in [-tan(fov/2) * aspect, +...], y in [-tan(fov/2), +...] (perspective: units of the eye-target
+// distance, so z = 1 passes through the target), or in world units from the eye with the flat
+// plane at z = 0 spanning the view's width and height (orthographic).
+//   kCurve  a Catmull-Rom curve of (across, z) points across the image (along x; along y, top to
+//           bottom, when `vertical`), swept along the other axis; 2 to 16 points
+//   kPatch  a bicubic Catmull-Rom patch of (x, y, z) points, `columns` per row, rows from the top
+//           of the image down, 2 x 2 to 8 x 8
+// Pixel (s, t) of the image (0 .. 1 from the left and the top) maps to curve parameter s (or t)
+// spread uniformly over the segments; the ends are extended linearly, so evenly spaced points on
+// the flat plane give exactly the flat camera. Rays leave from the eye through the plane point
+// (kFromEye; orthographic: forward from the point) or along the plane's normal turned forward
+// (kAlongNormal). The curve must run one way across the image (no fold), from-eye points must lie
+// in front of the eye, and normals must not vanish: Render checks on a fine grid of the plane.
+struct ImagePlane {
+    enum class Shape { kFlat, kCurve, kPatch };
+    enum class Rays { kFromEye, kAlongNormal };
+    Shape shape = Shape::kFlat;
+    Rays rays = Rays::kFromEye;
+    bool vertical = false;  // kCurve: the curve runs down the image
+    int columns = 0;        // kPatch: points per row
+    std::vector<glm::vec3> points;  // kCurve: (across, z, ignored); kPatch: (x, y, z)
+};
+
+// Which rays a render fires (paper 2.2: rays from random pixels; a ray may write several pixels):
+//   kPixels        one through each pixel's centre
+//   kRandomPixels  each pixel with probability `fraction` (seeded by RenderSettings::seed); the
+//                  others see the background
+//   kRandomPoints  `count` rays at seeded random points of the image; each pixel takes the result
+//                  of the nearest ray within `footprint` pixels (0: 1.5 times the mean spacing of
+//                  the rays), the background where none is that near
+// Every set is deterministic: the same settings and seed give the same bytes.
+struct RaySet {
+    enum class Kind { kPixels, kRandomPixels, kRandomPoints };
+    static constexpr int kMaxPoints = 1 << 20;
+    Kind kind = Kind::kPixels;
+    float fraction = 0.5f;
+    int count = 0;
+    float footprint = 0.0f;
+};
 
 // f_hypertexture(R, t, d, C_att) -> (opacity, colour) (paper 4.6; Perlin and Hoffert 1989): a
 // density evaluated at every DVR sample from a signed distance volume d (world units, negative
@@ -112,14 +156,23 @@ struct RenderSettings {
     Material material;
     std::vector<Light> lights{Light{}};
     Hypertexture hypertexture;  // DVR only
+    ImagePlane image_plane;
+    RaySet rays;
+    // The render's filters on samples and normals, in order (render_filters.hpp).
+    std::vector<RenderFilter> filters;
+    // Render-time placement (paper 4.4): applied on top of the volume's own transform for this
+    // render only, to scale or move an object without changing the model.
+    glm::mat4 object_transform{1.0f};
     std::vector<BufferKind> buffers{BufferKind::kColor, BufferKind::kDepth, BufferKind::kNormal,
                                     BufferKind::kShade, BufferKind::kMask};
 };
 
 // Renders `volume` (channel "geo", plus the classified channels for Classification::kPre) into new
-// image buffers. `tf` gives colour and opacity (required for kDvr with kPost, optional for kIso and
-// kMip). Throws InvalidArgument before any device work for bad settings (sizes, step, lights,
-// missing channels, NaN), naming the setting.
+// image buffers. `tf` gives colour and opacity (required for kDvr with kPost unless a
+// TransferFunction2D filter classifies, optional for kIso and kMip). Throws InvalidArgument before
+// any device work for bad settings (sizes, step, lights, missing channels, NaN, filters with
+// impossible parameters or control volumes of the wrong arity, image planes that fold or give no
+// ray), naming the setting.
 ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, const Camera& camera,
                     const RenderSettings& settings);
 

@@ -11,6 +11,7 @@
 
 #include "tests/reference/noise_ref.hpp"
 #include "tests/reference/random_ref.hpp"
+#include "tests/reference/render_filters_ref.hpp"
 #include "tests/reference/volume_ref.hpp"
 #include "volart/render.hpp"
 
@@ -37,6 +38,8 @@ struct RayInputs {
     double voxel = 1.0;                    // smallest world spacing
     std::function<glm::dvec4(double)> tf;  // empty: surface colour, opacity 1
     const Grid* distance = nullptr;        // the hypertexture's signed distance volume
+    ControlEval control;                   // the render filters' control volumes
+    double value_range = 1.0;              // the transfer function's value range
 };
 
 // The hypertexture density of include/volart/render.hpp at world point x, and its ramp position.
@@ -155,10 +158,30 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
             const double u = (px + 0.5) / s.width * 2 - 1;
             const double v = 1 - (py + 0.5) / s.height * 2;
             glm::dvec3 origin = glm::dvec3(cam.eye), dir = fwd;
-            if (persp)
+            if (s.image_plane.shape != ImagePlane::Shape::kFlat) {
+                // f_ray: the plane point in the camera frame, from the eye or along the normal.
+                glm::dvec3 pn;
+                const glm::dvec3 q =
+                    ImagePlanePoint(s.image_plane, {half_w, half_h}, persp, (px + 0.5) / s.width,
+                                    (py + 0.5) / s.height, &pn);
+                const double scale =
+                    persp ? glm::length(glm::dvec3(cam.target) - glm::dvec3(cam.eye)) : 1.0;
+                const glm::dvec3 qw =
+                    glm::dvec3(cam.eye) + scale * (q.x * right + q.y * up + q.z * fwd);
+                if (s.image_plane.rays == ImagePlane::Rays::kAlongNormal) {
+                    const glm::dvec3 nw = glm::normalize(pn.x * right + pn.y * up + pn.z * fwd);
+                    origin = qw;
+                    dir = glm::dot(nw, fwd) < 0 ? -nw : nw;
+                } else if (persp) {
+                    dir = glm::normalize(qw - origin);
+                } else {
+                    origin = qw;
+                }
+            } else if (persp) {
                 dir = glm::normalize(fwd + u * half_w * right + v * half_h * up);
-            else
+            } else {
                 origin += u * half_w * right + v * half_h * up;
+            }
             const glm::dvec3 oi = glm::dvec3(in.world_to_index * glm::dvec4(origin, 1.0));
             const glm::dvec3 di = lin * dir;
             double t0 = -1e300, t1 = 1e300;
@@ -180,9 +203,57 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
             if (t0 < t1) {
                 const double start = t0 + (s.jitter ? Random3(px, py, s.seed) * dt : 0.0);
                 auto at = [&](double t) { return oi + t * di; };
+                // The render filters' view of this ray.
+                RefFilterContext fc;
+                fc.dir = dir;
+                fc.background = glm::dvec3(s.background);
+                fc.step = dt;
+                fc.voxel = in.voxel;
+                fc.value_range = in.value_range;
+                fc.control = in.control;
+                {
+                    const glm::dmat4 i2w = glm::inverse(in.world_to_index);
+                    const glm::dvec3 centre = glm::dvec3(i2w * glm::dvec4((size - 1.0) / 2.0, 1));
+                    double radius = 0;
+                    for (int k = 0; k < 8; ++k) {
+                        const glm::dvec3 corner((k & 1) ? size.x - 0.5 : -0.5,
+                                                (k & 2) ? size.y - 0.5 : -0.5,
+                                                (k & 4) ? size.z - 0.5 : -0.5);
+                        radius = std::max(
+                            radius, glm::length(glm::dvec3(i2w * glm::dvec4(corner, 1)) - centre));
+                    }
+                    const double dist = persp ? glm::length(centre - glm::dvec3(cam.eye))
+                                              : glm::dot(centre - glm::dvec3(cam.eye), fwd);
+                    fc.near = std::max(dist - radius, 0.0);
+                    fc.far = std::max(dist + radius, fc.near + 1e-6);
+                }
+                auto uvw_of = [&](glm::dvec3 xw) {
+                    return (glm::dvec3(in.world_to_index * glm::dvec4(xw, 1)) + 0.5) / size;
+                };
                 if (s.mode == RenderMode::kDvr) {
                     for (double t = start; t <= t1; t += dt) {
-                        glm::dvec4 c = classify(at(t));
+                        glm::dvec3 xw = origin + t * dir, p = at(t);
+                        RefSample smp;
+                        glm::dvec4 c;
+                        if (s.filters.empty()) {
+                            c = classify(p);
+                        } else {
+                            xw = GeometryFilters(s.filters, xw, uvw_of(xw), fc);
+                            p = glm::dvec3(in.world_to_index * glm::dvec4(xw, 1));
+                            smp.x = xw;
+                            smp.uvw = uvw_of(xw);
+                            smp.t = t;
+                            smp.value = Trilinear(in.geo, p);
+                            smp.gradient = world_gradient(p);
+                            smp.rgba = classify(p);
+                            const Light& l0 = s.lights.empty() ? Light{} : s.lights[0];
+                            fc.light = s.lights.empty() ? -dir
+                                       : l0.type == Light::Type::kDirectional
+                                           ? -glm::normalize(glm::dvec3(l0.direction))
+                                           : glm::normalize(glm::dvec3(l0.position) - xw);
+                            SampleFilters(s.filters, smp, fc);
+                            c = smp.rgba;
+                        }
                         if (hyper && beyond_grid(at(t))) c = glm::dvec4(0.0);
                         const double a_tf =
                             c.w > 0 ? 1 - std::pow(1 - std::min(c.w, 1.0), double(s.step)) : 0.0;
@@ -203,9 +274,12 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
                         double intensity = 1.0;
                         const bool need_normal = s.shading || crossing;
                         if (need_normal && a_tf > 0) {
-                            nn = normal_at(at(t), dir);
-                            const glm::dvec3 shaded =
-                                shade(rgb, nn, dir, origin + t * dir, &intensity);
+                            nn = glm::length(smp.cut_normal) > 0
+                                     ? FacingNormal(smp.cut_normal, dir)
+                                     : normal_at(p, dir);
+                            if (!s.filters.empty() && glm::length(nn) > 0)
+                                nn = FacingNormal(NormalFilters(s.filters, nn, smp, fc, uvw_of), dir);
+                            const glm::dvec3 shaded = shade(rgb, nn, dir, xw, &intensity);
                             if (s.shading) rgb = shaded;
                         }
                         if (a_h > 0) {

@@ -1,0 +1,500 @@
+// Render-time filters: each kind is one Traits entry below (its name, family, whether it reads
+// the gradient, and how it checks and packs its parameters into the filter block and calls its
+// device function in kernels/render/sample_filters.clh). CompileFilters visits the render's list
+// and generates the four hooks of kernels/render/sample.clh.
+#include "host/render/render_filters.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "host/model/control_access.hpp"
+#include "volart/error.hpp"
+
+namespace volart {
+namespace detail {
+namespace {
+
+enum class Family { kGeometry, kCutaway, kSample, kNormal };
+
+bool Finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// Collects one filter's parameters and code while CompileFilters visits the list.
+class Packer {
+  public:
+    Packer(FilterProgram& program, const FilterContext& ctx, std::size_t index)
+        : program_(program), ctx_(ctx), index_(index), offset_(int(program.block.size())) {}
+
+    const FilterContext& ctx() const { return ctx_; }
+    void set_name(const char* name) { name_ = name; }
+
+    [[noreturn]] void Fail(const std::string& message) const {
+        throw InvalidArgument("render settings: filters[" + std::to_string(index_) + "] (" +
+                              name_ + "): " + message);
+    }
+    void Require(bool ok, const std::string& message) const {
+        if (!ok) Fail(message);
+    }
+    float Finite(float v, const char* what) const {
+        Require(std::isfinite(v), std::string(what) + " is not finite");
+        return v;
+    }
+
+    void Put(float a, float b = 0.0f, float c = 0.0f, float d = 0.0f) {
+        program_.block.push_back(cl_float4{{a, b, c, d}});
+    }
+    void Put(glm::vec3 v, float w) { Put(v.x, v.y, v.z, w); }
+    // "filter_block + <this filter's offset>"
+    std::string Block() const { return "filter_block + " + std::to_string(offset_); }
+    // Device functions the filter's statement calls (placed before the hooks), and a name for
+    // one that is unique in the program.
+    void AddFunctions(const std::string& code) { program_.functions += code; }
+    std::string UniqueName(const std::string& base, int k) const {
+        return base + std::to_string(index_) + "_" + std::to_string(k);
+    }
+
+    // The slot name ("rc0" ..) of control volume `c`, which must have one of `arities`.
+    std::string Control(const ControlVolume& c, std::initializer_list<int> arities) {
+        bool ok = false;
+        std::string want;
+        for (int a : arities) {
+            ok = ok || c.components() == a;
+            want += (want.empty() ? "" : " or ") + std::to_string(a);
+        }
+        Require(ok, "the control volume (" + c.Describe() + ") has " +
+                        std::to_string(c.components()) + " components, this filter reads " + want);
+        Require(&c.context() == ctx_.context, "the control volume belongs to another context");
+        const int slot = int(program_.controls.size());
+        Require(slot < FilterProgram::kControlSlots,
+                "a render reads at most " + std::to_string(FilterProgram::kControlSlots) +
+                    " control volumes");
+        program_.controls.push_back(&c);
+        return "rc" + std::to_string(slot);
+    }
+
+    // Depth range: the filter's if given (near < far), else the render's.
+    void PutDepth(float near, float far, float a, float b) {
+        Finite(near, "near");
+        Finite(far, "far");
+        const bool given = near != 0.0f || far != 0.0f;
+        Require(!given || far > near, "far must be beyond near");
+        const float n = given ? near : ctx_.near, f = given ? far : ctx_.far;
+        Put(n, 1.0f / std::max(f - n, 1e-30f), a, b);
+    }
+
+  private:
+    FilterProgram& program_;
+    const FilterContext& ctx_;
+    std::size_t index_;
+    int offset_;
+    const char* name_ = "";
+};
+
+void NonNegative(const Packer& p, float v, const char* what) {
+    p.Require(std::isfinite(v) && v >= 0.0f, std::string(what) + " must be finite and >= 0");
+}
+
+// One entry per filter kind: kName, kFamily, kGradient, and Pack, which checks the filter, puts
+// its parameters and returns the statement the hook runs (`s`, `ray`, `n` in scope).
+template <class T>
+struct Traits;
+
+template <>
+struct Traits<DepthCue> {
+    static constexpr const char* kName = "depth_cue";
+    static constexpr Family kFamily = Family::kSample;
+    static constexpr bool kGradient = false;
+    static std::string Pack(const DepthCue& f, Packer& p) {
+        NonNegative(p, f.amount, "amount");
+        p.Require(f.amount <= 1.0f && f.desaturation >= 0.0f && f.desaturation <= 1.0f,
+                  "amount and desaturation must be in [0, 1]");
+        NonNegative(p, f.exponent, "exponent");
+        const glm::vec3 color = f.color.value_or(p.ctx().background);
+        p.Require(Finite(color), "color is not finite");
+        p.PutDepth(f.near, f.far, f.amount, f.exponent);
+        p.Put(color, f.desaturation);
+        return "sf_depth_cue(P, s, ray, " + p.Block() + ");";
+    }
+};
+
+template <>
+struct Traits<BoundaryEnhance> {
+    static constexpr const char* kName = "boundary";
+    static constexpr Family kFamily = Family::kSample;
+    static constexpr bool kGradient = true;
+    static std::string Pack(const BoundaryEnhance& f, Packer& p) {
+        NonNegative(p, f.constant, "constant");
+        NonNegative(p, f.scale, "scale");
+        NonNegative(p, f.exponent, "exponent");
+        NonNegative(p, f.gradient_scale, "gradient_scale");
+        const float scale = f.gradient_scale > 0.0f ? f.gradient_scale
+                                                    : p.ctx().voxel / p.ctx().value_range;
+        p.Put(f.constant, f.scale, f.exponent, scale);
+        return "sf_boundary(P, s, ray, " + p.Block() + ");";
+    }
+};
+
+template <>
+struct Traits<SilhouetteEnhance> {
+    static constexpr const char* kName = "silhouette";
+    static constexpr Family kFamily = Family::kSample;
+    static constexpr bool kGradient = true;
+    static std::string Pack(const SilhouetteEnhance& f, Packer& p) {
+        NonNegative(p, f.constant, "constant");
+        NonNegative(p, f.scale, "scale");
+        NonNegative(p, f.exponent, "exponent");
+        p.Put(f.constant, f.scale, f.exponent);
+        return "sf_silhouette(P, s, ray, " + p.Block() + ");";
+    }
+};
+
+template <>
+struct Traits<OrientedFade> {
+    static constexpr const char* kName = "oriented_fade";
+    static constexpr Family kFamily = Family::kSample;
+    static constexpr bool kGradient = true;
+    static std::string Pack(const OrientedFade& f, Packer& p) {
+        p.Require(f.amount >= 0.0f && f.amount <= 1.0f, "amount must be in [0, 1]");
+        NonNegative(p, f.exponent, "exponent");
+        glm::vec3 d(0.0f);
+        if (f.direction) {
+            p.Require(Finite(*f.direction) && glm::length(*f.direction) > 1e-12f,
+                      "direction must be a non-zero vector");
+            d = glm::normalize(*f.direction);
+        }
+        p.Put(d, f.amount);
+        p.Put(f.exponent, f.direction ? 0.0f : 1.0f);
+        return "sf_oriented_fade(P, s, ray, " + p.Block() + ");";
+    }
+};
+
+template <>
+struct Traits<DistanceColor> {
+    static constexpr const char* kName = "distance_color";
+    static constexpr Family kFamily = Family::kSample;
+    static constexpr bool kGradient = false;
+    static std::string Pack(const DistanceColor& f, Packer& p) {
+        p.Require(f.scale >= 0.0f && f.scale <= 1.0f, "scale must be in [0, 1]");
+        NonNegative(p, f.exponent, "exponent");
+        p.Require(Finite(f.color), "color is not finite");
+        p.PutDepth(f.near, f.far, f.scale, f.exponent);
+        p.Put(f.color, 0.0f);
+        return "sf_distance_color(P, s, ray, " + p.Block() + ");";
+    }
+};
+
+template <>
+struct Traits<ToneShading> {
+    static constexpr const char* kName = "tone";
+    static constexpr Family kFamily = Family::kSample;
+    static constexpr bool kGradient = true;
+    static std::string Pack(const ToneShading& f, Packer& p) {
+        p.Require(Finite(f.warm) && Finite(f.cool), "warm and cool must be finite");
+        NonNegative(p, f.alpha, "alpha");
+        NonNegative(p, f.beta, "beta");
+        p.Put(f.warm, f.beta);
+        p.Put(f.cool, f.alpha);
+        return "sf_tone(P, s, ray, " + p.Block() + ");";
+    }
+};
+
+// ControlScale and ExpressionScale share the device side: sf_scale with the value.
+void PutScale(Packer& p, ScaleTarget target, float amount, int components) {
+    p.Require(std::isfinite(amount) && amount >= 0.0f && amount <= 1.0f,
+              "amount must be in [0, 1]");
+    p.Require(target == ScaleTarget::kColor || components == 1,
+              "opacity is scaled by one component, got " + std::to_string(components));
+    p.Put(target == ScaleTarget::kOpacity ? 0.0f : 1.0f, amount, float(components));
+}
+
+template <>
+struct Traits<ControlScale> {
+    static constexpr const char* kName = "control";
+    static constexpr Family kFamily = Family::kSample;
+    static constexpr bool kGradient = false;
+    static std::string Pack(const ControlScale& f, Packer& p) {
+        const std::string slot = f.target == ScaleTarget::kOpacity ? p.Control(f.control, {1})
+                                                                   : p.Control(f.control, {1, 3});
+        PutScale(p, f.target, f.amount, f.control.components());
+        return "sf_scale(s, " + p.Block() + ", RENDER_CONTROL(" + slot + ", s));";
+    }
+};
+
+template <>
+struct Traits<ExpressionScale> {
+    static constexpr const char* kName = "expression";
+    static constexpr Family kFamily = Family::kSample;
+    static constexpr bool kGradient = true;  // for `gradient`, ndotl and ndotv
+    static std::string Pack(const ExpressionScale& f, Packer& p) {
+        const int n = int(f.expressions.size());
+        p.Require(n == 1 || (n == 3 && f.target == ScaleTarget::kColor),
+                  "takes 1 expression (or 3 for colour), got " + std::to_string(n));
+        const auto& vars = SampleVariableNames();
+        const auto& names = f.expressions[0].parameters();
+        for (const Expression& e : f.expressions) {
+            p.Require(e.parameters() == names, "the expressions have different parameters");
+            p.Require(names.size() >= vars.size() &&
+                          std::equal(vars.begin(), vars.end(), names.begin()),
+                      "'" + e.text() + "' was not parsed as a render expression " +
+                          "(ParseRenderExpression)");
+        }
+        const std::size_t own = names.size() - vars.size();
+        p.Require(f.parameters.size() == own,
+                  "the expressions take " + std::to_string(own) + " parameter values, got " +
+                      std::to_string(f.parameters.size()));
+        PutScale(p, f.target, f.amount, n);
+        for (std::size_t i = 0; i < own; ++i) p.Put(p.Finite(f.parameters[i], "a parameter"));
+        // The expression functions, and a call with the sample's variables then the parameters.
+        std::string code = "{\n        float vars[" + std::to_string(names.size()) + "];\n" +
+                           "        sample_variables(P, s, ray, vars);\n";
+        for (std::size_t i = 0; i < own; ++i) {
+            code += "        vars[" + std::to_string(vars.size() + i) + "] = (" + p.Block() +
+                    ")[" + std::to_string(1 + i) + "].x;\n";
+        }
+        std::string values;
+        for (int k = 0; k < 4; ++k) {
+            std::string v = "0.0f";
+            if (k < n) {
+                const std::string fn = p.UniqueName("render_expression", k);
+                p.AddFunctions(RenderExpressionCode(f.expressions[std::size_t(k)], fn));
+                v = fn + "(s->x, s->uvw, vars)";
+            }
+            values += (k ? ", " : "") + v;
+        }
+        code += "        sf_scale(s, " + p.Block() + ", (float4)(" + values + "));\n    }";
+        return code;
+    }
+};
+
+// Rasterises the widgets (documented at TransferFunction2D).
+std::vector<cl_float4> Rasterise(const TransferFunction2D& f) {
+    std::vector<cl_float4> table(std::size_t(f.value_bins) * std::size_t(f.gradient_bins));
+    for (int g = 0; g < f.gradient_bins; ++g) {
+        const float gv = f.gradient_max * float(g) / float(f.gradient_bins - 1);
+        for (int v = 0; v < f.value_bins; ++v) {
+            const float vv =
+                f.value_min + (f.value_max - f.value_min) * float(v) / float(f.value_bins - 1);
+            glm::vec3 color(0.0f);
+            float opacity = 0.0f, best = 0.0f;
+            for (const auto& w : f.widgets) {
+                // Tent-shaped falloff over `softness` of each half-size, per axis.
+                auto weight = [&](float x, float lo, float hi) {
+                    const float c = 0.5f * (lo + hi), h = 0.5f * (hi - lo);
+                    const float d = std::abs(x - c);
+                    if (d > h) return 0.0f;
+                    const float edge = h * w.softness;
+                    return edge > 0.0f ? std::min(1.0f, (h - d) / edge) : 1.0f;
+                };
+                const float a = w.opacity * weight(vv, w.value_min, w.value_max) *
+                                weight(gv, w.gradient_min, w.gradient_max);
+                if (a > best) {
+                    best = a;
+                    color = w.color;
+                }
+                opacity += a;
+            }
+            table[std::size_t(g) * f.value_bins + v] =
+                cl_float4{{color.x, color.y, color.z, std::min(opacity, 1.0f)}};
+        }
+    }
+    return table;
+}
+
+template <>
+struct Traits<TransferFunction2D> {
+    static constexpr const char* kName = "tf2d";
+    static constexpr Family kFamily = Family::kSample;
+    static constexpr bool kGradient = true;
+    static std::string Pack(const TransferFunction2D& f, Packer& p) {
+        p.Require(!f.widgets.empty(), "needs at least one widget");
+        p.Require(std::isfinite(f.value_min) && std::isfinite(f.value_max) &&
+                      f.value_max > f.value_min,
+                  "value_max must be above value_min");
+        p.Require(std::isfinite(f.gradient_max) && f.gradient_max > 0.0f,
+                  "gradient_max must be positive");
+        p.Require(f.value_bins >= 2 && f.value_bins <= 4096 && f.gradient_bins >= 2 &&
+                      f.gradient_bins <= 1024,
+                  "value_bins must be 2 to 4096 and gradient_bins 2 to 1024");
+        for (std::size_t i = 0; i < f.widgets.size(); ++i) {
+            const auto& w = f.widgets[i];
+            const std::string at = "widgets[" + std::to_string(i) + "]: ";
+            p.Require(std::isfinite(w.value_min) && std::isfinite(w.value_max) &&
+                          w.value_max > w.value_min && std::isfinite(w.gradient_min) &&
+                          std::isfinite(w.gradient_max) && w.gradient_max > w.gradient_min,
+                      at + "each range needs max above min");
+            p.Require(Finite(w.color) && w.color.x >= 0 && w.color.y >= 0 && w.color.z >= 0,
+                      at + "color must be finite and >= 0");
+            p.Require(w.opacity >= 0.0f && w.opacity <= 1.0f && w.softness >= 0.0f &&
+                          w.softness <= 1.0f,
+                      at + "opacity and softness must be in [0, 1]");
+        }
+        p.Put(f.value_min, 1.0f / (f.value_max - f.value_min), 1.0f / f.gradient_max,
+              float(f.value_bins));
+        p.Put(float(f.gradient_bins));
+        for (const cl_float4& e : Rasterise(f)) p.Put(e.s[0], e.s[1], e.s[2], e.s[3]);
+        return "sf_tf2d(P, s, ray, " + p.Block() + ");";
+    }
+};
+
+float Thickness(const Packer& p, float thickness) {
+    NonNegative(p, thickness, "thickness");
+    return thickness > 0.0f ? thickness : p.ctx().step;
+}
+
+template <>
+struct Traits<ClipPlane> {
+    static constexpr const char* kName = "clip_plane";
+    static constexpr Family kFamily = Family::kCutaway;
+    static constexpr bool kGradient = false;
+    static std::string Pack(const ClipPlane& f, Packer& p) {
+        p.Require(Finite(f.point), "point is not finite");
+        p.Require(Finite(f.normal) && glm::length(f.normal) > 1e-12f,
+                  "normal must be a non-zero vector");
+        const glm::vec3 n = glm::normalize(f.normal);
+        p.Put(n, glm::dot(n, f.point));
+        p.Put(Thickness(p, f.thickness));
+        return "cf_plane(P, s, ray, " + p.Block() + ");";
+    }
+};
+
+template <>
+struct Traits<CropBox> {
+    static constexpr const char* kName = "crop_box";
+    static constexpr Family kFamily = Family::kCutaway;
+    static constexpr bool kGradient = false;
+    static std::string Pack(const CropBox& f, Packer& p) {
+        p.Require(Finite(f.min) && Finite(f.max) && glm::all(glm::lessThan(f.min, f.max)),
+                  "min must be below max on every axis");
+        p.Put(f.min, Thickness(p, f.thickness));
+        p.Put(f.max, 0.0f);
+        return "cf_box(P, s, ray, " + p.Block() + ");";
+    }
+};
+
+template <>
+struct Traits<Displace> {
+    static constexpr const char* kName = "displace";
+    static constexpr Family kFamily = Family::kGeometry;
+    static constexpr bool kGradient = false;
+    static std::string Pack(const Displace& f, Packer& p) {
+        const std::string slot = p.Control(f.control, {3});
+        p.Put(p.Finite(f.amount, "amount"));
+        return "gf_displace(s, " + p.Block() + ", RENDER_CONTROL(" + slot + ", s));";
+    }
+};
+
+template <>
+struct Traits<NormalDistort> {
+    static constexpr const char* kName = "normal_distort";
+    static constexpr Family kFamily = Family::kNormal;
+    static constexpr bool kGradient = false;
+    static std::string Pack(const NormalDistort& f, Packer& p) {
+        const std::string slot = p.Control(f.control, {3});
+        p.Put(p.Finite(f.amount, "amount"));
+        return "n = filter_normalize(nf_distort(n, " + p.Block() + ", RENDER_CONTROL(" + slot +
+               ", s)));";
+    }
+};
+
+template <>
+struct Traits<Bump> {
+    static constexpr const char* kName = "bump";
+    static constexpr Family kFamily = Family::kNormal;
+    static constexpr bool kGradient = false;
+    static std::string Pack(const Bump& f, Packer& p) {
+        const std::string slot = p.Control(f.control, {1});
+        NonNegative(p, f.step, "step");
+        const float step = f.step > 0.0f ? f.step : p.ctx().voxel;
+        p.Put(p.Finite(f.amount, "amount"), step);
+        return "n = filter_normalize(nf_bump(n, " + p.Block() + ", RENDER_CONTROL_GRADIENT(" +
+               slot + ", s, " + std::to_string(step) + "f)));";
+    }
+};
+
+}  // namespace
+
+FilterProgram CompileFilters(const std::vector<RenderFilter>& filters, const FilterContext& ctx) {
+    FilterProgram program;
+    std::string bodies[4];
+    for (std::size_t i = 0; i < filters.size(); ++i) {
+        std::visit(
+            [&](const auto& f) {
+                using T = Traits<std::decay_t<decltype(f)>>;
+                Packer packer(program, ctx, i);
+                packer.set_name(T::kName);
+                bodies[int(T::kFamily)] += "    " + T::Pack(f, packer) + "\n";
+                program.gradient = program.gradient || T::kGradient;
+                switch (T::kFamily) {
+                    case Family::kGeometry:
+                        program.geometry = program.no_skip = true;
+                        break;
+                    case Family::kCutaway:
+                        program.cutaway = true;
+                        break;
+                    case Family::kSample:
+                        program.sample = true;
+                        break;
+                    case Family::kNormal:
+                        program.normal = true;
+                        break;
+                }
+                if constexpr (std::is_same_v<std::decay_t<decltype(f)>, TransferFunction2D>)
+                    program.classifies = program.no_skip = true;
+            },
+            filters[i]);
+    }
+    std::string& code = program.code;
+    // The control slots: the filters' control volumes, then unit controls.
+    for (int k = 0; k < FilterProgram::kControlSlots; ++k) {
+        const std::string name = "rc" + std::to_string(k);
+        code += k < int(program.controls.size())
+                    ? ControlCode(*program.controls[std::size_t(k)], name, nullptr, FilterShape{})
+                    : UnitControlCode(name);
+    }
+    code += program.functions;
+    code += "void geometry_filters(Sample* s, const Ray* ray, FILTER_PARAMS) {\n" + bodies[0] +
+            "}\n";
+    code += "void cutaway_filters(Sample* s, const Ray* ray, FILTER_PARAMS) {\n" + bodies[1] +
+            "}\n";
+    code += "void sample_filters(Sample* s, const Ray* ray, FILTER_PARAMS) {\n" + bodies[2] + "}\n";
+    code += "float3 normal_filters(const Sample* s, const Ray* ray, float3 n, FILTER_PARAMS) {\n" +
+            bodies[3] + "    return n;\n}\n";
+    if (program.block.empty()) program.block.push_back(cl_float4{});  // no empty buffers
+    return program;
+}
+
+void BindFilterControls(Kernel& kernel, const FilterProgram& program, const Buffer& stand_in) {
+    for (int k = 0; k < FilterProgram::kControlSlots; ++k) {
+        if (k < int(program.controls.size()))
+            BindControl(kernel, *program.controls[std::size_t(k)]);
+        else
+            BindUnitControl(kernel, stand_in);
+    }
+}
+
+}  // namespace detail
+
+const std::vector<std::string>& SampleVariableNames() {
+    static const std::vector<std::string> kNames = {"t",  "value", "gradient", "vx",
+                                                    "vy", "vz",    "lx",       "ly",
+                                                    "lz", "ndotl", "ndotv"};
+    return kNames;
+}
+
+Expression ParseRenderExpression(const std::string& text,
+                                 const std::vector<std::string>& parameters) {
+    std::vector<std::string> names = SampleVariableNames();
+    for (const auto& p : parameters) {
+        if (std::find(names.begin(), names.end(), p) != names.end())
+            throw InvalidArgument("parameter '" + p + "' is the name of a sample variable");
+        names.push_back(p);
+    }
+    return Expression::Parse(text, names);
+}
+
+const char* RenderFilterName(const RenderFilter& filter) {
+    return std::visit([](const auto& f) { return detail::Traits<std::decay_t<decltype(f)>>::kName; },
+                      filter);
+}
+
+}  // namespace volart

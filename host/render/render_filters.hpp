@@ -1,0 +1,45 @@
+// Internal: turning a render's filters (include/volart/render_filters.hpp) into the definitions of
+// the ray caster's hooks (kernels/render/sample.clh), their parameter block and the control
+// volumes they read.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "host/core/cl.hpp"
+#include "volart/render.hpp"
+
+namespace volart::detail {
+
+// What the filters need to know of the render to pack their parameters.
+struct FilterContext {
+    Context* context = nullptr;
+    float near = 0.0f, far = 1.0f;  // the marched box's depth range along the rays
+    glm::vec3 background{0.0f};
+    float step = 1.0f;         // the march's world step
+    float voxel = 1.0f;        // the grid's smallest world spacing
+    float value_range = 1.0f;  // the transfer function's value range (1 without one)
+};
+
+// The generated code, the filter block and the control-volume slots of a render.
+struct FilterProgram {
+    static constexpr int kControlSlots = 4;
+    std::string code;       // the hooks and rc0 .. rc3, appended to the ray caster's program
+    std::string functions;  // device functions the hooks call (render expressions)
+    std::vector<cl_float4> block;
+    std::vector<const ControlVolume*> controls;  // slot i is rc<i>
+    bool geometry = false, cutaway = false, sample = false, normal = false;
+    bool gradient = false;    // a sample filter reads the gradient
+    bool no_skip = false;     // empty-space skipping does not hold (samples move, or a 2D
+                              // transfer function makes opacity where the 1-D one has none)
+    bool classifies = false;  // a TransferFunction2D gives colour and opacity
+};
+
+// Checks every filter (InvalidArgument "render settings: filters[i] (name): ..."), packs its
+// parameters and generates the hooks. Throws for more than kControlSlots control volumes.
+FilterProgram CompileFilters(const std::vector<RenderFilter>& filters, const FilterContext& ctx);
+
+// Appends the arguments of the four control slots (unused ones bound to `stand_in`).
+void BindFilterControls(Kernel& kernel, const FilterProgram& program, const Buffer& stand_in);
+
+}  // namespace volart::detail

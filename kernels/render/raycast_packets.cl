@@ -1,0 +1,515 @@
+// CPU fast path of filter-free post-classified DVR and of iso-surfaces (the CT head benchmark's
+// modes), a schedule of the same stages as raycast.cl for 16 rays at once: each work-item marches a
+// packet of 4 x 4 neighbouring rays in the 16 lanes of float16 values, with per-lane masks, and
+// reads the volume, the table, the gradient volume, the skip map and the brick minima through
+// gathers (common/packet.clh); its results go through the same write stage (result.clh). It exists
+// because PoCL runs the one-ray kernel one ray at a time in scalar code (its vectoriser needs a
+// straight-line work-item body, which a data-dependent march is not; docs/performance.md), at
+// about 230 cycles a sample; the packets take about 70. Each lane does exactly what the one-ray
+// march does for its ray (the same lattice, leaps, samples, compositing and early termination, or
+// the same crossing, bisection and shading), so the images agree to rounding; Render picks it on
+// CPU devices for renders with the pixel ray set, the flat image plane and no filters. Its
+// arguments are raycast's, so one binding serves both.
+#define PACKET 1
+#include "common/packet.clh"
+#include "render/march.clh"
+#if defined(__clang__) && __has_builtin(__builtin_elementwise_ceil)
+#define PK_CEIL(v) __builtin_elementwise_ceil(v)
+#else
+#define PK_CEIL(v) ceil(v)
+#endif
+
+VOLART_INLINE Pk3 pk_along(Pk3 o, float16 t, Pk3 d) {
+    return pk3(o.x + t * d.x, o.y + t * d.y, o.z + t * d.z);
+}
+
+VOLART_INLINE float16 pk_dot(Pk3 a, Pk3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+
+VOLART_INLINE Pk3 pk_scale(Pk3 a, float16 s) { return pk3(a.x * s, a.y * s, a.z * s); }
+
+VOLART_INLINE Pk3 pk_normalize(Pk3 a) { return pk_scale(a, rsqrt(pk_dot(a, a))); }
+
+VOLART_INLINE Pk3 pk_affine(float4 r0, float4 r1, float4 r2, Pk3 x, float w) {
+    return pk3(r0.x * x.x + r0.y * x.y + r0.z * x.z + r0.w * w,
+               r1.x * x.x + r1.y * x.y + r1.z * x.z + r1.w * w,
+               r2.x * x.x + r2.y * x.y + r2.z * x.z + r2.w * w);
+}
+
+VOLART_INLINE Pk3 pk_select(Pk3 a, Pk3 b, int16 m) {
+    return pk3(select(a.x, b.x, m), select(a.y, b.y, m), select(a.z, b.z, m));
+}
+
+// x^w for x in [2^-100, 1] and w >= 1 (pk_power's other case) inline: PoCL's native_log2 on
+// float16 is a call to its full log2 (6 % of the packet kernel's time). log2 by the atanh series on
+// the mantissa in [sqrt(1/2), sqrt(2)), exp2 by its Taylor polynomial of degree 7 on the fraction:
+// both within about 2e-7 absolute, so x^w within about 2e-7 * w relative (float rounding aside).
+VOLART_INLINE float16 pk_pow(float16 x, float w) {
+    const int16 bits = as_int16(x);
+    float16 m = as_float16((bits & 0x7fffff) | 0x3f800000);
+    const int16 big = m > 1.41421356f;
+    m = select(m, m * 0.5f, big);
+    const float16 e = convert_float16((bits >> 23) - 127 - big);
+    const float16 s = (m - 1.0f) / (m + 1.0f), s2 = s * s;
+    const float16 log2_x =
+        e + s * (2.88539008f + s2 * (0.961796694f + s2 * (0.577078016f + s2 * 0.412198583f)));
+    const float16 y = fmax(w * log2_x, -126.0f);
+    const float16 n = VOLART_FLOOR16(y), f = y - n;
+    const float16 p =
+        1.0f +
+        f * (0.693147181f +
+             f * (0.240226507f +
+                  f * (0.0555041087f +
+                       f * (0.00961812911f +
+                            f * (0.00133335581f + f * (0.000154035304f + f * 1.52527338e-5f))))));
+    return as_float16(as_int16(p) + (__builtin_convertvector(n, int16) << 23));
+}
+
+// x^w for the specular power, 0 below `cut` (where x^w < 2^-100; see the kernel's spec_cut):
+// without the cut the squarings and the products after them reach denormal floats, whose
+// arithmetic takes microcode assists on x86 (a sixth of the frame). By squarings where w is a
+// whole number up to 64 (the default 32 is five), within about 4e-6 relative; else pk_pow.
+VOLART_INLINE float16 pk_power(float16 x, float w, float cut) {
+    const int16 zero = x < cut;
+    float16 r = 1.0f;
+    if (w == VOLART_FLOOR1(w) && w <= 64.0f) {
+        float16 b = select(x, (float16)1.0f, zero);
+        for (int e = (int)w; e; e >>= 1) {
+            if (e & 1) r *= b;
+            if (e > 1) b *= b;
+        }
+    } else {
+        r = pk_pow(select(x, (float16)1.0f, zero), w);
+    }
+    return select(r, (float16)0.0f, zero);
+}
+
+// The gradient volume's xyz, interpolated like sample_trilinear4.
+VOLART_INLINE Pk3 pk_gradient(__global const float4* gradients, const PkCell* c) {
+    __global const float* gv = (__global const float*)gradients;
+#if defined(PK_GATHER_PAIRS)
+    // x and y of a voxel as one 64-bit element: 2 gathers of 8 lanes read what 2 of 16 read.
+    float16 x[8], y[8], z[8];
+    for (int k = 0; k < 8; ++k) {
+        const int16 i = c->corner[k];
+        const float16 lo = as_float16(PK_GATHER_PAIRS(gv, (2 * i).lo));
+        const float16 hi = as_float16(PK_GATHER_PAIRS(gv, (2 * i).hi));
+        x[k] = __builtin_shufflevector(lo, hi, 0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26,
+                                       28, 30);
+        y[k] = __builtin_shufflevector(lo, hi, 1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27,
+                                       29, 31);
+        z[k] = PK_GATHER(gv, 4 * i + 2);
+    }
+    return pk3(pk_lerp8(x, c), pk_lerp8(y, c), pk_lerp8(z, c));
+#else
+    return pk3(pk_trilinear(gv, c, 4, 0), pk_trilinear(gv, c, 4, 1), pk_trilinear(gv, c, 4, 2));
+#endif
+}
+
+// tf_entry for 16 values; the returned fraction is 0 and `transparent` set where a value is NaN.
+VOLART_INLINE int16 pk_entry(__constant const RenderParams* P, float16 value, float16* f, int16* transparent) {
+    *transparent = isnan(value);
+    const float16 v = select(value, (float16)P->lut_lo, *transparent);
+    const float16 t =
+        fmin(fmax((v - P->lut_lo) * P->lut_inv_range, 0.0f), 1.0f) * (float)(P->lut_size - 1);
+    const int16 i = min(__builtin_convertvector(t, int16), P->lut_size - 2);
+    *f = t - convert_float16(i);
+    return i;
+}
+
+// Components comp and comp + 1 of the table at entries i (fraction f towards i + 1), as tf_lookup
+// interpolates them.
+VOLART_INLINE void pk_table2(__global const float4* lut, int16 i, float16 f, int comp, float16* a,
+                             float16* b) {
+    __global const float* table = (__global const float*)lut;
+#if defined(PK_GATHER_PAIRS)
+    const int16 at = 4 * i + comp;
+    const float16 lo0 = as_float16(PK_GATHER_PAIRS4(table, at.lo));
+    const float16 hi0 = as_float16(PK_GATHER_PAIRS4(table, at.hi));
+    const float16 lo1 = as_float16(PK_GATHER_PAIRS4(table, at.lo + 4));
+    const float16 hi1 = as_float16(PK_GATHER_PAIRS4(table, at.hi + 4));
+    const float16 a0 = PK_EVEN(lo0, hi0), a1 = PK_EVEN(lo1, hi1);
+    const float16 b0 = PK_ODD(lo0, hi0), b1 = PK_ODD(lo1, hi1);
+#else
+    const float16 a0 = PK_GATHER(table, 4 * i + comp), a1 = PK_GATHER(table, 4 * i + 4 + comp);
+    const float16 b0 = PK_GATHER(table, 4 * i + comp + 1);
+    const float16 b1 = PK_GATHER(table, 4 * i + 4 + comp + 1);
+#endif
+    *a = a0 + (a1 - a0) * f;
+    *b = b0 + (b1 - b0) * f;
+}
+
+// brick_of and brick_index for 16 points.
+VOLART_INLINE int16 pk_brick(__constant const RenderParams* P, Pk3 p, int16* bx, int16* by, int16* bz) {
+    const int4 n = P->size, nb = P->bricks;
+    *bx = min(__builtin_convertvector(fmin(fmax(p.x, 0.0f), (float)(n.x - 1)), int16) / BRICK,
+              nb.x - 1);
+    *by = min(__builtin_convertvector(fmin(fmax(p.y, 0.0f), (float)(n.y - 1)), int16) / BRICK,
+              nb.y - 1);
+    *bz = min(__builtin_convertvector(fmin(fmax(p.z, 0.0f), (float)(n.z - 1)), int16) / BRICK,
+              nb.z - 1);
+    return *bx + nb.x * (*by + nb.y * *bz);
+}
+
+// One axis of cube_exit: where the ray leaves the slab of bricks b - (k - 1) .. b + k - 1.
+VOLART_INLINE float16 pk_slab_exit(float16 o, float16 d, int16 b, int16 k, int bricks) {
+    const int16 lo_b = b - (k - 1), hi_b = b + k;
+    const float16 lo = select(convert_float16(lo_b * BRICK), (float16)(-INFINITY), lo_b <= 0);
+    const float16 hi = select(convert_float16(hi_b * BRICK), (float16)(INFINITY), hi_b >= bricks);
+    const float16 safe_d = select(d, (float16)(1e-30f), fabs(d) < 1e-30f);
+    // cube_exit's larger of the two faces' parameters, with one division: the face ahead
+    return (select(lo, hi, safe_d > 0.0f) - o) / safe_d;
+}
+
+// cube_exit for 16 rays o + t d in bricks (bx, by, bz), with cubes of k >= 1.
+VOLART_INLINE float16 pk_cube_exit(__constant const RenderParams* P, Pk3 o, Pk3 d, int16 bx, int16 by,
+                                   int16 bz, int16 k) {
+    return fmin(fmin(pk_slab_exit(o.x, d.x, bx, k, P->bricks.x),
+                     pk_slab_exit(o.y, d.y, by, k, P->bricks.y)),
+                pk_slab_exit(o.z, d.z, bz, k, P->bricks.z));
+}
+
+// leap for 16 lanes, from the cube's exit.
+VOLART_INLINE float16 pk_leap(float16 t, float16 t_start, float dt, float16 exit) {
+    return fmax(t, t_start + (PK_CEIL((exit - t_start) / dt) - 1.0f) * dt);
+}
+
+// The 4 x 4 rays of a work-item, clipped to the grid's box as the scalar kernel clips them.
+typedef struct {
+    int16 valid;  // the lane's pixel is in the image
+    Pk3 origin, dir, view, o_i, d_i;
+    float16 t_near, t_far, t_start;
+} PkRays;
+
+VOLART_INLINE PkRays pk_rays(__constant const RenderParams* P) {
+    PkRays R;
+    const int16 lane = (int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    const int16 px = (int)get_global_id(0) * 4 + (lane & 3);
+    const int16 py = (int)get_global_id(1) * 4 + (lane >> 2);
+    R.valid = px < P->width & py < P->height;
+    const float16 u = (convert_float16(px) + 0.5f) / (float)P->width * 2.0f - 1.0f;
+    const float16 v = 1.0f - (convert_float16(py) + 0.5f) / (float)P->height * 2.0f;
+    const float4 fw = P->forward, rt = P->right * P->half_extent.x, up = P->up * P->half_extent.y;
+#if PERSPECTIVE
+    R.origin = pk3((float16)P->eye.x, (float16)P->eye.y, (float16)P->eye.z);
+    R.dir = pk_normalize(
+        pk3(fw.x + u * rt.x + v * up.x, fw.y + u * rt.y + v * up.y, fw.z + u * rt.z + v * up.z));
+#else
+    R.origin = pk3(P->eye.x + u * rt.x + v * up.x, P->eye.y + u * rt.y + v * up.y,
+                   P->eye.z + u * rt.z + v * up.z);
+    R.dir = pk3((float16)fw.x, (float16)fw.y, (float16)fw.z);
+#endif
+    R.view = pk3(-R.dir.x, -R.dir.y, -R.dir.z);
+    R.o_i = pk_affine(P->w2i[0], P->w2i[1], P->w2i[2], R.origin, 1.0f);
+    R.d_i = pk_affine(P->w2i[0], P->w2i[1], P->w2i[2], R.dir, 0.0f);
+    // intersect_box with the grid's box
+    const Pk3 o_i = R.o_i, d_i = R.d_i;
+    const Pk3 safe_d = pk3(select(d_i.x, (float16)1e-30f, fabs(d_i.x) < 1e-30f),
+                           select(d_i.y, (float16)1e-30f, fabs(d_i.y) < 1e-30f),
+                           select(d_i.z, (float16)1e-30f, fabs(d_i.z) < 1e-30f));
+    const Pk3 inv = pk3(1.0f / safe_d.x, 1.0f / safe_d.y, 1.0f / safe_d.z);
+    const float16 tax = (-0.5f - o_i.x) * inv.x, tbx = ((float)P->size.x - 0.5f - o_i.x) * inv.x;
+    const float16 tay = (-0.5f - o_i.y) * inv.y, tby = ((float)P->size.y - 0.5f - o_i.y) * inv.y;
+    const float16 taz = (-0.5f - o_i.z) * inv.z, tbz = ((float)P->size.z - 0.5f - o_i.z) * inv.z;
+    R.t_near = fmax(fmax(fmax(fmin(tax, tbx), fmin(tay, tby)), fmin(taz, tbz)), 0.0f);
+    R.t_far = fmin(fmin(fmax(tax, tbx), fmax(tay, tby)), fmax(taz, tbz));
+    R.t_start = R.t_near + (P->jitter ? random3_16(as_uint16(px), as_uint16(py), P->seed) * P->step
+                                      : (float16)0.0f);
+    return R;
+}
+
+// ray_half_vectors for the packet, and the specular cut of pk_power.
+typedef struct {
+    Pk3 half_vec[VOLART_MAX_LIGHTS];
+    float spec_cut;
+} PkLights;
+
+VOLART_INLINE void pk_lights(__constant const RenderParams* P, const PkRays* R, PkLights* L) {
+#if SHADING
+    L->spec_cut = exp2(-100.0f / P->material.w);
+    for (int l = 0; l < P->light_count; ++l) {
+        const float4 lv = P->light_vec[l];
+        L->half_vec[l] = pk_normalize(pk3(lv.x + R->view.x, lv.y + R->view.y, lv.z + R->view.z));
+    }
+#endif
+}
+
+// facing_normal from the gradient volume at the samples `cell` (at ray parameter ts), in the lanes
+// `need` (0 elsewhere and where flat); with SHADING, shade_blinn_phong of the colour r, g, b and
+// its intensity where the normal is not zero.
+VOLART_INLINE Pk3 pk_shade(__constant const RenderParams* P, __global const float4* gradients,
+                           const PkCell* cell, int16 need, const PkRays* R, const PkLights* L,
+                           float16 ts, float16* r, float16* g, float16* bl, float16* intensity) {
+    const Pk3 gi = pk_gradient(gradients, cell);
+    const Pk3 gw =
+        pk_affine(P->grad_to_world[0], P->grad_to_world[1], P->grad_to_world[2], gi, 0.0f);
+    const float16 len = sqrt(pk_dot(gw, gw));
+    const int16 flat = ~(len > 1e-20f) | ~need;
+    Pk3 nn = pk_scale(gw, 1.0f / len);
+    nn = pk_select(nn, pk3(-nn.x, -nn.y, -nn.z), pk_dot(nn, R->dir) > 0.0f);
+    const Pk3 n = pk_select(nn, pk3(0.0f, 0.0f, 0.0f), flat);
+#if SHADING
+    const Pk3 view = R->view;
+    const float4 m = P->material;
+    const float4 amb = P->ambient;
+    float16 dr = amb.x * m.x, dg = amb.y * m.x, db = amb.z * m.x;
+    float16 sr = 0.0f, sg = 0.0f, sb = 0.0f;
+    float16 lit = m.x * (amb.x + amb.y + amb.z) * (1.0f / 3.0f);
+    const Pk3 x = pk_along(R->origin, ts, R->dir);
+    for (int l = 0; l < P->light_count; ++l) {
+        const float4 lv = P->light_vec[l];
+        const float3 c = P->light_color[l].xyz;
+        const bool point = lv.w > 0.5f;
+        const Pk3 lw = point ? pk_normalize(pk3(lv.x - x.x, lv.y - x.y, lv.z - x.z))
+                             : pk3((float16)lv.x, (float16)lv.y, (float16)lv.z);
+        const float16 ndotl = fmax(pk_dot(n, lw), 0.0f);
+        dr += c.x * (m.y * ndotl);
+        dg += c.y * (m.y * ndotl);
+        db += c.z * (m.y * ndotl);
+        lit += m.y * ndotl * (c.x + c.y + c.z) * (1.0f / 3.0f);
+        if (m.z > 0.0f) {
+            const Pk3 h = point ? pk_normalize(pk3(lw.x + view.x, lw.y + view.y, lw.z + view.z))
+                                : L->half_vec[l];
+            const float16 ndoth = pk_dot(n, h);
+            const int16 on = (ndotl > 0.0f) & (ndoth > 0.0f);
+            if (pk_any(on)) {
+                const float16 s =
+                    select((float16)0.0f, m.z * pk_power(ndoth, m.w, L->spec_cut), on);
+                sr += c.x * s;
+                sg += c.y * s;
+                sb += c.z * s;
+            }
+        }
+    }
+    const int16 shaded = ~flat;
+    *r = select(*r, *r * dr + sr, shaded);
+    *g = select(*g, *g * dg + sg, shaded);
+    *bl = select(*bl, *bl * db + sb, shaded);
+    *intensity = select(*intensity, lit, shaded);
+#endif
+    return n;
+}
+
+// The lanes' results into the image buffers through the write stage, lane by lane.
+VOLART_INLINE void pk_store(__constant const RenderParams* P, float16 acc_r, float16 acc_g,
+                            float16 acc_b, float16 acc_a, float16 depth, Pk3 normal, float16 shade,
+                            int16 samples, float16 hit_id, OUTPUT_PARAMS) {
+    float out[11][16];
+    vstore16(acc_r, 0, out[0]);
+    vstore16(acc_g, 0, out[1]);
+    vstore16(acc_b, 0, out[2]);
+    vstore16(acc_a, 0, out[3]);
+    vstore16(depth, 0, out[4]);
+    vstore16(normal.x, 0, out[5]);
+    vstore16(normal.y, 0, out[6]);
+    vstore16(normal.z, 0, out[7]);
+    vstore16(shade, 0, out[8]);
+    vstore16(convert_float16(samples), 0, out[9]);
+    vstore16(hit_id, 0, out[10]);
+    const int x0 = (int)get_global_id(0) * 4, y0 = (int)get_global_id(1) * 4;
+    for (int l = 0; l < 16; ++l) {
+        const int x = x0 + (l & 3), y = y0 + (l >> 2);
+        if (x >= P->width || y >= P->height) continue;
+        RayResult r;
+        r.color = (float4)(out[0][l], out[1][l], out[2][l], out[3][l]);
+        r.depth = out[4][l];
+        r.normal = (float3)(out[5][l], out[6][l], out[7][l]);
+        r.shade = out[8][l];
+        r.samples = out[9][l];
+        r.id = out[10][l];
+        write_result(P, &r, (size_t)y * (size_t)P->width + (size_t)x, OUTPUT_PASS);
+    }
+}
+
+__kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* records) {
+    const PkRays R = pk_rays(P);
+    if (!pk_any(R.valid)) return;
+    const Pk3 o_i = R.o_i, d_i = R.d_i;
+    const float16 t_near = R.t_near, t_far = R.t_far, t_start = R.t_start;
+    const float dt = P->step;
+    PkLights L;
+    pk_lights(P, &R, &L);
+
+    float16 acc_r = 0.0f, acc_g = 0.0f, acc_b = 0.0f, acc_a = 0.0f;
+    float16 depth = INFINITY, shade = 0.0f;
+    Pk3 normal = pk3(0.0f, 0.0f, 0.0f);
+    int16 samples = 0;
+
+    int16 live = R.valid & (t_near < t_far);
+#if MARCH_DVR
+    float16 t = select((float16)0.0f, t_start, live);  // finite in every lane
+    float16 t_end = 0.0f;
+    int16 in_brick = 0;  // the lane's next sample lies in its occupied brick (t <= t_end)
+    while (pk_any(live)) {
+        // Lanes at a brick boundary: leave the box, leap over an empty cube, or enter a brick
+        // (whose first sample is taken, like the scalar march's do-while).
+        int16 look = live & ~in_brick;
+        int16 enter = 0;
+        if (pk_any(look)) {
+            const int16 past = look & ~(t <= t_far);
+            live &= ~past;
+            look &= ~past;
+            const float16 tl = select((float16)0.0f, t, look);
+            int16 bx, by, bz;
+            const int16 b = pk_brick(P, pk_along(o_i, tl, d_i), &bx, &by, &bz);
+            const int16 k = select((int16)0, PK_GATHER_BYTE(skip, select((int16)0, b, look)), look);
+            const int16 kk = max(k, 1);
+            const float16 exit = pk_cube_exit(P, o_i, d_i, bx, by, bz, kk);
+            const int16 leaping = look & (k != 0);
+            t = select(t, pk_leap(t, t_start, dt, exit) + dt, leaping);
+            enter = look & (k == 0);
+            t_end = select(t_end, fmin(exit, t_far), enter);
+        }
+        const int16 sample = live & (in_brick | enter);
+        if (!pk_any(sample)) continue;
+        samples -= sample;
+        const float16 ts = select((float16)0.0f, t, sample);
+        const Pk3 p = pk_along(o_i, ts, d_i);
+        const PkCell cell = pk_cell(P->size, p);
+#if defined(__clang__) && (SHADING || WRITES_NORMAL)
+        // Prefetch the gradient volume's rows for 4 samples ahead in the packet's diagonal lanes:
+        // its first gathers wait on cache misses otherwise (a quarter of the time); 3-4 % less.
+        {
+            const PkCell ahead = pk_cell(P->size, pk_along(o_i, ts + 4.0f * dt, d_i));
+            int rows[4][16];
+            for (int k = 0; k < 4; ++k) vstore16(ahead.corner[2 * k], 0, rows[k]);
+            for (int k = 0; k < 4; ++k) {
+                for (int l = 0; l < 16; l += 5) __builtin_prefetch(gradients + rows[k][l]);
+            }
+        }
+#endif
+        float16 f;
+        int16 transparent;
+        const int16 e = pk_entry(P, pk_value(geo, &cell), &f, &transparent);
+        float16 bl, cw;
+        pk_table2(lut, e, f, 2, &bl, &cw);
+        cw = select(cw, (float16)0.0f, transparent);
+        const int16 contributes = sample & (cw > 0.0f);
+        int16 opaque = 0;
+        if (pk_any(contributes)) {
+            const float16 a = select((float16)0.0f, 1.0f - (1.0f - cw), contributes);
+            const int16 crossing =
+                contributes & isinf(depth) & (acc_a + (1.0f - acc_a) * a >= P->depth_threshold);
+            float16 r, g;
+            pk_table2(lut, e, f, 0, &r, &g);
+            r = select(r, (float16)0.0f, transparent);
+            g = select(g, (float16)0.0f, transparent);
+            bl = select(bl, (float16)0.0f, transparent);
+            Pk3 n = pk3(0.0f, 0.0f, 0.0f);
+            float16 intensity = 1.0f;
+#if SHADING
+            const int16 need_normal = contributes;
+#elif WRITES_NORMAL
+            const int16 need_normal = crossing;
+#else
+            const int16 need_normal = 0;
+#endif
+#if SHADING || WRITES_NORMAL
+            if (pk_any(need_normal))
+                n = pk_shade(P, gradients, &cell, need_normal, &R, &L, ts, &r, &g, &bl, &intensity);
+#endif
+            depth = select(depth, t, crossing);
+            normal = pk_select(normal, n, crossing);
+            shade = select(shade, intensity, crossing);
+            const float16 w = (1.0f - acc_a) * a;
+            acc_r += w * r;
+            acc_g += w * g;
+            acc_b += w * bl;
+            acc_a += w;
+            opaque = contributes & (acc_a >= P->early_termination);
+            live &= ~opaque;
+        }
+        t = select(t, t + dt, sample);
+        in_brick = sample & ~opaque & (t <= t_end);
+    }
+#elif MARCH_ISO
+    // The scalar iso march per lane: the side of the iso-value at each lattice point (from
+    // the brick's minimum where the skip map says the brick misses it), leaping over empty cubes,
+    // until the side changes; then all lanes that crossed bisect together.
+    __global const float* minmax = (__global const float*)brick_minmax;
+    const float iso = P->iso;
+    float16 t_prev = t_near;
+    const PkCell first = pk_cell(P->size, pk_along(o_i, select((float16)0.0f, t_near, live), d_i));
+    float16 f_prev = pk_value(geo, &first) - iso;
+    // a grid that starts inside: capped
+    float16 t_hit = select((float16)INFINITY, t_near, live & (f_prev >= 0.0f));
+    live &= ~(f_prev >= 0.0f);
+    float16 t = select((float16)0.0f, t_start, live);  // finite in every lane
+    float16 lo = 0.0f, hi = 0.0f, f_lo = 0.0f;         // the crossing's step, for bisection
+    int16 crossed = 0;
+    while (pk_any(live)) {
+        const float16 tc = select((float16)0.0f, fmin(t, t_far), live);
+        const Pk3 p = pk_along(o_i, tc, d_i);
+        int16 bx, by, bz;
+        const int16 b = select((int16)0, pk_brick(P, p, &bx, &by, &bz), live);
+        const int16 k = select((int16)0, PK_GATHER_BYTE(skip, b), live);
+        // In a brick whose range misses the iso-value only the side matters, and all bricks of
+        // an empty cube share it (neighbours share a voxel layer).
+        float16 f = select((float16)-1.0f, (float16)1.0f, PK_GATHER(minmax, 2 * b) > iso);
+        const int16 sample = live & (k == 0);
+        if (pk_any(sample)) {
+            const PkCell cell = pk_cell(P->size, p);
+            f = select(f, pk_value(geo, &cell) - iso, sample);
+            samples -= sample;
+        }
+        // After a leap the skipped part shares f_prev's side: the crossing lies within the last
+        // step. Bisection needs only the sides of its ends.
+        const int16 cross = live & ((f >= 0.0f) ^ (f_prev >= 0.0f));
+        lo = select(lo, fmax(t_prev, tc - dt), cross);
+        hi = select(hi, tc, cross);
+        f_lo = select(f_lo, f_prev, cross);
+        crossed |= cross;
+        live &= ~cross;
+        t_prev = select(t_prev, tc, live);
+        f_prev = select(f_prev, f, live);
+        live &= ~(tc >= t_far);
+        const float16 exit = pk_cube_exit(P, o_i, d_i, bx, by, bz, max(k, 1));
+        t = select(t, select(t, pk_leap(t, t_start, dt, exit), k != 0) + dt, live);
+    }
+    if (pk_any(crossed)) {
+        // The scalar kernel's 8 halvings to 1/256 of a step.
+        for (int i = 0; i < 8; ++i) {
+            const float16 m = 0.5f * (lo + hi);
+            const PkCell cell = pk_cell(P->size, pk_along(o_i, m, d_i));
+            const float16 fm = pk_value(geo, &cell) - iso;
+            const int16 same = (fm >= 0.0f) == (f_lo >= 0.0f);
+            lo = select(lo, m, same);
+            f_lo = select(f_lo, fm, same);
+            hi = select(m, hi, same);
+        }
+        t_hit = select(t_hit, 0.5f * (lo + hi), crossed);
+    }
+    const int16 hit = isfinite(t_hit);
+    if (pk_any(hit)) {
+        const float16 th = select((float16)0.0f, t_hit, hit);
+        const PkCell cell = pk_cell(P->size, pk_along(o_i, th, d_i));
+#if HAS_LUT
+        float16 f;
+        int16 transparent;
+        const int16 e = pk_entry(P, pk_value(geo, &cell), &f, &transparent);
+        float16 r, g, bl, unused;
+        pk_table2(lut, e, f, 0, &r, &g);
+        pk_table2(lut, e, f, 2, &bl, &unused);
+        r = select(r, (float16)0.0f, transparent);
+        g = select(g, (float16)0.0f, transparent);
+        bl = select(bl, (float16)0.0f, transparent);
+#else
+        float16 r = P->surface_color.x, g = P->surface_color.y, bl = P->surface_color.z;
+#endif
+        float16 intensity = 1.0f;
+#if SHADING || WRITES_NORMAL
+        normal = pk_shade(P, gradients, &cell, hit, &R, &L, th, &r, &g, &bl, &intensity);
+#endif
+        acc_r = select(acc_r, r, hit);
+        acc_g = select(acc_g, g, hit);
+        acc_b = select(acc_b, bl, hit);
+        acc_a = select(acc_a, (float16)1.0f, hit);
+        depth = t_hit;
+        shade = select(shade, intensity, hit);
+    }
+#else
+#error "ray packets march DVR and iso-surfaces only"
+#endif
+    pk_store(P, acc_r, acc_g, acc_b, acc_a, depth, normal, shade, samples,
+             select((float16)0.0f, (float16)1.0f, isfinite(depth)), OUTPUT_PASS);
+}
+
