@@ -50,7 +50,7 @@ catch_discover_tests(test_model TEST_SPEC "~[slow]~[error]" TEST_PREFIX "lanes1:
                                 ENVIRONMENT_MODIFICATION "VOLART_FILTER_LANES=set:1")
 volart_add_test(NAME test_render LABEL kernel SOURCES
     render/test_hypertexture.cpp render/test_image_buffers.cpp render/test_occupancy.cpp
-    render/test_raycast.cpp)
+    render/test_raycast.cpp render/test_render_filters.cpp)
 target_link_libraries(test_render PRIVATE OpenImageIO::OpenImageIO)
 volart_add_test(NAME test_pipeline LABEL pipeline SLOW SOURCES
     pipeline/test_pipeline.cpp pipeline/test_scene.cpp pipeline/test_scene_model.cpp)

@@ -293,8 +293,9 @@ std::vector<cl_float4> Rasterise(const TransferFunction2D& f) {
                 }
                 opacity += a;
             }
+            const float a = std::min(opacity, 1.0f);  // colour premultiplied (sf_tf2d)
             table[std::size_t(g) * f.value_bins + v] =
-                cl_float4{{color.x, color.y, color.z, std::min(opacity, 1.0f)}};
+                cl_float4{{color.x * a, color.y * a, color.z * a, a}};
         }
     }
     return table;

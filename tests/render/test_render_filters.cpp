@@ -1,0 +1,261 @@
+// The rendering-space filters (include/volart/render_filters.hpp), the curved image plane and the
+// ray sets against the CPU ray marcher with its filter reference
+// (tests/reference/render_filters_ref.hpp), on random smooth volumes and random views; and their
+// errors.
+#include <map>
+
+#include "tests/render/raycast_fixtures.hpp"
+#include "volart/error.hpp"
+
+using namespace volart;
+using namespace volart::test::render;
+using Catch::Matchers::Contains;
+
+namespace {
+
+// Expression control volumes, remembered so the reference can evaluate them on the host.
+struct Controls {
+    Context& ctx;
+    std::map<const void*, std::vector<Expression>> expressions;
+
+    ControlVolume Make(const std::vector<std::string>& texts) {
+        std::vector<Expression> e = Expression::ParseList(texts);
+        ControlVolume c = ControlVolume::Expressions(ctx, e);
+        expressions[&c.impl()] = e;
+        return c;
+    }
+    ref::ControlEval Eval() const {
+        return [this](const ControlVolume& c, glm::dvec3 x, glm::dvec3 uvw) {
+            glm::dvec4 v(0.0);
+            const auto& e = expressions.at(&c.impl());
+            for (std::size_t k = 0; k < e.size(); ++k) v[int(k)] = e[k].Evaluate(x, uvw);
+            return v;
+        };
+    }
+};
+
+struct Fixture {
+    Context& ctx = test::TestContext();
+    std::mt19937 rng;
+    Scene sc;
+    Volume v;
+    TransferFunction tf;
+    DeviceTransferFunction table;
+    ref::RayInputs in;
+    Controls controls{ctx, {}};
+
+    explicit Fixture(std::uint32_t seed)
+        : rng(seed),
+          sc(RandomScene(rng)),
+          v(Volume::FromHost(ctx, HostVolume::FromFloat(sc.geometry, sc.values))),
+          tf(RandomTf(rng)),
+          table(ctx, tf),
+          in() {
+        v.set_transform(sc.transform);
+        in = Inputs(v, &sc.values);
+        in.tf = [this](double x) { return glm::dvec4(tf.Evaluate(float(x))); };
+        in.control = controls.Eval();
+        in.value_range = 1.0 / table.inv_range();
+    }
+    Camera View() {
+        return Camera::Framing(v.WorldBounds(), 360.0f * (rng() % 1000) / 1000.0f, 20.0f);
+    }
+};
+
+}  // namespace
+
+TEST_CASE("sample cutaway geometry and normal filters match the CPU ray marcher", "[kernel]") {
+    VOLART_SEEDED_RNG(seed_rng);
+    Fixture f(seed_rng());
+    const glm::vec3 c = f.v.WorldBounds().Center();
+    ToneShading tone;
+    TransferFunction2D tf2d;
+    // Widget edges and falloff kinks on the table's nodes (64 value units, 10 gradient units
+    // apart), where the rasterised table is exact.
+    tf2d.value_min = 0.0f;
+    tf2d.value_max = 4096.0f;
+    tf2d.value_bins = 65;
+    tf2d.gradient_max = 640.0f;
+    tf2d.gradient_bins = 65;
+    tf2d.widgets = {{960, 1984, 0, 400, {1.0f, 0.6f, 0.3f}, 0.3f, 0.5f},
+                    {2496, 3520, 200, 600, {0.3f, 0.6f, 1.0f}, 0.6f, 0.5f}};
+    const std::vector<std::pair<const char*, std::vector<RenderFilter>>> cases = {
+        {"depth cue", {DepthCue{0, 0, 0.7f, 0.6f, 1.5f, glm::vec3(0.9f, 0.9f, 1.0f)}}},
+        {"Ebert-Rheingans set",
+         {BoundaryEnhance{0.2f, 2.0f, 0.5f, 0.0f}, SilhouetteEnhance{0.3f, 1.0f, 2.0f},
+          OrientedFade{glm::vec3(0.3f, 0.2f, 1.0f), 0.5f, 1.0f},
+          DistanceColor{{0.1f, 0.2f, 0.6f}, 0, 0, 0.7f, 1.0f}, tone}},
+        {"control volumes",
+         {ControlScale{f.controls.Make({"0.5 + 0.5 * sin(x * 0.7) * cos(z * 0.5)"}),
+                       ScaleTarget::kOpacity, 0.8f},
+          ControlScale{f.controls.Make({"0.5 + 0.5 * sin(y)", "0.8", "0.5 + 0.5 * cos(x)"}),
+                       ScaleTarget::kColor, 1.0f}}},
+        {"expressions",
+         {ExpressionScale{{ParseRenderExpression("0.2 + ndotv * ndotv + k * t", {"k"})},
+                          {0.001f},
+                          ScaleTarget::kOpacity,
+                          1.0f},
+          ExpressionScale{{ParseRenderExpression("0.5 + 0.5 * max(ndotl, 0)"),
+                           ParseRenderExpression("value / 4000"), ParseRenderExpression("vz * vz")},
+                          {},
+                          ScaleTarget::kColor,
+                          0.7f}}},
+        {"clip plane", {ClipPlane{c, {0.4f, -0.3f, 0.8f}, 0.0f}}},
+        {"crop box", {CropBox{c - glm::vec3(6.0f, 8.0f, 3.0f), c + glm::vec3(4.0f, 5.0f, 9.0f)}}},
+        {"2D transfer function", {tf2d}},
+        {"displacement",
+         {Displace{f.controls.Make({"1.5 * sin(y * 0.4)", "0", "1.2 * cos(x * 0.3)"}), 1.0f}}},
+        {"normal distortion",
+         {NormalDistort{f.controls.Make({"0.4 * sin(z)", "0.4 * cos(x)", "0"}), 1.0f}}},
+        {"bump mapping",
+         {Bump{f.controls.Make({"sin(x * 1.3) * sin(y * 1.1) * 0.8"}), 1.5f, 0.25f}}},
+    };
+    for (const auto& [name, filters] : cases) {
+        RenderSettings s = SmallSettings();
+        s.filters = filters;
+        s.jitter = false;
+        const Camera cam = f.View();
+        INFO(name);
+        CompareImages(Render(f.v, &f.table, cam, s), ref::RayMarch(f.in, cam, s), 3e-3);
+    }
+}
+
+TEST_CASE("a 2D transfer function classifies a render without a 1-D one", "[kernel]") {
+    Fixture f(7);
+    TransferFunction2D tf2d;
+    tf2d.value_max = 4000.0f;
+    tf2d.gradient_max = 800.0f;
+    tf2d.widgets = {{500, 3500, 100, 800, {1.0f, 1.0f, 1.0f}, 0.4f, 0.3f}};
+    RenderSettings s = SmallSettings();
+    s.filters = {tf2d};
+    const ImageBuffers img = Render(f.v, nullptr, f.View(), s);
+    const auto mask = img.Download(BufferKind::kMask);
+    CHECK(std::count(mask.begin(), mask.end(), 1.0f) > 10);
+}
+
+TEST_CASE("control points on the flat plane give the flat camera's image", "[kernel]") {
+    Fixture f(11);
+    for (auto projection : {Camera::Projection::kPerspective, Camera::Projection::kOrthographic}) {
+        Camera cam = f.View();
+        cam.projection = projection;
+        RenderSettings s = SmallSettings();
+        const bool persp = projection == Camera::Projection::kPerspective;
+        const float hh = persp ? std::tan(glm::radians(cam.fov_y) * 0.5f) : 0.5f * cam.ortho_height;
+        const float hw = hh * float(s.width) / float(s.height), z = persp ? 1.0f : 0.0f;
+        const ImageBuffers flat = Render(f.v, &f.table, cam, s);
+        ImagePlane curve{ImagePlane::Shape::kCurve, ImagePlane::Rays::kFromEye, false, 0,
+                         {{-hw, z, 0}, {-hw / 3, z, 0}, {hw / 3, z, 0}, {hw, z, 0}}};
+        ImagePlane patch{ImagePlane::Shape::kPatch, ImagePlane::Rays::kFromEye, false, 2,
+                         {{-hw, hh, z}, {hw, hh, z}, {-hw, -hh, z}, {hw, -hh, z}}};
+        for (const ImagePlane& plane : {curve, patch}) {
+            s.image_plane = plane;
+            INFO("projection " << int(projection) << " plane " << int(plane.shape));
+            VOLART_CHECK_CLOSE(Render(f.v, &f.table, cam, s).Download(BufferKind::kColor),
+                               flat.Download(BufferKind::kColor), (test::Tolerance{2e-4}));
+        }
+    }
+}
+
+TEST_CASE("curved image planes match the CPU ray marcher", "[kernel]") {
+    VOLART_SEEDED_RNG(seed_rng);
+    Fixture f(seed_rng());
+    const ImagePlane curve{ImagePlane::Shape::kCurve, ImagePlane::Rays::kFromEye, false, 0,
+                           {{-0.3f, 1.2f, 0}, {-0.1f, 0.8f, 0}, {0.1f, 0.8f, 0}, {0.3f, 1.2f, 0}}};
+    ImagePlane vertical = curve;
+    vertical.vertical = true;
+    vertical.points = {{0.25f, 1.0f, 0}, {0.0f, 0.7f, 0}, {-0.25f, 1.0f, 0}};
+    const ImagePlane patch{ImagePlane::Shape::kPatch, ImagePlane::Rays::kFromEye, false, 3,
+                           {{-0.3f, 0.3f, 1.1f}, {0, 0.3f, 0.9f}, {0.3f, 0.3f, 1.1f},
+                            {-0.3f, 0, 0.9f}, {0, 0, 0.7f}, {0.3f, 0, 0.9f},
+                            {-0.3f, -0.3f, 1.1f}, {0, -0.3f, 0.9f}, {0.3f, -0.3f, 1.1f}}};
+    for (const ImagePlane* plane : {&curve, static_cast<const ImagePlane*>(&vertical), &patch}) {
+        for (auto rays : {ImagePlane::Rays::kFromEye, ImagePlane::Rays::kAlongNormal}) {
+            RenderSettings s = SmallSettings();
+            s.image_plane = *plane;
+            s.image_plane.rays = rays;
+            if (rays == ImagePlane::Rays::kAlongNormal) {
+                // rays from a plane near the target: move it towards the eye
+                for (auto& p : s.image_plane.points) (plane == &patch ? p.z : p.y) -= 0.6f;
+            }
+            const Camera cam = f.View();
+            INFO("plane " << int(plane->shape) << " vertical " << plane->vertical << " rays "
+                          << int(rays));
+            CompareImages(Render(f.v, &f.table, cam, s), ref::RayMarch(f.in, cam, s), 3e-3);
+        }
+    }
+}
+
+TEST_CASE("ray sets of random pixels and random points are deterministic", "[kernel]") {
+    Fixture f(5);
+    const Camera cam = f.View();
+    RenderSettings s = SmallSettings();
+    s.buffers.push_back(BufferKind::kId);
+    const auto full = Render(f.v, &f.table, cam, s).Download(BufferKind::kColor);
+    s.rays.kind = RaySet::Kind::kRandomPixels;
+    s.rays.fraction = 0.3f;
+    const ImageBuffers subset = Render(f.v, &f.table, cam, s);
+    const auto part = subset.Download(BufferKind::kColor);
+    CHECK(part == Render(f.v, &f.table, cam, s).Download(BufferKind::kColor));
+    std::size_t fired = 0;
+    for (std::size_t i = 0; i < part.size() / 4; ++i) {
+        bool same = true, background = true;
+        for (int c = 0; c < 4; ++c) {
+            // the full render takes the packet kernel: the same to rounding
+            same = same && std::abs(part[i * 4 + c] - full[i * 4 + c]) < 2e-4f;
+            background = background && part[i * 4 + c] == (c < 3 ? s.background[c] : 0.0f);
+        }
+        CHECK((same || background));
+        fired += same && !background;
+    }
+    CHECK(fired > 0);
+
+    s.rays.kind = RaySet::Kind::kRandomPoints;
+    s.rays.count = s.width * s.height / 3;
+    const ImageBuffers points = Render(f.v, &f.table, cam, s);
+    const auto a = points.Download(BufferKind::kColor);
+    CHECK(a == Render(f.v, &f.table, cam, s).Download(BufferKind::kColor));
+    // The footprint (1.5 times the rays' spacing) leaves hardly a pixel without a ray, and every
+    // filled pixel shows what its nearest ray saw: close to the full render where the image is
+    // smooth, so the two differ little on average.
+    double diff = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) diff += std::abs(a[i] - full[i]);
+    CHECK(diff / double(a.size()) < 0.05);
+    const auto id = points.Download(BufferKind::kId), mask = points.Download(BufferKind::kMask);
+    CHECK(id == mask);  // one volume: id 1 wherever something was hit
+}
+
+TEST_CASE("bad filters and image planes and ray sets are rejected before any device work",
+          "[error]") {
+    Fixture f(3);
+    const Camera cam = f.View();
+    auto fails = [&](RenderSettings s, const std::string& message) {
+        INFO(message);
+        CHECK_THROWS_WITH(Render(f.v, &f.table, cam, s), Contains(message));
+    };
+    RenderSettings s = SmallSettings();
+    s.filters = {Displace{f.controls.Make({"x"}), 1.0f}};
+    fails(s, "filters[0] (displace): the control volume (expression [x]) has 1 components");
+    s.filters = {DepthCue{0, 0, 2.0f}};
+    fails(s, "filters[0] (depth_cue): amount and desaturation must be in [0, 1]");
+    s.filters = {ToneShading{}, ClipPlane{{0, 0, 0}, {0, 0, 0}}};
+    fails(s, "filters[1] (clip_plane): normal must be a non-zero vector");
+    s.filters = {CropBox{{1, 1, 1}, {0, 2, 2}}};
+    fails(s, "crop_box): min must be below max");
+    s.filters = {TransferFunction2D{}};
+    fails(s, "tf2d): needs at least one widget");
+    s.filters = {ExpressionScale{{Expression::Parse("x")}, {}, ScaleTarget::kOpacity, 1.0f}};
+    fails(s, "was not parsed as a render expression");
+    s.filters = {};
+    s.image_plane = {ImagePlane::Shape::kCurve, ImagePlane::Rays::kFromEye, false, 0,
+                     {{-0.3f, 1, 0}, {0.3f, 1, 0}, {-0.2f, 1, 0}}};
+    fails(s, "image_plane: the plane folds onto itself");
+    s.image_plane.points = {{-0.3f, 1, 0}, {0.3f, -1, 0}};
+    fails(s, "image_plane: the plane passes behind the eye");
+    s.image_plane.points = {{0, 1, 0}};
+    fails(s, "image_plane: a curve takes 2 to 16 control points, got 1");
+    s.image_plane = {};
+    s.rays.kind = RaySet::Kind::kRandomPoints;
+    fails(s, "rays.count must be 1 to");
+    CHECK_THROWS_WITH(ParseRenderExpression("t", {"ndotl"}),
+                      Contains("'ndotl' is the name of a sample variable"));
+}
