@@ -2,6 +2,7 @@
 // pipeline (sources -> objects -> filter chains -> render) on the device.
 #include "volart/scene.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <glm/gtc/matrix_transform.hpp>
@@ -9,136 +10,16 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "host/scene/json_node.hpp"
+#include "host/scene/render_parse.hpp"
 #include "volart/error.hpp"
 #include "volart/io.hpp"
 
 namespace volart {
 namespace {
 
-using nlohmann::json;
-
-// A JSON value with the key path that led to it, so every error names where it is.
-class Node {
-  public:
-    Node(const json& value, std::string path, const std::string& origin)
-        : value_(&value), path_(std::move(path)), origin_(&origin) {}
-
-    [[noreturn]] void Fail(const std::string& message) const {
-        throw InvalidArgument(*origin_ + ": " + (path_.empty() ? "(top level)" : path_) + ": " +
-                              message);
-    }
-    const json& value() const { return *value_; }
-
-    bool Has(const std::string& key) const { return value_->contains(key); }
-    Node At(const std::string& key) const {
-        if (!Has(key)) Fail("missing key '" + key + "'");
-        return Child(key);
-    }
-    std::optional<Node> Get(const std::string& key) const {
-        if (!Has(key)) return std::nullopt;
-        return Child(key);
-    }
-    // Objects only; unknown keys are errors, so a typo never passes silently.
-    void Object(std::initializer_list<const char*> allowed) const {
-        Object(std::vector<std::string>(allowed.begin(), allowed.end()));
-    }
-    void Object(const std::vector<std::string>& allowed) const {
-        if (!value_->is_object()) Fail("expected an object");
-        for (const auto& [key, v] : value_->items()) {
-            bool ok = false;
-            for (const auto& a : allowed) ok = ok || key == a;
-            if (!ok) {
-                std::string list;
-                for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-                Child(key).Fail("unknown key (expected one of: " + list + ")");
-            }
-        }
-    }
-    std::vector<std::pair<std::string, Node>> Items() const {
-        if (!value_->is_object()) Fail("expected an object");
-        std::vector<std::pair<std::string, Node>> out;
-        for (const auto& [key, v] : value_->items()) out.emplace_back(key, Child(key));
-        return out;
-    }
-    std::vector<Node> Array() const {
-        if (!value_->is_array()) Fail("expected an array");
-        std::vector<Node> out;
-        for (std::size_t i = 0; i < value_->size(); ++i)
-            out.emplace_back((*value_)[i], path_ + "[" + std::to_string(i) + "]", *origin_);
-        return out;
-    }
-    double Number() const {
-        if (!value_->is_number()) Fail("expected a number");
-        const double d = value_->get<double>();
-        if (!std::isfinite(d)) Fail("expected a finite number");
-        return d;
-    }
-    float Float() const { return float(Number()); }
-    float Float(double lo, double hi) const {
-        const double d = Number();
-        if (d < lo || d > hi) Fail("expected a number in [" + Str(lo) + ", " + Str(hi) + "]");
-        return float(d);
-    }
-    int Int(long lo, long hi) const {
-        if (!value_->is_number_integer()) Fail("expected an integer");
-        const long v = value_->get<long>();
-        if (v < lo || v > hi) Fail("expected an integer in [" + Str(lo) + ", " + Str(hi) + "]");
-        return int(v);
-    }
-    bool Bool() const {
-        if (!value_->is_boolean()) Fail("expected true or false");
-        return value_->get<bool>();
-    }
-    std::string String() const {
-        if (!value_->is_string()) Fail("expected a string");
-        return value_->get<std::string>();
-    }
-    template <int N>
-    glm::vec<N, float> Vec() const {
-        if (!value_->is_array() || value_->size() != std::size_t(N)) Fail(NumbersMessage(N));
-        glm::vec<N, float> v;
-        for (int i = 0; i < N; ++i) {
-            const json& e = (*value_)[std::size_t(i)];
-            if (!e.is_number() || !std::isfinite(e.get<double>())) Fail(NumbersMessage(N));
-            v[i] = e.get<float>();
-        }
-        return v;
-    }
-    glm::vec3 Color() const {
-        const glm::vec3 c = Vec<3>();
-        for (int i = 0; i < 3; ++i)
-            if (c[i] < 0.0f) Fail("colour components must be >= 0");
-        return c;
-    }
-    template <class T>
-    T Choice(std::initializer_list<std::pair<const char*, T>> options) const {
-        const std::string s = String();
-        std::string list;
-        for (const auto& [name, v] : options) {
-            if (s == name) return v;
-            list += (list.empty() ? "" : ", ") + std::string(name);
-        }
-        Fail("unknown value '" + s + "' (expected one of: " + list + ")");
-    }
-
-  private:
-    Node Child(const std::string& key) const {
-        return Node((*value_)[key], path_.empty() ? key : path_ + "." + key, *origin_);
-    }
-    static std::string NumbersMessage(int n) {
-        return "expected " + std::to_string(n) + " numbers";
-    }
-    template <class T>
-    static std::string Str(T v) {
-        std::ostringstream s;
-        s << v;
-        return s.str();
-    }
-
-    const json* value_;
-    std::string path_;
-    const std::string* origin_;
-};
+using detail::json;
+using detail::Node;
 
 VolumeGeometry ParseGeometry(const Node& n) {
     VolumeGeometry g;
@@ -567,7 +448,7 @@ void ParseRender(const Node& n, Scene& scene) {
     n.Object({"object", "transfer_function", "mode", "classification", "width", "height", "step",
               "iso", "shading", "jitter", "seed", "background", "early_termination",
               "depth_threshold", "surface_color", "material", "buffers", "hypertexture",
-              "normal_channel"});
+              "normal_channel", "filters", "image_plane", "rays"});
     RenderSettings& s = scene.settings;
     scene.render_object = n.At("object").String();
     if (auto v = n.Get("transfer_function")) scene.render_transfer_function = v->String();
@@ -603,6 +484,16 @@ void ParseRender(const Node& n, Scene& scene) {
         s.hypertexture = ParseHypertexture(*h);
         if (s.mode != RenderMode::kDvr) h->Fail("hypertextures need mode 'dvr'");
     }
+    if (auto list = n.Get("filters")) {
+        for (const Node& f : list->Array()) {
+            scene.render_filters.push_back(detail::ParseRenderFilter(f));
+            for (const auto& c : scene.render_filters.back().controls)
+                if (!scene.controls.count(c))
+                    f.At("control").Fail("no control volume named '" + c + "' in 'controls'");
+        }
+    }
+    if (auto v = n.Get("image_plane")) s.image_plane = detail::ParseImagePlane(*v);
+    if (auto v = n.Get("rays")) s.rays = detail::ParseRaySet(*v);
     if (auto b = n.Get("buffers")) {
         s.buffers.clear();
         for (const auto& e : b->Array()) {
@@ -755,8 +646,10 @@ void CheckReferences(const Node& root, const Scene& scene) {
     }
     if (scene.settings.mode == RenderMode::kDvr &&
         scene.settings.classification == Classification::kPost &&
-        scene.render_transfer_function.empty()) {
-        render.Fail("DVR with post-classification needs 'transfer_function'");
+        scene.render_transfer_function.empty() &&
+        std::none_of(scene.render_filters.begin(), scene.render_filters.end(),
+                     [](const RenderFilterSpec& f) { return f.kind == "tf2d"; })) {
+        render.Fail("DVR with post-classification needs 'transfer_function' (or a tf2d filter)");
     }
     if (scene.settings.hypertexture.kind != Hypertexture::Kind::kNone) {
         bool made = false;
@@ -1027,11 +920,18 @@ class SceneBuilder {
             camera.up = framed.up;
             camera.ortho_height = framed.ortho_height;
         }
-        if (term) return RenderCvg(*term, Grid(obj, *term), camera, scene.settings);
+        // The render filters, with the control volumes they name (stored ones read objects as
+        // built).
+        RenderSettings settings = scene.settings;
+        for (const RenderFilterSpec& f : scene.render_filters) {
+            settings.filters.push_back(
+                f.make([&](const std::string& name) { return Control(name, "", nullptr); }));
+        }
+        if (term) return RenderCvg(*term, Grid(obj, *term), camera, settings);
         const DeviceTransferFunction* tf = scene.render_transfer_function.empty()
                                                ? nullptr
                                                : &Table(scene.render_transfer_function);
-        return volart::Render(*volume, tf, camera, scene.settings);
+        return volart::Render(*volume, tf, camera, settings);
     }
 
     Volume Take(const std::string& name) {
@@ -1065,8 +965,9 @@ class SceneBuilder {
         return volume;
     }
 
-    // Control volume `name`; a stored one reads object `self` as it is now if it names it.
-    ControlVolume Control(const std::string& name, const std::string& self, Volume& volume) {
+    // Control volume `name`; a stored one reads object `self` (`volume`, as it is now) if it names
+    // it.
+    ControlVolume Control(const std::string& name, const std::string& self, Volume* volume) {
         const ControlSpec& c = scene_.controls.at(name);
         switch (c.kind) {
             case ControlVolume::Kind::kExpression:
@@ -1074,7 +975,7 @@ class SceneBuilder {
             case ControlVolume::Kind::kProcedure:
                 return ControlVolume::Procedures(context_, c.procedures);
             case ControlVolume::Kind::kStored:
-                return ControlVolume::Stored(c.object == self ? volume : Object(c.object),
+                return ControlVolume::Stored(volume && c.object == self ? *volume : Object(c.object),
                                              c.channels, c.boundary);
         }
         throw InvalidArgument("control volume '" + name + "': unknown kind");
@@ -1096,7 +997,7 @@ class SceneBuilder {
                                                        {"blue", C::kBlue}};
                 Lookup(volume,
                        f.control.empty() ? ControlVolume::Stored(volume, {f.source})
-                                         : Control(f.control, self, volume),
+                                         : Control(f.control, self, &volume),
                        table, f.into.empty() ? all : f.into);
                 return;
             }
@@ -1104,17 +1005,17 @@ class SceneBuilder {
                 DistanceVolume(volume, f.distance, f.source, f.output);
                 return;
             case K::kScale:
-                Scale(volume, f.channel, Control(f.control, self, volume));
+                Scale(volume, f.channel, Control(f.control, self, &volume));
                 return;
             case K::kDistort:
-                Distort(volume, f.channel, Control(f.control, self, volume), f.boundary, f.output);
+                Distort(volume, f.channel, Control(f.control, self, &volume), f.boundary, f.output);
                 return;
             case K::kMaterialise:
-                Materialise(volume, Control(f.control, self, volume), f.channels);
+                Materialise(volume, Control(f.control, self, &volume), f.channels);
                 return;
             case K::kStroke: {
                 StrokeSettings settings = f.stroke;
-                if (!f.control.empty()) settings.density_control = Control(f.control, self, volume);
+                if (!f.control.empty()) settings.density_control = Control(f.control, self, &volume);
                 Stroke(volume, f.channel, settings, f.output);
                 return;
             }

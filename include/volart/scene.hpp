@@ -5,6 +5,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -88,6 +89,14 @@ struct ObjectSpec {
     std::vector<FilterSpec> filters;
 };
 
+// A render filter of the scene (render.filters): made when the scene renders, with the named
+// control volumes of Scene::controls it reads (`controls`, resolved by `make`'s argument).
+struct RenderFilterSpec {
+    std::string kind;  // as scene files name it: "depth_cue", "clip_plane", ...
+    std::vector<std::string> controls;
+    std::function<RenderFilter(const std::function<ControlVolume(const std::string&)>&)> make;
+};
+
 struct CameraSpec {
     Camera camera;        // used as is when `framing` is false
     bool framing = true;  // frame the rendered object's bounds from azimuth / elevation
@@ -109,6 +118,7 @@ struct Scene {
     std::map<std::string, ObjectSpec> objects;
     std::string render_object;             // the object rendered
     std::string render_transfer_function;  // per-sample lookup (empty: none)
+    std::vector<RenderFilterSpec> render_filters;
     CameraSpec camera;
     RenderSettings settings;
     OutputSpec output;
