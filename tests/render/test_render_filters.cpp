@@ -120,6 +120,48 @@ TEST_CASE("sample cutaway geometry and normal filters match the CPU ray marcher"
     }
 }
 
+TEST_CASE("an iso-surface cut by a clip plane shows the plane's lit face", "[kernel]") {
+    // A sphere cut through its centre, seen head-on: rays within the cut disc hit the plane,
+    // with the plane's normal; the others miss or meet the sphere behind the plane.
+    Context& ctx = test::TestContext();
+    VolumeGeometry g;
+    g.size = {41, 37, 45};
+    g.origin = -0.5f * glm::vec3(g.size - 1);
+    Volume v(ctx, g);
+    Procedure sphere;
+    sphere.center = {0.7f, -0.4f, 0.3f};
+    sphere.radius = 15.0f;
+    Generate(v, sphere);
+    Camera cam;
+    cam.projection = Camera::Projection::kOrthographic;
+    cam.eye = {0, 0, 60};
+    cam.target = {0, 0, 0};
+    cam.ortho_height = 40.0f;
+    RenderSettings s;
+    s.width = s.height = 40;
+    s.mode = RenderMode::kIso;
+    s.iso = 0.0f;
+    s.filters = {ClipPlane{sphere.center, {0, 0, -1}}};
+    const ImageBuffers img = Render(v, nullptr, cam, s);
+    const auto depth = img.Download(BufferKind::kDepth);
+    const auto normal = img.Download(BufferKind::kNormal);
+    int inside = 0;
+    for (int py = 0; py < s.height; ++py) {
+        for (int px = 0; px < s.width; ++px) {
+            const glm::vec2 q((px + 0.5f) / s.width * 40.0f - 20.0f,
+                              20.0f - (py + 0.5f) / s.height * 40.0f);
+            const float impact = glm::length(q - glm::vec2(sphere.center));
+            if (impact > 0.9f * sphere.radius) continue;
+            const std::size_t i = std::size_t(py) * s.width + px;
+            ++inside;
+            INFO("pixel " << px << ", " << py);
+            CHECK(std::abs(depth[i] - (60.0f - sphere.center.z)) < 0.01f);
+            CHECK(normal[i * 3 + 2] > 0.999f);
+        }
+    }
+    CHECK(inside > 100);
+}
+
 TEST_CASE("a 2D transfer function classifies a render without a 1-D one", "[kernel]") {
     Fixture f(7);
     TransferFunction2D tf2d;
