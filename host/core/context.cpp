@@ -191,7 +191,9 @@ void Context::set_filter_lanes(int lanes) {
     impl_->filter_lanes = lanes;
 }
 
-Buffer Context::Allocate(std::size_t bytes) {
+Buffer Context::Allocate(std::size_t bytes) { return MakeBuffer(bytes, nullptr); }
+
+Buffer Context::MakeBuffer(std::size_t bytes, const void* data) {
     if (bytes == 0) throw InvalidArgument("Context::Allocate: a buffer of 0 bytes");
     if (bytes > impl_->info.max_allocation) {
         throw InvalidArgument("Context::Allocate: " + std::to_string(bytes >> 20) +
@@ -202,7 +204,9 @@ Buffer Context::Allocate(std::size_t bytes) {
     try {
         Buffer b;
         b.impl_ = std::make_unique<Buffer::Impl>();
-        b.impl_->buffer = cl::Buffer(impl_->context, CL_MEM_READ_WRITE, bytes);
+        b.impl_->buffer =
+            cl::Buffer(impl_->context, CL_MEM_READ_WRITE | (data ? CL_MEM_COPY_HOST_PTR : 0),
+                       bytes, const_cast<void*>(data));
         b.bytes_ = bytes;
         return b;
     } catch (const cl::Error&) {
@@ -211,8 +215,9 @@ Buffer Context::Allocate(std::size_t bytes) {
 }
 
 Buffer Context::Upload(const void* data, std::size_t bytes) {
-    Buffer b = Allocate(bytes);
-    Write(b, data, bytes);
+    Buffer b = MakeBuffer(bytes, data);
+    impl_->stats.bytes_up += bytes;
+    impl_->stats.uploads += 1;
     return b;
 }
 

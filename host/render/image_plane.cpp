@@ -90,10 +90,10 @@ glm::vec3 ImagePlanePoint(const ImagePlane& plane, glm::vec2 half, bool perspect
     return {};
 }
 
-void PackImagePlane(const ImagePlane& plane, glm::vec2 half, bool perspective,
-                    RenderParams& params) {
+std::vector<cl_float4> PackImagePlane(const ImagePlane& plane, glm::vec2 half, bool perspective,
+                                      RenderParams& params) {
     params.plane_nu = params.plane_nv = 0;
-    if (plane.shape == ImagePlane::Shape::kFlat) return;
+    if (plane.shape == ImagePlane::Shape::kFlat) return {cl_float4{}};
     const int n = int(plane.points.size());
     for (const glm::vec3& p : plane.points)
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
@@ -138,10 +138,9 @@ void PackImagePlane(const ImagePlane& plane, glm::vec2 half, bool perspective,
     }
     params.plane_nu = nu;
     params.plane_nv = nv;
-    for (int i = 0; i < n; ++i) {
-        const glm::vec3 p = plane.points[std::size_t(i)];
-        params.plane_points[i] = cl_float4{{p.x, p.y, p.z, 0.0f}};
-    }
+    std::vector<cl_float4> points;
+    for (const glm::vec3& p : plane.points) points.push_back(cl_float4{{p.x, p.y, p.z, 0.0f}});
+    return points;
 }
 
 }  // namespace volart::detail

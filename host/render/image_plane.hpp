@@ -3,6 +3,7 @@
 #pragma once
 
 #include <glm/glm.hpp>
+#include <vector>
 
 #include "kernels/render/render_layout.h"
 #include "volart/render.hpp"
@@ -20,9 +21,9 @@ glm::vec3 ImagePlanePoint(const ImagePlane& plane, glm::vec2 half, bool perspect
                           float t, glm::vec3* normal);
 
 // Checks the plane (InvalidArgument "render settings: image_plane...: ...": too few or too many
-// points, non-finite points, a fold, points behind the eye, a vanishing normal) and writes its
-// points into `params`.
-void PackImagePlane(const ImagePlane& plane, glm::vec2 half, bool perspective,
-                    RenderParams& params);
+// points, non-finite points, a fold, points behind the eye, a vanishing normal), sets its counts
+// in `params` and returns its control points (one unused point for the flat plane).
+std::vector<cl_float4> PackImagePlane(const ImagePlane& plane, glm::vec2 half, bool perspective,
+                                      RenderParams& params);
 
 }  // namespace volart::detail

@@ -23,8 +23,7 @@
 namespace volart {
 namespace {
 
-static_assert(sizeof(RenderParams) == 16 * (2 * VOLART_MAX_LIGHTS + 21) + 4 * 20 +
-                                          16 * VOLART_MAX_PLANE_POINTS,
+static_assert(sizeof(RenderParams) == 16 * (2 * VOLART_MAX_LIGHTS + 21) + 4 * 20,
               "RenderParams: C++ and OpenCL C layouts must agree");
 static_assert(sizeof(HypertextureParams) == 16 * 8);
 static_assert(RenderSettings::kMaxLights == VOLART_MAX_LIGHTS);
@@ -92,9 +91,9 @@ void ValidateSettings(const Camera& camera, const RenderSettings& s) {
             "object_transform is singular");
 }
 
-void Validate(const Volume& volume, const DeviceTransferFunction* tf, const Camera& camera,
-              const RenderSettings& s, bool classifies) {
-    ValidateSettings(camera, s);
+// The checks that concern the volume and the transfer function (after ValidateSettings).
+void Validate(const Volume& volume, const DeviceTransferFunction* tf, const RenderSettings& s,
+              bool classifies) {
     if (s.mode == RenderMode::kDvr && s.classification == Classification::kPost)
         Require(tf != nullptr || classifies,
                 "DVR with per-sample classification needs a transfer function (or a tf2d filter)");
@@ -247,9 +246,10 @@ bool NeedsGradients(const RenderSettings& s) {
 }
 
 // The parameters for marching a grid of `size` voxels placed by `i2w` (index -> world), whose
-// smallest world spacing is `voxel`; the table's range is left at 0.
+// smallest world spacing is `voxel`, and the image plane's control points; the table's range is
+// left at 0.
 RenderParams MakeParams(const Camera& camera, const RenderSettings& s, const glm::mat4& i2w,
-                        glm::ivec3 size, float voxel) {
+                        glm::ivec3 size, float voxel, std::vector<cl_float4>* plane_points) {
     RenderParams p{};
     const glm::vec3 forward = glm::normalize(camera.target - camera.eye);
     const glm::vec3 right = glm::normalize(glm::cross(forward, camera.up));
@@ -312,7 +312,7 @@ RenderParams MakeParams(const Camera& camera, const RenderSettings& s, const glm
                       ? s.rays.footprint
                       : 1.5f * std::sqrt(float(s.width) * float(s.height) /
                                          float(std::max(s.rays.count, 1)));
-    detail::PackImagePlane(s.image_plane, half, perspective, p);
+    *plane_points = detail::PackImagePlane(s.image_plane, half, perspective, p);
     return p;
 }
 
@@ -341,6 +341,7 @@ detail::FilterContext MakeFilterContext(Context& context, const RenderSettings& 
 struct MarchInputs {
     const Buffer *geo, *opacity, *red, *green, *blue, *lut, *skip, *minmax, *gradients, *normals;
     const Buffer *distance, *hyper, *cvg_table;
+    const std::vector<cl_float4>* plane_points;
 };
 
 // Builds the program for `plan` and launches the march over the ray set into `out` (and, for
@@ -364,7 +365,9 @@ void Launch(Context& context, const Plan& plan, const RenderParams& params,
     kernel.Args(*in.geo, *in.opacity, *in.red, *in.green, *in.blue, *in.lut, *in.skip, *in.minmax,
                 *in.gradients, *in.normals, p, block);
     detail::BindFilterControls(kernel, filters, *in.geo);
-    kernel.Args(*in.distance, *in.hyper, *in.cvg_table);
+    const Buffer plane =
+        context.Upload(in.plane_points->data(), in.plane_points->size() * sizeof(cl_float4));
+    kernel.Args(*in.distance, *in.hyper, *in.cvg_table, plane);
     BindOutputs(kernel, out, slots);
     kernel.Args(records);
     if (bind_more) bind_more(kernel);
@@ -399,10 +402,11 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     const float voxel = std::min({glm::length(glm::vec3(i2w[0])), glm::length(glm::vec3(i2w[1])),
                                   glm::length(glm::vec3(i2w[2]))});
     ValidateSettings(camera, s);
-    RenderParams p = MakeParams(camera, s, i2w, volume.geometry().size, voxel);
+    std::vector<cl_float4> plane_points;
+    RenderParams p = MakeParams(camera, s, i2w, volume.geometry().size, voxel, &plane_points);
     const detail::FilterProgram filters = detail::CompileFilters(
         s.filters, MakeFilterContext(context, s, p, camera, voxel, tf));
-    Validate(volume, tf, camera, s, filters.classifies);
+    Validate(volume, tf, s, filters.classifies);
     if (tf) {
         p.lut_size = DeviceTransferFunction::kTableSize;
         p.lut_lo = tf->lo();
@@ -509,7 +513,8 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     const Buffer& distance = hyper ? volume.channel(ht.distance_channel) : geo;
     Launch(context, plan, p,
            {&geo, &opacity, &red, &green, &blue, &table, skip.empty() ? &minmax : &skip, &minmax,
-            &gradients, &volume.channel(s.normal_channel), &distance, &hyper_params, &geo},
+            &gradients, &volume.channel(s.normal_channel), &distance, &hyper_params, &geo,
+            &plane_points},
            out, slots, filters, {}, {}, packets);
     return out;
 }
@@ -528,7 +533,8 @@ ImageBuffers RenderCvg(const CvgTree& tree, const VolumeGeometry& grid, const Ca
     const glm::mat4 i2w = s.object_transform * grid.IndexToSpace();
     const float voxel = std::min({glm::length(glm::vec3(i2w[0])), glm::length(glm::vec3(i2w[1])),
                                   glm::length(glm::vec3(i2w[2]))});
-    const RenderParams p = MakeParams(camera, s, i2w, grid.size, voxel);
+    std::vector<cl_float4> plane_points;
+    const RenderParams p = MakeParams(camera, s, i2w, grid.size, voxel, &plane_points);
     const detail::FilterProgram filters =
         detail::CompileFilters(s.filters, MakeFilterContext(context, s, p, camera, voxel, nullptr));
     Require(!filters.classifies, "deferred CVG is classified by its leaves, not by a tf2d filter");
@@ -555,7 +561,7 @@ ImageBuffers RenderCvg(const CvgTree& tree, const VolumeGeometry& grid, const Ca
     Launch(context, plan, p,
            {&leaf0.channel("geo"), &leaf0.channel("opacity"), &leaf0.channel("red"),
             &leaf0.channel("green"), &leaf0.channel("blue"), &unused, &unused, &unused, &unused,
-            &unused, &unused, &hyper_params, &table},
+            &unused, &unused, &hyper_params, &table, &plane_points},
            out, slots, filters, tree.ToOpenCL(),
            [&](detail::Kernel& kernel) { detail::BindCvgLeaves(kernel, tree, 1); }, false);
     return out;

@@ -84,7 +84,9 @@ class Context {
     // Uninitialised device memory. Throws OpenCLError (naming "out of memory") when the device
     // cannot hold it, and InvalidArgument for 0 bytes or more than the device's largest allocation.
     Buffer Allocate(std::size_t bytes);
-    // A new buffer holding `bytes` of `data`; counted as an upload.
+    // A new buffer holding `bytes` of `data` (copied when the buffer is made, so it waits for
+    // nothing enqueued before; parameter blocks between passes cost no synchronisation); counted as
+    // an upload.
     Buffer Upload(const void* data, std::size_t bytes);
     // Writes `bytes` of `data` into `buffer` at `offset`; counted as an upload.
     void Write(Buffer& buffer, const void* data, std::size_t bytes, std::size_t offset = 0);
@@ -111,6 +113,10 @@ class Context {
     Impl& impl() const { return *impl_; }
 
   private:
+    // A device buffer of `bytes`, holding a copy of `data` unless it is null; the checks of
+    // Allocate.
+    Buffer MakeBuffer(std::size_t bytes, const void* data);
+
     std::unique_ptr<Impl> impl_;
 };
 

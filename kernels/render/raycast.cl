@@ -33,7 +33,7 @@ __kernel void raycast(MARCH_PARAMS, OUTPUT_PARAMS, __global float* records
     float2 image;
     RayResult r = empty_result();
     if (ray_image_point(P, id, &image)) {
-        const Ray ray = generate_ray(P, image, id);
+        const Ray ray = generate_ray(P, plane, image, id);
         if (ray.valid) r = MARCH(&ray, MARCH_PASS MARCH_CVG_PASS);
     }
 #if RAYS_POINTS

@@ -106,7 +106,7 @@ VOLART_INLINE Pk3 pk_gradient(__global const float4* gradients, const PkCell* c)
 }
 
 // tf_entry for 16 values; the returned fraction is 0 and `transparent` set where a value is NaN.
-VOLART_INLINE int16 pk_entry(__constant const RenderParams* P, float16 value, float16* f, int16* transparent) {
+VOLART_INLINE int16 pk_entry(const RenderParams* P, float16 value, float16* f, int16* transparent) {
     *transparent = isnan(value);
     const float16 v = select(value, (float16)P->lut_lo, *transparent);
     const float16 t =
@@ -139,7 +139,7 @@ VOLART_INLINE void pk_table2(__global const float4* lut, int16 i, float16 f, int
 }
 
 // brick_of and brick_index for 16 points.
-VOLART_INLINE int16 pk_brick(__constant const RenderParams* P, Pk3 p, int16* bx, int16* by, int16* bz) {
+VOLART_INLINE int16 pk_brick(const RenderParams* P, Pk3 p, int16* bx, int16* by, int16* bz) {
     const int4 n = P->size, nb = P->bricks;
     *bx = min(__builtin_convertvector(fmin(fmax(p.x, 0.0f), (float)(n.x - 1)), int16) / BRICK,
               nb.x - 1);
@@ -161,7 +161,7 @@ VOLART_INLINE float16 pk_slab_exit(float16 o, float16 d, int16 b, int16 k, int b
 }
 
 // cube_exit for 16 rays o + t d in bricks (bx, by, bz), with cubes of k >= 1.
-VOLART_INLINE float16 pk_cube_exit(__constant const RenderParams* P, Pk3 o, Pk3 d, int16 bx, int16 by,
+VOLART_INLINE float16 pk_cube_exit(const RenderParams* P, Pk3 o, Pk3 d, int16 bx, int16 by,
                                    int16 bz, int16 k) {
     return fmin(fmin(pk_slab_exit(o.x, d.x, bx, k, P->bricks.x),
                      pk_slab_exit(o.y, d.y, by, k, P->bricks.y)),
@@ -180,7 +180,7 @@ typedef struct {
     float16 t_near, t_far, t_start;
 } PkRays;
 
-VOLART_INLINE PkRays pk_rays(__constant const RenderParams* P) {
+VOLART_INLINE PkRays pk_rays(const RenderParams* P) {
     PkRays R;
     const int16 lane = (int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     const int16 px = (int)get_global_id(0) * 4 + (lane & 3);
@@ -223,7 +223,7 @@ typedef struct {
     float spec_cut;
 } PkLights;
 
-VOLART_INLINE void pk_lights(__constant const RenderParams* P, const PkRays* R, PkLights* L) {
+VOLART_INLINE void pk_lights(const RenderParams* P, const PkRays* R, PkLights* L) {
 #if SHADING
     L->spec_cut = exp2(-100.0f / P->material.w);
     for (int l = 0; l < P->light_count; ++l) {
@@ -236,7 +236,7 @@ VOLART_INLINE void pk_lights(__constant const RenderParams* P, const PkRays* R, 
 // facing_normal from the gradient volume at the samples `cell` (at ray parameter ts), in the lanes
 // `need` (0 elsewhere and where flat); with SHADING, shade_blinn_phong of the colour r, g, b and
 // its intensity where the normal is not zero.
-VOLART_INLINE Pk3 pk_shade(__constant const RenderParams* P, __global const float4* gradients,
+VOLART_INLINE Pk3 pk_shade(const RenderParams* P, __global const float4* gradients,
                            const PkCell* cell, int16 need, const PkRays* R, const PkLights* L,
                            float16 ts, float16* r, float16* g, float16* bl, float16* intensity) {
     const Pk3 gi = pk_gradient(gradients, cell);
@@ -321,6 +321,13 @@ VOLART_INLINE void pk_store(__constant const RenderParams* P, float16 acc_r, flo
 }
 
 __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* records) {
+    // A private copy of the parameters: read through the __constant pointer, their loads stayed in
+    // the march's loops (the compiler cannot tell that the gathers do not change them), which made
+    // the packets 2.5 times slower.
+    const RenderParams params = *P;
+    __constant const RenderParams* const params_out = P;
+    {
+    const RenderParams* P = &params;
     const PkRays R = pk_rays(P);
     if (!pk_any(R.valid)) return;
     const Pk3 o_i = R.o_i, d_i = R.d_i;
@@ -509,7 +516,7 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
 #else
 #error "ray packets march DVR and iso-surfaces only"
 #endif
-    pk_store(P, acc_r, acc_g, acc_b, acc_a, depth, normal, shade, samples,
+    pk_store(params_out, acc_r, acc_g, acc_b, acc_a, depth, normal, shade, samples,
              select((float16)0.0f, (float16)1.0f, isfinite(depth)), OUTPUT_PASS);
 }
-
+}

@@ -24,8 +24,6 @@
 #endif
 
 #define VOLART_MAX_LIGHTS 8
-// Control points of a curved image plane (f_ray): a curve of up to 16, a patch of up to 8 x 8.
-#define VOLART_MAX_PLANE_POINTS 64
 
 typedef struct {
     VA_FLOAT4 light_vec[VOLART_MAX_LIGHTS];    // xyz: unit vector to a directional light (w 0)
@@ -56,10 +54,9 @@ typedef struct {
     // from `ray_count` random points of the image each filling the pixels within `footprint`.
     VA_INT ray_count;
     VA_FLOAT ray_fraction, footprint;
-    // The curved image plane: control points in plane_points, plane_nu x plane_nv of them (a
-    // curve when plane_nv is 1).
+    // The curved image plane: plane_nu x plane_nv control points (a curve when plane_nv is 1),
+    // in their own __constant buffer (kept out of this struct, which the packet kernel copies).
     VA_INT plane_nu, plane_nv, pad0, pad1;
-    VA_FLOAT4 plane_points[VOLART_MAX_PLANE_POINTS];
 } RenderParams;
 
 // f_hypertexture's parameters (kernels/render/hypertexture.clh).
