@@ -3,6 +3,7 @@
 //   bench=render mode=... size=WxH median_ms=... min_ms=... msamples_per_s=... device="..."
 // Usage: bench_render [--volume FILE] [--width N] [--height N] [--iters N] [--warmup N]
 //                     [--configs dvr_shaded,iso_shaded,dvr_unshaded,dvr_pre_shaded,mip,
+//                                dvr_illustration,dvr_curved_plane,
 //                                hypertexture_shell,hypertexture_melt]
 //                     [--png PREFIX] [--device SELECTOR] [--packets 0|1]
 // --png writes each configuration's last frame to PREFIX<config>.png (examples/compare_vtk.py
@@ -60,7 +61,20 @@ int main(int argc, char** argv) try {
         bool shading;
         Classification classification;
         Hypertexture::Kind hypertexture = Hypertexture::Kind::kNone;
+        std::vector<RenderFilter> filters = {};
+        ImagePlane plane = {};
     };
+    // The filters of examples/scenes/render_depth_cue.json and render_illustration.json, and the
+    // curved image plane of render_warp.json.
+    const std::vector<RenderFilter> illustration = {
+        DepthCue{0, 0, 0.75f, 0.8f, 1.2f}, BoundaryEnhance{0.3f, 3.0f, 0.6f, 0.0f},
+        SilhouetteEnhance{0.4f, 2.0f, 2.0f}, OrientedFade{std::nullopt, 0.5f, 2.0f},
+        DistanceColor{{0.15f, 0.25f, 0.6f}, 0, 0, 0.6f, 1.0f},
+        ToneShading{{0.5f, 0.45f, 0.1f}, {0.05f, 0.1f, 0.45f}, 0.3f, 0.6f}};
+    const ImagePlane warp{ImagePlane::Shape::kPatch, ImagePlane::Rays::kFromEye, false, 3,
+                          {{-0.28f, 0.28f, 1.15f}, {0, 0.3f, 0.95f}, {0.28f, 0.28f, 1.15f},
+                           {-0.3f, 0, 0.95f}, {0, 0, 0.75f}, {0.3f, 0, 0.95f},
+                           {-0.28f, -0.28f, 1.15f}, {0, -0.3f, 0.95f}, {0.28f, -0.28f, 1.15f}}};
     const Config all[] = {{"dvr_shaded", RenderMode::kDvr, true, Classification::kPost},
                           {"iso_shaded", RenderMode::kIso, true, Classification::kPost},
                           {"dvr_unshaded", RenderMode::kDvr, false, Classification::kPost},
@@ -69,7 +83,11 @@ int main(int argc, char** argv) try {
                           {"hypertexture_shell", RenderMode::kDvr, true, Classification::kPost,
                            Hypertexture::Kind::kShell},
                           {"hypertexture_melt", RenderMode::kDvr, true, Classification::kPost,
-                           Hypertexture::Kind::kMelt}};
+                           Hypertexture::Kind::kMelt},
+                          {"dvr_illustration", RenderMode::kDvr, true, Classification::kPost,
+                           Hypertexture::Kind::kNone, illustration},
+                          {"dvr_curved_plane", RenderMode::kDvr, true, Classification::kPost,
+                           Hypertexture::Kind::kNone, {}, warp}};
     for (const Config& c : all) {
         if (configs.find("," + std::string(c.name) + ",") == std::string::npos) continue;
         if (c.classification == Classification::kPre && !head.HasChannel("opacity"))
@@ -85,6 +103,8 @@ int main(int argc, char** argv) try {
         s.iso = 1500.0f;
         s.step = 0.5f;
         s.ray_packets = packets;
+        s.filters = c.filters;
+        s.image_plane = c.plane;
         s.lights = {Light{Light::Type::kDirectional, {0.5f, -0.8f, -0.4f}, {}, {1, 1, 1}, 0.9f},
                     Light{Light::Type::kDirectional, {-0.7f, -0.3f, 0.2f}, {}, {1, 1, 1}, 0.3f}};
         // The hypertextures of examples/scenes/ct_head_hypertexture_*.json, over the same

@@ -121,3 +121,57 @@ TEST_CASE("a scene whose volume file is missing fails at render time naming the 
     CHECK_THROWS_WITH(RenderScene(ctx, s), Contains("/scenes/data/head.nrrd"));
     CHECK_THROWS_AS(LoadScene("/no/such/scene.json"), IoError);
 }
+
+TEST_CASE("render filters image planes and ray sets in scene files", "[pipeline]") {
+    const std::string render =
+        R"("render": { "object": "b", "transfer_function": "t", "width": 32, "height": 16 })";
+    const std::string with = Replace(
+        kGood, render,
+        R"js("controls": { "wave": { "expression": "0.5 + 0.5 * sin(x)" } },
+           "render": { "object": "b", "transfer_function": "t", "width": 32, "height": 16,
+             "filters": [ { "type": "depth_cue", "amount": 0.5 },
+                          { "type": "control", "control": "wave", "target": "opacity" },
+                          { "type": "clip_plane", "point": [0, 0, 0], "normal": [1, 0, 0] } ],
+             "image_plane": { "shape": "curve", "points": [[-0.3, 1], [0, 0.9], [0.3, 1]] },
+             "rays": { "set": "random_pixels", "fraction": 0.5 } })js");
+    const Scene s = Parse(with);
+    REQUIRE(s.render_filters.size() == 3);
+    CHECK(s.render_filters[1].kind == "control");
+    CHECK(s.render_filters[1].controls == std::vector<std::string>{"wave"});
+    CHECK(s.settings.image_plane.shape == ImagePlane::Shape::kCurve);
+    CHECK(s.settings.image_plane.points.size() == 3);
+    CHECK(s.settings.rays.kind == RaySet::Kind::kRandomPixels);
+    // The filters are made, with their control volume, when the scene renders.
+    Context& ctx = test::TestContext();
+    const ImageBuffers img = RenderScene(ctx, s);
+    CHECK(img.width() == 32);
+}
+
+TEST_CASE("bad render filters image planes and ray sets name the key path", "[error]") {
+    const std::string render =
+        R"("render": { "object": "b", "transfer_function": "t", "width": 32, "height": 16 })";
+    auto with = [&](const std::string& extra) {
+        return Replace(kGood, render,
+                       R"("render": { "object": "b", "transfer_function": "t", "width": 32, )"
+                       R"("height": 16, )" + extra + " }");
+    };
+    ExpectError(with(R"("filters": [ { "type": "blur" } ])"),
+                "render.filters[0].type: unknown filter 'blur' (expected one of: depth_cue");
+    ExpectError(with(R"("filters": [ { "type": "depth_cue", "amount": 2 } ])"),
+                "render.filters[0].amount: expected a number in [0, 1]");
+    ExpectError(with(R"("filters": [ { "type": "tone", "warmth": 1 } ])"),
+                "render.filters[0].warmth: unknown key");
+    ExpectError(with(R"("filters": [ { "type": "bump", "control": "nope" } ])"),
+                "render.filters[0].control: no control volume named 'nope'");
+    ExpectError(with(R"("filters": [ { "type": "expression", "expression": "ndotl +" } ])"),
+                "render.filters[0].expression");
+    ExpectError(with(R"("filters": [ { "type": "clip_plane", "point": [0, 0, 0], "normal": [0, 0, 0] } ])"),
+                "render.filters[0].normal: must be non-zero");
+    ExpectError(with(R"("image_plane": { "shape": "sphere" })"),
+                "render.image_plane.shape: unknown value 'sphere'");
+    ExpectError(with(R"("image_plane": { "shape": "patch", "points": [] })"),
+                "render.image_plane: missing key 'columns'");
+    ExpectError(with(R"("rays": { "set": "random_points" })"), "render.rays: missing key 'count'");
+    ExpectError(with(R"("rays": { "set": "random_pixels", "fraction": 0 })"),
+                "render.rays.fraction: expected a number in");
+}
