@@ -58,7 +58,7 @@ void CheckClose(std::vector<float> got, const std::vector<double>& want,
     for (std::size_t i = 0; i < got.size(); ++i)
         if (ambiguous[i]) got[i] = float(want[i]), ++skipped;
     INFO(skipped << " ambiguous voxels");
-    CHECK(skipped < got.size() / 10 + 1);
+    CHECK(skipped <= got.size() / 10 + 1);  // a grid of one voxel may have that one ambiguous
     VOLART_CHECK_CLOSE(got, want, tol);
 }
 
