@@ -221,6 +221,19 @@ FilterShape FilterShapeOf(const Volume& volume, const TargetGrid& grid,
     return shape;
 }
 
+bool ReadsAnywhereInLanes16(const ControlVolume& control) {
+    const auto& c = control.impl();
+    switch (c.kind) {
+        case ControlVolume::Kind::kStored:
+            return GathersInLanes16(*c.volume);
+        case ControlVolume::Kind::kProcedure:
+            return true;
+        case ControlVolume::Kind::kExpression:
+            return false;
+    }
+    return false;
+}
+
 std::string LanesOption(const FilterShape& shape) {
     return " -DLANES=" + std::to_string(shape.lanes);
 }

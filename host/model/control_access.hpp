@@ -54,6 +54,10 @@ std::string ControlCode(const ControlVolume& control, const std::string& name, c
 // Whether the device function of `control` reads `buffer` (one of a stored control volume's
 // channels), so that a kernel must not write it.
 bool ReadsBuffer(const ControlVolume& control, const Buffer& buffer);
+// Whether `control` can be read at arbitrary points in 16 lanes (the ray caster's packets): stored
+// grids the 16-lane gathers reach and procedures, not expressions (whose 16-lane code takes v and
+// w from the row being filtered).
+bool ReadsAnywhereInLanes16(const ControlVolume& control);
 // Appends CONTROL_ARGS for `control`.
 void BindControl(Kernel& kernel, const ControlVolume& control);
 // For a filter whose control volume is optional: OpenCL C defining control `name` as 1 in its

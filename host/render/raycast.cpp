@@ -150,6 +150,7 @@ struct Plan {
     bool gradient_volume = false, writes_normal = false, deferred_cvg = false, opacity_normals = false;
     Hypertexture::Kind hypertexture = Hypertexture::Kind::kNone;
     const detail::FilterProgram* filters = nullptr;
+    bool packets = false;  // raycast_packets.cl, 16 rays a work-item
 };
 
 struct BuildOption {
@@ -162,6 +163,7 @@ const std::vector<BuildOption>& Options() {
     using K = Hypertexture::Kind;
     static const std::vector<BuildOption> kOptions = {
         {"BRICK", [](const Plan&) { return detail::kBrickSize; }},
+        {"LANES", [](const Plan& p) { return p.packets ? 16 : 1; }},
         {"MARCH_DVR", [](const Plan& p) { return p.mode == RenderMode::kDvr; }},
         {"MARCH_ISO", [](const Plan& p) { return p.mode == RenderMode::kIso; }},
         {"MARCH_MIP", [](const Plan& p) { return p.mode == RenderMode::kMip; }},
@@ -404,8 +406,8 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     ValidateSettings(camera, s);
     std::vector<cl_float4> plane_points;
     RenderParams p = MakeParams(camera, s, i2w, volume.geometry().size, voxel, &plane_points);
-    const detail::FilterProgram filters = detail::CompileFilters(
-        s.filters, MakeFilterContext(context, s, p, camera, voxel, tf));
+    detail::FilterContext filter_context = MakeFilterContext(context, s, p, camera, voxel, tf);
+    detail::FilterProgram filters = detail::CompileFilters(s.filters, filter_context);
     Validate(volume, tf, s, filters.classifies);
     if (tf) {
         p.lut_size = DeviceTransferFunction::kTableSize;
@@ -470,17 +472,23 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     const Buffer& gradients =
         plan.gradient_volume ? detail::GradientVolume(volume, s.normal_channel) : minmax;
 
-    // Packets of 16 rays on CPU devices (raycast_packets.cl says why) for filter-free
-    // post-classified DVR and iso through the flat plane, where the corner indices of the gradient
-    // volume's floats fit their 32-bit gathers and x has two voxels (pairs along x are read as one
-    // element).
+    // Packets of 16 rays on CPU devices (raycast_packets.cl says why) for post-classified DVR
+    // (with filters that have a 16-lane form) and filter-free iso, over pixel ray sets, where the
+    // corner indices of the gradient volume's floats fit their 32-bit gathers and x has two voxels
+    // (pairs along x are read as one element). Their hooks are then generated at 16 lanes.
     const glm::ivec3 n = volume.geometry().size;
     const bool packets =
         s.ray_packets && context.device().type == "cpu" &&
-        ((s.mode == RenderMode::kDvr && !pre && tf) || s.mode == RenderMode::kIso) && !hyper &&
-        s.filters.empty() && s.image_plane.shape == ImagePlane::Shape::kFlat &&
-        s.rays.kind == RaySet::Kind::kPixels && (plan.gradient_volume || !NeedsGradients(s)) &&
-        n.x >= 2 && 4.0 * double(n.x) * double(n.y) * double(n.z) < 2147483647.0;
+        ((s.mode == RenderMode::kDvr && !pre && tf && filters.lanes16 && !filters.no_skip) ||
+         (s.mode == RenderMode::kIso && s.filters.empty())) &&
+        !hyper && s.rays.kind != RaySet::Kind::kRandomPoints &&
+        (plan.gradient_volume || !wants_gradients) && n.x >= 2 &&
+        4.0 * double(n.x) * double(n.y) * double(n.z) < 2147483647.0;
+    plan.packets = packets;
+    if (packets && !s.filters.empty()) {
+        filter_context.lanes = 16;
+        filters = detail::CompileFilters(s.filters, filter_context);
+    }
 
     const Buffer& geo = volume.channel("geo");
     const Buffer& opacity = pre ? volume.channel("opacity") : geo;

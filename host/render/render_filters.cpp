@@ -69,6 +69,7 @@ class Packer {
                 "a render reads at most " + std::to_string(FilterProgram::kControlSlots) +
                     " control volumes");
         program_.controls.push_back(&c);
+        program_.lanes16 = program_.lanes16 && ReadsAnywhereInLanes16(c);
         return "rc" + std::to_string(slot);
     }
 
@@ -94,8 +95,9 @@ void NonNegative(const Packer& p, float v, const char* what) {
     p.Require(std::isfinite(v) && v >= 0.0f, std::string(what) + " must be finite and >= 0");
 }
 
-// One entry per filter kind: kName, kFamily, kGradient, and Pack, which checks the filter, puts
-// its parameters and returns the statement the hook runs (`s`, `ray`, `n` in scope).
+// One entry per filter kind: kName, kFamily, kGradient, kLanes16 (its device function has a
+// 16-lane form: the packets can run it), and Pack, which checks the filter, puts its parameters
+// and returns the statement the hook runs (`s`, `dir`, `n` in scope).
 template <class T>
 struct Traits;
 
@@ -104,6 +106,7 @@ struct Traits<DepthCue> {
     static constexpr const char* kName = "depth_cue";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = false;
+    static constexpr bool kLanes16 = true;
     static std::string Pack(const DepthCue& f, Packer& p) {
         NonNegative(p, f.amount, "amount");
         p.Require(f.amount <= 1.0f && f.desaturation >= 0.0f && f.desaturation <= 1.0f,
@@ -113,7 +116,7 @@ struct Traits<DepthCue> {
         p.Require(Finite(color), "color is not finite");
         p.PutDepth(f.near, f.far, f.amount, f.exponent);
         p.Put(color, f.desaturation);
-        return "sf_depth_cue(P, s, ray, " + p.Block() + ");";
+        return "sf_depth_cue(P, s, dir, " + p.Block() + ");";
     }
 };
 
@@ -122,6 +125,7 @@ struct Traits<BoundaryEnhance> {
     static constexpr const char* kName = "boundary";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = true;
+    static constexpr bool kLanes16 = true;
     static std::string Pack(const BoundaryEnhance& f, Packer& p) {
         NonNegative(p, f.constant, "constant");
         NonNegative(p, f.scale, "scale");
@@ -130,7 +134,7 @@ struct Traits<BoundaryEnhance> {
         const float scale = f.gradient_scale > 0.0f ? f.gradient_scale
                                                     : p.ctx().voxel / p.ctx().value_range;
         p.Put(f.constant, f.scale, f.exponent, scale);
-        return "sf_boundary(P, s, ray, " + p.Block() + ");";
+        return "sf_boundary(P, s, dir, " + p.Block() + ");";
     }
 };
 
@@ -139,12 +143,13 @@ struct Traits<SilhouetteEnhance> {
     static constexpr const char* kName = "silhouette";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = true;
+    static constexpr bool kLanes16 = true;
     static std::string Pack(const SilhouetteEnhance& f, Packer& p) {
         NonNegative(p, f.constant, "constant");
         NonNegative(p, f.scale, "scale");
         NonNegative(p, f.exponent, "exponent");
         p.Put(f.constant, f.scale, f.exponent);
-        return "sf_silhouette(P, s, ray, " + p.Block() + ");";
+        return "sf_silhouette(P, s, dir, " + p.Block() + ");";
     }
 };
 
@@ -153,6 +158,7 @@ struct Traits<OrientedFade> {
     static constexpr const char* kName = "oriented_fade";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = true;
+    static constexpr bool kLanes16 = true;
     static std::string Pack(const OrientedFade& f, Packer& p) {
         p.Require(f.amount >= 0.0f && f.amount <= 1.0f, "amount must be in [0, 1]");
         NonNegative(p, f.exponent, "exponent");
@@ -164,7 +170,7 @@ struct Traits<OrientedFade> {
         }
         p.Put(d, f.amount);
         p.Put(f.exponent, f.direction ? 0.0f : 1.0f);
-        return "sf_oriented_fade(P, s, ray, " + p.Block() + ");";
+        return "sf_oriented_fade(P, s, dir, " + p.Block() + ");";
     }
 };
 
@@ -173,13 +179,14 @@ struct Traits<DistanceColor> {
     static constexpr const char* kName = "distance_color";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = false;
+    static constexpr bool kLanes16 = true;
     static std::string Pack(const DistanceColor& f, Packer& p) {
         p.Require(f.scale >= 0.0f && f.scale <= 1.0f, "scale must be in [0, 1]");
         NonNegative(p, f.exponent, "exponent");
         p.Require(Finite(f.color), "color is not finite");
         p.PutDepth(f.near, f.far, f.scale, f.exponent);
         p.Put(f.color, 0.0f);
-        return "sf_distance_color(P, s, ray, " + p.Block() + ");";
+        return "sf_distance_color(P, s, dir, " + p.Block() + ");";
     }
 };
 
@@ -188,13 +195,14 @@ struct Traits<ToneShading> {
     static constexpr const char* kName = "tone";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = true;
+    static constexpr bool kLanes16 = true;
     static std::string Pack(const ToneShading& f, Packer& p) {
         p.Require(Finite(f.warm) && Finite(f.cool), "warm and cool must be finite");
         NonNegative(p, f.alpha, "alpha");
         NonNegative(p, f.beta, "beta");
         p.Put(f.warm, f.beta);
         p.Put(f.cool, f.alpha);
-        return "sf_tone(P, s, ray, " + p.Block() + ");";
+        return "sf_tone(P, s, dir, " + p.Block() + ");";
     }
 };
 
@@ -212,6 +220,7 @@ struct Traits<ControlScale> {
     static constexpr const char* kName = "control";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = false;
+    static constexpr bool kLanes16 = true;
     static std::string Pack(const ControlScale& f, Packer& p) {
         const std::string slot = f.target == ScaleTarget::kOpacity ? p.Control(f.control, {1})
                                                                    : p.Control(f.control, {1, 3});
@@ -225,6 +234,7 @@ struct Traits<ExpressionScale> {
     static constexpr const char* kName = "expression";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = true;  // for `gradient`, ndotl and ndotv
+    static constexpr bool kLanes16 = false;
     static std::string Pack(const ExpressionScale& f, Packer& p) {
         const int n = int(f.expressions.size());
         p.Require(n == 1 || (n == 3 && f.target == ScaleTarget::kColor),
@@ -246,7 +256,7 @@ struct Traits<ExpressionScale> {
         for (std::size_t i = 0; i < own; ++i) p.Put(p.Finite(f.parameters[i], "a parameter"));
         // The expression functions, and a call with the sample's variables then the parameters.
         std::string code = "{\n        float vars[" + std::to_string(names.size()) + "];\n" +
-                           "        sample_variables(P, s, ray, vars);\n";
+                           "        sample_variables(P, s, dir, vars);\n";
         for (std::size_t i = 0; i < own; ++i) {
             code += "        vars[" + std::to_string(vars.size() + i) + "] = (" + p.Block() +
                     ")[" + std::to_string(1 + i) + "].x;\n";
@@ -306,6 +316,7 @@ struct Traits<TransferFunction2D> {
     static constexpr const char* kName = "tf2d";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = true;
+    static constexpr bool kLanes16 = false;
     static std::string Pack(const TransferFunction2D& f, Packer& p) {
         p.Require(!f.widgets.empty(), "needs at least one widget");
         p.Require(std::isfinite(f.value_min) && std::isfinite(f.value_max) &&
@@ -333,7 +344,7 @@ struct Traits<TransferFunction2D> {
               float(f.value_bins));
         p.Put(float(f.gradient_bins));
         for (const cl_float4& e : Rasterise(f)) p.Put(e.s[0], e.s[1], e.s[2], e.s[3]);
-        return "sf_tf2d(P, s, ray, " + p.Block() + ");";
+        return "sf_tf2d(P, s, dir, " + p.Block() + ");";
     }
 };
 
@@ -347,6 +358,7 @@ struct Traits<ClipPlane> {
     static constexpr const char* kName = "clip_plane";
     static constexpr Family kFamily = Family::kCutaway;
     static constexpr bool kGradient = false;
+    static constexpr bool kLanes16 = true;
     static std::string Pack(const ClipPlane& f, Packer& p) {
         p.Require(Finite(f.point), "point is not finite");
         p.Require(Finite(f.normal) && glm::length(f.normal) > 1e-12f,
@@ -354,7 +366,7 @@ struct Traits<ClipPlane> {
         const glm::vec3 n = glm::normalize(f.normal);
         p.Put(n, glm::dot(n, f.point));
         p.Put(Thickness(p, f.thickness));
-        return "cf_plane(P, s, ray, " + p.Block() + ");";
+        return "cf_plane(P, s, dir, " + p.Block() + ");";
     }
 };
 
@@ -363,12 +375,13 @@ struct Traits<CropBox> {
     static constexpr const char* kName = "crop_box";
     static constexpr Family kFamily = Family::kCutaway;
     static constexpr bool kGradient = false;
+    static constexpr bool kLanes16 = true;
     static std::string Pack(const CropBox& f, Packer& p) {
         p.Require(Finite(f.min) && Finite(f.max) && glm::all(glm::lessThan(f.min, f.max)),
                   "min must be below max on every axis");
         p.Put(f.min, Thickness(p, f.thickness));
         p.Put(f.max, 0.0f);
-        return "cf_box(P, s, ray, " + p.Block() + ");";
+        return "cf_box(P, s, dir, " + p.Block() + ");";
     }
 };
 
@@ -377,6 +390,7 @@ struct Traits<Displace> {
     static constexpr const char* kName = "displace";
     static constexpr Family kFamily = Family::kGeometry;
     static constexpr bool kGradient = false;
+    static constexpr bool kLanes16 = false;
     static std::string Pack(const Displace& f, Packer& p) {
         const std::string slot = p.Control(f.control, {3});
         p.Put(p.Finite(f.amount, "amount"));
@@ -389,11 +403,11 @@ struct Traits<NormalDistort> {
     static constexpr const char* kName = "normal_distort";
     static constexpr Family kFamily = Family::kNormal;
     static constexpr bool kGradient = false;
+    static constexpr bool kLanes16 = true;
     static std::string Pack(const NormalDistort& f, Packer& p) {
         const std::string slot = p.Control(f.control, {3});
         p.Put(p.Finite(f.amount, "amount"));
-        return "n = filter_normalize(nf_distort(n, " + p.Block() + ", RENDER_CONTROL(" + slot +
-               ", s)));";
+        return "n = nf_distort(n, " + p.Block() + ", RENDER_CONTROL(" + slot + ", s));";
     }
 };
 
@@ -402,13 +416,14 @@ struct Traits<Bump> {
     static constexpr const char* kName = "bump";
     static constexpr Family kFamily = Family::kNormal;
     static constexpr bool kGradient = false;
+    static constexpr bool kLanes16 = true;
     static std::string Pack(const Bump& f, Packer& p) {
         const std::string slot = p.Control(f.control, {1});
         NonNegative(p, f.step, "step");
         const float step = f.step > 0.0f ? f.step : p.ctx().voxel;
         p.Put(p.Finite(f.amount, "amount"), step);
-        return "n = filter_normalize(nf_bump(n, " + p.Block() + ", RENDER_CONTROL_GRADIENT(" +
-               slot + ", s, " + std::to_string(step) + "f)));";
+        return "n = nf_bump(n, " + p.Block() + ", RENDER_CONTROL_GRADIENT(" + slot + ", s, " +
+               std::to_string(step) + "f));";
     }
 };
 
@@ -425,6 +440,7 @@ FilterProgram CompileFilters(const std::vector<RenderFilter>& filters, const Fil
                 packer.set_name(T::kName);
                 bodies[int(T::kFamily)] += "    " + T::Pack(f, packer) + "\n";
                 program.gradient = program.gradient || T::kGradient;
+                program.lanes16 = program.lanes16 && T::kLanes16;
                 switch (T::kFamily) {
                     case Family::kGeometry:
                         program.geometry = program.no_skip = true;
@@ -449,17 +465,19 @@ FilterProgram CompileFilters(const std::vector<RenderFilter>& filters, const Fil
     for (int k = 0; k < FilterProgram::kControlSlots; ++k) {
         const std::string name = "rc" + std::to_string(k);
         code += k < int(program.controls.size())
-                    ? ControlCode(*program.controls[std::size_t(k)], name, nullptr, FilterShape{})
+                    ? ControlCode(*program.controls[std::size_t(k)], name, nullptr,
+                                  FilterShape{ctx.lanes, false})
                     : UnitControlCode(name);
     }
     code += program.functions;
-    code += "void geometry_filters(Sample* s, const Ray* ray, FILTER_PARAMS) {\n" + bodies[0] +
-            "}\n";
-    code += "void cutaway_filters(Sample* s, const Ray* ray, FILTER_PARAMS) {\n" + bodies[1] +
-            "}\n";
-    code += "void sample_filters(Sample* s, const Ray* ray, FILTER_PARAMS) {\n" + bodies[2] + "}\n";
-    code += "float3 normal_filters(const Sample* s, const Ray* ray, float3 n, FILTER_PARAMS) {\n" +
-            bodies[3] + "    return n;\n}\n";
+    code += "VOLART_INLINE void geometry_filters(Sample* s, VPoint dir, FILTER_PARAMS) {\n" +
+            bodies[0] + "}\n";
+    code += "VOLART_INLINE void cutaway_filters(Sample* s, VPoint dir, FILTER_PARAMS) {\n" +
+            bodies[1] + "}\n";
+    code += "VOLART_INLINE void sample_filters(Sample* s, VPoint dir, FILTER_PARAMS) {\n" +
+            bodies[2] + "}\n";
+    code += "VOLART_INLINE VPoint normal_filters(const Sample* s, VPoint dir, VPoint n, "
+            "FILTER_PARAMS) {\n" + bodies[3] + "    return n;\n}\n";
     if (program.block.empty()) program.block.push_back(cl_float4{});  // no empty buffers
     return program;
 }

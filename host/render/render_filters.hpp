@@ -19,6 +19,7 @@ struct FilterContext {
     float step = 1.0f;         // the march's world step
     float voxel = 1.0f;        // the grid's smallest world spacing
     float value_range = 1.0f;  // the transfer function's value range (1 without one)
+    int lanes = 1;             // the program's lanes: 1, or 16 (the packets)
 };
 
 // The generated code, the filter block and the control-volume slots of a render.
@@ -33,6 +34,7 @@ struct FilterProgram {
     bool no_skip = false;     // empty-space skipping does not hold (samples move, or a 2D
                               // transfer function makes opacity where the 1-D one has none)
     bool classifies = false;  // a TransferFunction2D gives colour and opacity
+    bool lanes16 = true;      // every filter has a 16-lane form (the packets can run them)
 };
 
 // Checks every filter (InvalidArgument "render settings: filters[i] (name): ..."), packs its

@@ -8,11 +8,16 @@
 // about 230 cycles a sample; the packets take about 70. Each lane does exactly what the one-ray
 // march does for its ray (the same lattice, leaps, samples, compositing and early termination, or
 // the same crossing, bisection and shading), so the images agree to rounding; Render picks it on
-// CPU devices for renders with the pixel ray set, the flat image plane and no filters. Its
+// CPU devices for renders with the pixel ray set and filters that have a 16-lane form. Its
 // arguments are raycast's, so one binding serves both.
 #define PACKET 1
 #include "common/packet.clh"
 #include "render/march.clh"
+
+// The filter hooks take the parameters in __constant memory (the kernel's params_out), not the
+// march's private copy.
+#define PACKET_FILTERS (CUTAWAY_FILTERS || SAMPLE_FILTERS || NORMAL_FILTERS)
+#define HOOK_PASS params_out, filter_block, RENDER_CONTROL_PASS
 #if defined(__clang__) && __has_builtin(__builtin_elementwise_ceil)
 #define PK_CEIL(v) __builtin_elementwise_ceil(v)
 #else
@@ -37,31 +42,6 @@ VOLART_INLINE Pk3 pk_affine(float4 r0, float4 r1, float4 r2, Pk3 x, float w) {
 
 VOLART_INLINE Pk3 pk_select(Pk3 a, Pk3 b, int16 m) {
     return pk3(select(a.x, b.x, m), select(a.y, b.y, m), select(a.z, b.z, m));
-}
-
-// x^w for x in [2^-100, 1] and w >= 1 (pk_power's other case) inline: PoCL's native_log2 on
-// float16 is a call to its full log2 (6 % of the packet kernel's time). log2 by the atanh series on
-// the mantissa in [sqrt(1/2), sqrt(2)), exp2 by its Taylor polynomial of degree 7 on the fraction:
-// both within about 2e-7 absolute, so x^w within about 2e-7 * w relative (float rounding aside).
-VOLART_INLINE float16 pk_pow(float16 x, float w) {
-    const int16 bits = as_int16(x);
-    float16 m = as_float16((bits & 0x7fffff) | 0x3f800000);
-    const int16 big = m > 1.41421356f;
-    m = select(m, m * 0.5f, big);
-    const float16 e = convert_float16((bits >> 23) - 127 - big);
-    const float16 s = (m - 1.0f) / (m + 1.0f), s2 = s * s;
-    const float16 log2_x =
-        e + s * (2.88539008f + s2 * (0.961796694f + s2 * (0.577078016f + s2 * 0.412198583f)));
-    const float16 y = fmax(w * log2_x, -126.0f);
-    const float16 n = VOLART_FLOOR16(y), f = y - n;
-    const float16 p =
-        1.0f +
-        f * (0.693147181f +
-             f * (0.240226507f +
-                  f * (0.0555041087f +
-                       f * (0.00961812911f +
-                            f * (0.00133335581f + f * (0.000154035304f + f * 1.52527338e-5f))))));
-    return as_float16(as_int16(p) + (__builtin_convertvector(n, int16) << 23));
 }
 
 // x^w for the specular power, 0 below `cut` (where x^w < 2^-100; see the kernel's spec_cut):
@@ -180,27 +160,48 @@ typedef struct {
     float16 t_near, t_far, t_start;
 } PkRays;
 
-VOLART_INLINE PkRays pk_rays(const RenderParams* P) {
+VOLART_INLINE PkRays pk_rays(const RenderParams* P, __constant const RenderParams* P_constant,
+                             __constant const float4* plane) {
     PkRays R;
     const int16 lane = (int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     const int16 px = (int)get_global_id(0) * 4 + (lane & 3);
     const int16 py = (int)get_global_id(1) * 4 + (lane >> 2);
-    R.valid = px < P->width & py < P->height;
-    const float16 u = (convert_float16(px) + 0.5f) / (float)P->width * 2.0f - 1.0f;
-    const float16 v = 1.0f - (convert_float16(py) + 0.5f) / (float)P->height * 2.0f;
-    const float4 fw = P->forward, rt = P->right * P->half_extent.x, up = P->up * P->half_extent.y;
-#if PERSPECTIVE
-    R.origin = pk3((float16)P->eye.x, (float16)P->eye.y, (float16)P->eye.z);
-    R.dir = pk_normalize(
-        pk3(fw.x + u * rt.x + v * up.x, fw.y + u * rt.y + v * up.y, fw.z + u * rt.z + v * up.z));
-#else
-    R.origin = pk3(P->eye.x + u * rt.x + v * up.x, P->eye.y + u * rt.y + v * up.y,
-                   P->eye.z + u * rt.z + v * up.z);
-    R.dir = pk3((float16)fw.x, (float16)fw.y, (float16)fw.z);
-#endif
+    // Each lane's ray from the one-ray stages (render/ray.clh): the ray set and the image plane,
+    // flat or curved; a lane whose pixel fires no ray is not valid.
+    float o[3][16], d[3][16], oi[3][16], di[3][16];
+    int valid[16];
+    for (int l = 0; l < 16; ++l) {
+        const int x = (int)get_global_id(0) * 4 + (l & 3), y = (int)get_global_id(1) * 4 + (l >> 2);
+        float2 image;
+        const uint id = (uint)y * (uint)P->width + (uint)x;
+        Ray ray;
+        ray.valid = x < P->width && y < P->height && ray_image_point(P_constant, id, &image);
+        if (ray.valid) ray = generate_ray(P_constant, plane, image, id);
+        valid[l] = ray.valid ? -1 : 0;
+        o[0][l] = ray.valid ? ray.origin.x : 0.0f;
+        o[1][l] = ray.valid ? ray.origin.y : 0.0f;
+        o[2][l] = ray.valid ? ray.origin.z : 0.0f;
+        d[0][l] = ray.valid ? ray.dir.x : P->forward.x;
+        d[1][l] = ray.valid ? ray.dir.y : P->forward.y;
+        d[2][l] = ray.valid ? ray.dir.z : P->forward.z;
+        if (!ray.valid) {
+            ray.o_i = affine_point(P->w2i[0], P->w2i[1], P->w2i[2], (float3)(0.0f));
+            ray.d_i = affine_vector(P->w2i[0], P->w2i[1], P->w2i[2], P->forward.xyz);
+        }
+        oi[0][l] = ray.o_i.x;
+        oi[1][l] = ray.o_i.y;
+        oi[2][l] = ray.o_i.z;
+        di[0][l] = ray.d_i.x;
+        di[1][l] = ray.d_i.y;
+        di[2][l] = ray.d_i.z;
+    }
+    R.valid = vload16(0, valid);
+    R.origin = pk3(vload16(0, o[0]), vload16(0, o[1]), vload16(0, o[2]));
+    R.dir = pk3(vload16(0, d[0]), vload16(0, d[1]), vload16(0, d[2]));
     R.view = pk3(-R.dir.x, -R.dir.y, -R.dir.z);
-    R.o_i = pk_affine(P->w2i[0], P->w2i[1], P->w2i[2], R.origin, 1.0f);
-    R.d_i = pk_affine(P->w2i[0], P->w2i[1], P->w2i[2], R.dir, 0.0f);
+    // the one-ray kernel's index-space rays, bit for bit
+    R.o_i = pk3(vload16(0, oi[0]), vload16(0, oi[1]), vload16(0, oi[2]));
+    R.d_i = pk3(vload16(0, di[0]), vload16(0, di[1]), vload16(0, di[2]));
     // intersect_box with the grid's box
     const Pk3 o_i = R.o_i, d_i = R.d_i;
     const Pk3 safe_d = pk3(select(d_i.x, (float16)1e-30f, fabs(d_i.x) < 1e-30f),
@@ -233,20 +234,27 @@ VOLART_INLINE void pk_lights(const RenderParams* P, const PkRays* R, PkLights* L
 #endif
 }
 
-// facing_normal from the gradient volume at the samples `cell` (at ray parameter ts), in the lanes
-// `need` (0 elsewhere and where flat); with SHADING, shade_blinn_phong of the colour r, g, b and
-// its intensity where the normal is not zero.
-VOLART_INLINE Pk3 pk_shade(const RenderParams* P, __global const float4* gradients,
-                           const PkCell* cell, int16 need, const PkRays* R, const PkLights* L,
-                           float16 ts, float16* r, float16* g, float16* bl, float16* intensity) {
-    const Pk3 gi = pk_gradient(gradients, cell);
-    const Pk3 gw =
-        pk_affine(P->grad_to_world[0], P->grad_to_world[1], P->grad_to_world[2], gi, 0.0f);
+// The world-space gradient from the gradient volume at the samples `cell`.
+VOLART_INLINE Pk3 pk_world_gradient(const RenderParams* P, __global const float4* gradients,
+                                    const PkCell* cell) {
+    return pk_affine(P->grad_to_world[0], P->grad_to_world[1], P->grad_to_world[2],
+                     pk_gradient(gradients, cell), 0.0f);
+}
+
+// The unit normal along world-space gradients gw facing the viewer, 0 where flat.
+VOLART_INLINE Pk3 pk_facing(Pk3 gw, const PkRays* R) {
     const float16 len = sqrt(pk_dot(gw, gw));
-    const int16 flat = ~(len > 1e-20f) | ~need;
     Pk3 nn = pk_scale(gw, 1.0f / len);
     nn = pk_select(nn, pk3(-nn.x, -nn.y, -nn.z), pk_dot(nn, R->dir) > 0.0f);
-    const Pk3 n = pk_select(nn, pk3(0.0f, 0.0f, 0.0f), flat);
+    return pk_select(nn, pk3(0.0f, 0.0f, 0.0f), ~(len > 1e-20f));
+}
+
+// With SHADING, shade_blinn_phong of the colour r, g, b and its intensity in the lanes `need`
+// where the normal n is not zero.
+VOLART_INLINE void pk_light(const RenderParams* P, Pk3 n, int16 need, const PkRays* R,
+                            const PkLights* L, float16 ts, float16* r, float16* g, float16* bl,
+                            float16* intensity) {
+    const int16 flat = ~need | ~(pk_dot(n, n) > 0.0f);
 #if SHADING
     const Pk3 view = R->view;
     const float4 m = P->material;
@@ -286,6 +294,16 @@ VOLART_INLINE Pk3 pk_shade(const RenderParams* P, __global const float4* gradien
     *bl = select(*bl, *bl * db + sb, shaded);
     *intensity = select(*intensity, lit, shaded);
 #endif
+}
+
+// The normal from the gradient volume at the samples `cell` in the lanes `need` (0 elsewhere),
+// lit by pk_light.
+VOLART_INLINE Pk3 pk_shade(const RenderParams* P, __global const float4* gradients,
+                           const PkCell* cell, int16 need, const PkRays* R, const PkLights* L,
+                           float16 ts, float16* r, float16* g, float16* bl, float16* intensity) {
+    const Pk3 n = pk_select(pk_facing(pk_world_gradient(P, gradients, cell), R),
+                            pk3(0.0f, 0.0f, 0.0f), ~need);
+    pk_light(P, n, need, R, L, ts, r, g, bl, intensity);
     return n;
 }
 
@@ -328,8 +346,8 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
     __constant const RenderParams* const params_out = P;
     {
     const RenderParams* P = &params;
-    const PkRays R = pk_rays(P);
-    if (!pk_any(R.valid)) return;
+    // Lanes without a ray (outside the image, or not fired) are written empty like the others.
+    const PkRays R = pk_rays(P, params_out, plane);
     const Pk3 o_i = R.o_i, d_i = R.d_i;
     const float16 t_near = R.t_near, t_far = R.t_far, t_start = R.t_start;
     const float dt = P->step;
@@ -386,21 +404,66 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
 #endif
         float16 f;
         int16 transparent;
-        const int16 e = pk_entry(P, pk_value(geo, &cell), &f, &transparent);
+        const float16 value = pk_value(geo, &cell);
+        const int16 e = pk_entry(P, value, &f, &transparent);
         float16 bl, cw;
         pk_table2(lut, e, f, 2, &bl, &cw);
         cw = select(cw, (float16)0.0f, transparent);
+#if PACKET_FILTERS
+        // The samples through the cutaways and sample filters (render/sample.clh), as take_sample
+        // passes one, then corrected for the step. The filters scale or remove opacity only (those
+        // that make it where the table has none have no 16-lane form), so packets whose samples
+        // are all transparent skip them, and their gradients.
+        Sample S;
+        if (pk_any(sample & (cw > 0.0f))) {
+            float16 r, g;
+            pk_table2(lut, e, f, 0, &r, &g);
+            S.t = ts;
+            S.x = pk_along(R.origin, ts, R.dir);
+            S.p = p;
+            S.uvw = pk3((p.x + 0.5f) / (float)P->size.x, (p.y + 0.5f) / (float)P->size.y,
+                        (p.z + 0.5f) / (float)P->size.z);
+            S.value = value;
+            S.gradient = SAMPLE_GRADIENT ? pk_world_gradient(P, gradients, &cell)
+                                         : pk3(0.0f, 0.0f, 0.0f);
+            S.r = select(r, (float16)0.0f, transparent);
+            S.g = select(g, (float16)0.0f, transparent);
+            S.b = select(bl, (float16)0.0f, transparent);
+            S.a = cw;
+            S.cut_normal = pk3(0.0f, 0.0f, 0.0f);
+            S.cut = 0;
+            S.id = 1.0f;
+#if CUTAWAY_FILTERS
+            cutaway_filters(&S, R.dir, HOOK_PASS);
+#endif
+#if SAMPLE_FILTERS
+            sample_filters(&S, R.dir, HOOK_PASS);
+#endif
+#if TABLE_CORRECTED
+            cw = S.a;
+#else
+            const float16 a = fmin(S.a, 1.0f);
+            cw = select((float16)0.0f,
+                        1.0f - vpow(fmax(1.0f - a, 1e-30f), P->opacity_exponent), a > 0.0f);
+#endif
+        }
+#endif
         const int16 contributes = sample & (cw > 0.0f);
         int16 opaque = 0;
         if (pk_any(contributes)) {
             const float16 a = select((float16)0.0f, 1.0f - (1.0f - cw), contributes);
             const int16 crossing =
                 contributes & isinf(depth) & (acc_a + (1.0f - acc_a) * a >= P->depth_threshold);
+#if PACKET_FILTERS
+            float16 r = S.r, g = S.g;
+            bl = S.b;
+#else
             float16 r, g;
             pk_table2(lut, e, f, 0, &r, &g);
             r = select(r, (float16)0.0f, transparent);
             g = select(g, (float16)0.0f, transparent);
             bl = select(bl, (float16)0.0f, transparent);
+#endif
             Pk3 n = pk3(0.0f, 0.0f, 0.0f);
             float16 intensity = 1.0f;
 #if SHADING
@@ -411,8 +474,29 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
             const int16 need_normal = 0;
 #endif
 #if SHADING || WRITES_NORMAL
-            if (pk_any(need_normal))
+            if (pk_any(need_normal)) {
+#if PACKET_FILTERS
+                // sample_normal's order: a cut face's normal, else the gradient's; then the normal
+                // filters.
+#if SAMPLE_GRADIENT
+                n = pk_facing(S.gradient, &R);  // the filters' gradient, read once
+#else
+                n = pk_facing(pk_world_gradient(P, gradients, &cell), &R);
+#endif
+#if CUTAWAY_FILTERS
+                n = pk_select(n, pk_facing(S.cut_normal, &R),
+                              pk_dot(S.cut_normal, S.cut_normal) > 0.0f);
+#endif
+#if NORMAL_FILTERS
+                n = pk_select(n, pk_facing(normal_filters(&S, R.dir, n, HOOK_PASS), &R),
+                              pk_dot(n, n) > 0.0f);
+#endif
+                n = pk_select(n, pk3(0.0f, 0.0f, 0.0f), ~need_normal);
+                pk_light(P, n, need_normal, &R, &L, ts, &r, &g, &bl, &intensity);
+#else
                 n = pk_shade(P, gradients, &cell, need_normal, &R, &L, ts, &r, &g, &bl, &intensity);
+#endif
+            }
 #endif
             depth = select(depth, t, crossing);
             normal = pk_select(normal, n, crossing);

@@ -4,6 +4,7 @@
 // errors.
 #include <map>
 
+#include "tests/reference/control_ref.hpp"
 #include "tests/render/raycast_fixtures.hpp"
 #include "volart/error.hpp"
 
@@ -13,10 +14,12 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-// Expression control volumes, remembered so the reference can evaluate them on the host.
+// Expression and procedure control volumes, remembered so the reference can evaluate them on
+// the host (expressions run in the one-ray kernel, procedures in the packets too).
 struct Controls {
     Context& ctx;
     std::map<const void*, std::vector<Expression>> expressions;
+    std::map<const void*, std::vector<Procedure>> procedures;
 
     ControlVolume Make(const std::vector<std::string>& texts) {
         std::vector<Expression> e = Expression::ParseList(texts);
@@ -24,15 +27,34 @@ struct Controls {
         expressions[&c.impl()] = e;
         return c;
     }
+    ControlVolume Make(const std::vector<Procedure>& list) {
+        ControlVolume c = ControlVolume::Procedures(ctx, list);
+        procedures[&c.impl()] = list;
+        return c;
+    }
     ref::ControlEval Eval() const {
         return [this](const ControlVolume& c, glm::dvec3 x, glm::dvec3 uvw) {
             glm::dvec4 v(0.0);
+            if (auto it = procedures.find(&c.impl()); it != procedures.end()) {
+                bool ambiguous = false;
+                for (std::size_t k = 0; k < it->second.size(); ++k)
+                    v[int(k)] = ref::ProcedureAt(it->second[k], x, &ambiguous);
+                return v;
+            }
             const auto& e = expressions.at(&c.impl());
             for (std::size_t k = 0; k < e.size(); ++k) v[int(k)] = e[k].Evaluate(x, uvw);
             return v;
         };
     }
 };
+
+Procedure Rings(float period) {
+    Procedure p;
+    p.kind = Procedure::Kind::kRings;
+    p.axis = {0.3f, 1.0f, 0.2f};
+    p.period = period;
+    return p;
+}
 
 struct Fixture {
     Context& ctx = test::TestContext();
@@ -109,6 +131,14 @@ TEST_CASE("sample cutaway geometry and normal filters match the CPU ray marcher"
          {NormalDistort{f.controls.Make({"0.4 * sin(z)", "0.4 * cos(x)", "0"}), 1.0f}}},
         {"bump mapping",
          {Bump{f.controls.Make({"sin(x * 1.3) * sin(y * 1.1) * 0.8"}), 1.5f, 0.25f}}},
+        // Procedure controls have a 16-lane form: these run in the packets on CPU devices.
+        {"packets: procedure controls and normal filters",
+         {ControlScale{f.controls.Make({Rings(6.0f)}), ScaleTarget::kOpacity, 0.7f},
+          NormalDistort{f.controls.Make({Rings(3.0f), Rings(5.0f), Rings(4.0f)}), 0.6f},
+          Bump{f.controls.Make({Rings(2.5f)}), 0.8f, 0.25f}}},
+        {"packets: cutaways with the illustration set",
+         {ClipPlane{c, {0.4f, -0.3f, 0.8f}, 0.0f}, SilhouetteEnhance{0.3f, 1.0f, 2.0f},
+          DepthCue{0, 0, 0.7f, 0.6f, 1.5f, glm::vec3(0.9f, 0.9f, 1.0f)}}},
     };
     for (const auto& [name, filters] : cases) {
         RenderSettings s = SmallSettings();
@@ -117,6 +147,29 @@ TEST_CASE("sample cutaway geometry and normal filters match the CPU ray marcher"
         const Camera cam = f.View();
         INFO(name);
         CompareImages(Render(f.v, &f.table, cam, s), ref::RayMarch(f.in, cam, s), 3e-3);
+    }
+}
+
+TEST_CASE("ray packets run the 16-lane filters as the one-ray kernel does", "[kernel]") {
+    VOLART_SEEDED_RNG(seed_rng);
+    Fixture f(seed_rng());
+    const glm::vec3 c = f.v.WorldBounds().Center();
+    RenderSettings s = SmallSettings();
+    s.filters = {DepthCue{}, BoundaryEnhance{0.2f, 2.0f, 0.5f, 0.0f}, SilhouetteEnhance{},
+                 OrientedFade{}, DistanceColor{}, ToneShading{},
+                 CropBox{c - glm::vec3(6.0f, 8.0f, 3.0f), c + glm::vec3(4.0f, 5.0f, 9.0f)},
+                 Bump{f.controls.Make({Rings(2.5f)}), 0.8f, 0.25f}};
+    s.rays.kind = RaySet::Kind::kRandomPixels;  // the packets take every pixel ray set
+    s.image_plane = {ImagePlane::Shape::kCurve, ImagePlane::Rays::kFromEye, false, 0,
+                     {{-0.3f, 1.2f, 0}, {0.0f, 0.8f, 0}, {0.3f, 1.2f, 0}}};
+    const Camera cam = f.View();
+    const ImageBuffers packets = Render(f.v, &f.table, cam, s);
+    s.ray_packets = false;
+    const ImageBuffers one = Render(f.v, &f.table, cam, s);
+    for (BufferKind k : {BufferKind::kColor, BufferKind::kShade}) {
+        INFO(BufferName(k));
+        CHECK(test::CompareArrays(packets.Download(k), one.Download(k), test::Tolerance{1e-4}).bad <=
+              packets.Download(k).size() / 200);
     }
 }
 
