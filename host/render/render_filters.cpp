@@ -422,8 +422,9 @@ struct Traits<Bump> {
         NonNegative(p, f.step, "step");
         const float step = f.step > 0.0f ? f.step : p.ctx().voxel;
         p.Put(p.Finite(f.amount, "amount"), step);
-        return "n = nf_bump(n, " + p.Block() + ", RENDER_CONTROL_GRADIENT(" + slot + ", s, " +
-               std::to_string(step) + "f));";
+        // the step read from the block, so that a new step reuses the program
+        return "n = nf_bump(n, " + p.Block() + ", RENDER_CONTROL_GRADIENT(" + slot + ", s, (" +
+               p.Block() + ")[0].y));";
     }
 };
 

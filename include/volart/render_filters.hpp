@@ -10,8 +10,8 @@
 //             DistanceColor, ToneShading), ControlScale, ExpressionScale, TransferFunction2D
 //   normal    the normal before shading and the normal buffer: NormalDistort, Bump
 // The rays themselves come from the ray set and the image plane (ImagePlane, f_ray, and RaySet in
-// render.hpp). docs/render-filters.md gives each filter's formula; tests/reference/
-// render_filters_ref.hpp is the reference the kernels are tested against.
+// render.hpp). Each filter's comment below gives its formula; docs/scene-format.md its scene keys;
+// tests/reference/render_filters_ref.hpp is the reference the kernels are tested against.
 #pragma once
 
 #include <optional>
@@ -89,7 +89,8 @@ struct ControlScale {
 // The same with expressions (1 component, or 3 for colour) that may read, besides x y z u v w and
 // their own parameters, the sample's variables: t (distance along the ray), value, gradient
 // (its magnitude, world units), vx vy vz (unit vector towards the eye), lx ly lz (towards the
-// first light), ndotl and ndotv. ParseRenderExpression parses with those names.
+// first light), ndotl and ndotv. ParseRenderExpression parses with those names. Values below 0 and
+// NaN (sqrt(-1)) count as 0. They run one ray a work-item (no 16-lane form).
 struct ExpressionScale {
     std::vector<Expression> expressions;
     std::vector<float> parameters;  // values of the expressions' own parameters, in order

@@ -353,4 +353,10 @@ TEST_CASE("bad filters and image planes and ray sets are rejected before any dev
     fails(s, "rays.count must be 1 to");
     CHECK_THROWS_WITH(ParseRenderExpression("t", {"ndotl"}),
                       Contains("'ndotl' is the name of a sample variable"));
+    // NaN from an expression counts as 0 (documented): everything turns transparent.
+    s.rays = {};
+    s.filters = {ExpressionScale{{ParseRenderExpression("sqrt(-1 - t)")}, {}, ScaleTarget::kOpacity,
+                                 1.0f}};
+    const auto color = Render(f.v, &f.table, cam, s).Download(BufferKind::kColor);
+    for (std::size_t i = 3; i < color.size(); i += 4) REQUIRE(color[i] == 0.0f);
 }
