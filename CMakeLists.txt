@@ -67,6 +67,7 @@ add_library(volart
     host/render/occupancy.cpp
     host/render/raycast.cpp
     host/render/render_filters.cpp
+    host/scene/model_parse.cpp
     host/scene/render_parse.cpp
     host/scene/scene.cpp
 )

@@ -142,4 +142,24 @@ class Node {
     const std::string* origin_;
 };
 
+// The entry of `kinds` (each with `name` and `keys`) that node n's "type" names, after checking n's
+// keys against it ("type" and the entry's keys); fails naming the known types as `what`s.
+template <class Kind>
+const Kind& TypedEntry(const Node& n, const std::vector<Kind>& kinds, const char* what) {
+    const std::string type = n.At("type").String();
+    const Kind* kind = nullptr;
+    std::string names;
+    for (const Kind& k : kinds) {
+        if (type == k.name) kind = &k;
+        names += (names.empty() ? "" : ", ") + std::string(k.name);
+    }
+    if (!kind)
+        n.At("type").Fail("unknown " + std::string(what) + " '" + type +
+                          "' (expected one of: " + names + ")");
+    std::vector<std::string> keys = {"type"};
+    keys.insert(keys.end(), kind->keys.begin(), kind->keys.end());
+    n.Object(keys);
+    return *kind;
+}
+
 }  // namespace volart::detail

@@ -183,19 +183,9 @@ const std::vector<Kind>& Kinds() {
 }  // namespace
 
 RenderFilterSpec ParseRenderFilter(const Node& n) {
-    const std::string type = n.At("type").String();
-    const Kind* kind = nullptr;
-    std::string names;
-    for (const Kind& k : Kinds()) {
-        if (type == k.name) kind = &k;
-        names += (names.empty() ? "" : ", ") + std::string(k.name);
-    }
-    if (!kind) n.At("type").Fail("unknown filter '" + type + "' (expected one of: " + names + ")");
-    std::vector<std::string> keys = kind->keys;
-    keys.push_back("type");
-    n.Object(keys);
+    const Kind* kind = &TypedEntry(n, Kinds(), "filter");
     RenderFilterSpec spec;
-    spec.kind = type;
+    spec.kind = kind->name;
     if (auto c = n.Get("control")) spec.controls.push_back(c->String());
     // Parse now (errors at load time, with key paths), make again when rendering: the node's
     // JSON is kept by value, so the spec outlives the document.

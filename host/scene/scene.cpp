@@ -1,5 +1,7 @@
-// Scene files: JSON parsing with key-path errors, the built-in default scene, and running a scene's
-// pipeline (sources -> objects -> filter chains -> render) on the device.
+// Scene files: the top level of parsing (sources, transfer functions, controls, objects, CVG
+// terms, render, camera, lights, output; the modelling filters are parsed in model_parse.cpp and
+// the render filters in render_parse.cpp, one table entry per kind), the built-in default scene,
+// and running a scene's pipeline (sources -> objects -> filter chains -> render) on the device.
 #include "volart/scene.hpp"
 
 #include <algorithm>
@@ -11,6 +13,7 @@
 #include <sstream>
 
 #include "host/scene/json_node.hpp"
+#include "host/scene/model_parse.hpp"
 #include "host/scene/render_parse.hpp"
 #include "volart/error.hpp"
 #include "volart/io.hpp"
@@ -222,14 +225,6 @@ int Arity(const ControlSpec& c) {
     return 0;
 }
 
-// 1 to 4 strings: a string alone or an array of them.
-std::vector<Node> OneToFour(const Node& n, const char* what) {
-    if (n.value().is_string()) return {n};
-    const auto list = n.Array();
-    if (list.empty() || list.size() > 4) n.Fail(std::string("expected 1 to 4 ") + what);
-    return list;
-}
-
 ControlSpec ParseControl(const Node& n) {
     ControlSpec c;
     const int kinds = int(n.Has("expression")) + int(n.Has("procedure")) +
@@ -270,10 +265,7 @@ ControlSpec ParseControl(const Node& n) {
         c.object = n.At("object").String();
         for (const Node& ch : OneToFour(n.At("channels"), "channel names"))
             c.channels.push_back(ch.String());
-        if (auto b = n.Get("boundary"))
-            c.boundary =
-                b->Choice<ControlVolume::Boundary>({{"clamp", ControlVolume::Boundary::kClamp},
-                                                    {"zero", ControlVolume::Boundary::kZero}});
+        if (auto b = n.Get("boundary")) c.boundary = detail::ParseBoundary(*b);
     }
     return c;
 }
@@ -293,127 +285,6 @@ CvgTermSpec ParseCvgTerm(const Node& n) {
                                    {"blend", CvgOp::kBlend}});
     t.operands = {ParseCvgTerm(items[1]), ParseCvgTerm(items[2])};
     return t;
-}
-
-// A stroke filter's settings (stroke.hpp); the library checks the values again, with its own
-// messages, when it runs.
-StrokeSettings ParseStroke(const Node& n) {
-    n.Object({"type",    "channel",           "output",     "shape",     "radius",
-              "length",  "orientation",       "direction",  "spacing",   "jitter",
-              "density", "density_control",   "attractors", "min_value", "max_value",
-              "value",   "value_from_source", "softness",   "blend",     "seed"});
-    using S = StrokeSettings;
-    S s;
-    if (auto v = n.Get("shape"))
-        s.shape = v->Choice<S::Shape>({{"sphere", S::Shape::kSphere},
-                                       {"ellipsoid", S::Shape::kEllipsoid},
-                                       {"capsule", S::Shape::kCapsule}});
-    if (auto v = n.Get("radius")) s.radius = v->Float(1e-6, 1e6);
-    if (auto v = n.Get("length")) s.length = v->Float(1e-6, 1e6);
-    if (auto v = n.Get("orientation"))
-        s.orientation = v->Choice<S::Orientation>({{"gradient", S::Orientation::kGradient},
-                                                   {"direction", S::Orientation::kDirection},
-                                                   {"random", S::Orientation::kRandom}});
-    if (auto v = n.Get("direction")) {
-        s.direction = v->Vec<3>();
-        if (glm::length(s.direction) == 0.0f) v->Fail("must be non-zero");
-    }
-    if (auto v = n.Get("spacing")) s.spacing = v->Float(1e-6, 1e6);
-    if (auto v = n.Get("jitter")) s.jitter = v->Float(0, 1);
-    if (auto v = n.Get("density")) s.density = v->Float(0, 1e6);
-    if (auto list = n.Get("attractors")) {
-        const auto items = list->Array();
-        if (items.size() > std::size_t(S::kMaxAttractors))
-            list->Fail("at most " + std::to_string(S::kMaxAttractors) + " attractors");
-        for (const Node& a : items) {
-            a.Object({"position", "strength", "radius"});
-            Attractor at;
-            at.position = a.At("position").Vec<3>();
-            if (auto v = a.Get("strength")) at.strength = v->Float();
-            if (auto v = a.Get("radius")) at.radius = v->Float(1e-6, 1e9);
-            s.attractors.push_back(at);
-        }
-    }
-    if (auto v = n.Get("min_value")) s.min_value = v->Float();
-    if (auto v = n.Get("max_value")) s.max_value = v->Float();
-    if (s.min_value > s.max_value) n.Fail("min_value is above max_value");
-    if (auto v = n.Get("value")) s.value = v->Float();
-    if (auto v = n.Get("value_from_source")) s.value_from_source = v->Bool();
-    if (auto v = n.Get("softness")) s.softness = v->Float(0, 1);
-    if (auto v = n.Get("blend"))
-        s.blend = v->Choice<S::Blend>(
-            {{"max", S::Blend::kMax}, {"add", S::Blend::kAdd}, {"replace", S::Blend::kReplace}});
-    if (auto v = n.Get("seed")) s.seed = std::uint32_t(v->Int(0, 4294967295L));
-    return s;
-}
-
-FilterSpec ParseFilter(const Node& n) {
-    using K = FilterSpec::Kind;
-    FilterSpec f;
-    f.kind = n.At("type").Choice<K>({{"lookup", K::kLookup},
-                                     {"distance", K::kDistance},
-                                     {"scale", K::kScale},
-                                     {"distort", K::kDistort},
-                                     {"materialise", K::kMaterialise},
-                                     {"stroke", K::kStroke}});
-    switch (f.kind) {
-        case K::kLookup:
-            n.Object({"type", "transfer_function", "source", "control", "into"});
-            f.transfer_function = n.At("transfer_function").String();
-            if (n.Has("source") && n.Has("control"))
-                n.Fail("give either 'source' (a channel) or 'control', not both");
-            if (auto c = n.Get("control")) f.control = c->String();
-            if (auto into = n.Get("into")) {
-                for (const auto& [channel, component] : into->Items()) {
-                    f.into.push_back({channel, component.Choice<LookupComponent>(
-                                                   {{"red", LookupComponent::kRed},
-                                                    {"green", LookupComponent::kGreen},
-                                                    {"blue", LookupComponent::kBlue},
-                                                    {"opacity", LookupComponent::kOpacity}})});
-                }
-                if (f.into.empty() || f.into.size() > 4) into->Fail("expected 1 to 4 channels");
-            }
-            break;
-        case K::kDistance:
-            n.Object({"type", "iso", "mode", "signed", "source", "output"});
-            f.distance.iso = n.At("iso").Float();
-            if (auto m = n.Get("mode"))
-                f.distance.mode = m->Choice<DistanceMode>(
-                    {{"surface", DistanceMode::kSurface}, {"voxel", DistanceMode::kVoxel}});
-            f.distance.signed_distance = true;  // hypertextures need the inside
-            if (auto v = n.Get("signed")) f.distance.signed_distance = v->Bool();
-            f.output = "distance";
-            break;
-        case K::kScale:
-            n.Object({"type", "channel", "control"});
-            f.control = n.At("control").String();
-            break;
-        case K::kDistort:
-            n.Object({"type", "channel", "control", "boundary", "output"});
-            f.control = n.At("control").String();
-            if (auto b = n.Get("boundary"))
-                f.boundary =
-                    b->Choice<ControlVolume::Boundary>({{"clamp", ControlVolume::Boundary::kClamp},
-                                                        {"zero", ControlVolume::Boundary::kZero}});
-            break;
-        case K::kMaterialise:
-            n.Object({"type", "control", "channels"});
-            f.control = n.At("control").String();
-            for (const Node& ch : OneToFour(n.At("channels"), "channel names"))
-                f.channels.push_back(ch.String());
-            break;
-        case K::kStroke:
-            f.stroke = ParseStroke(n);
-            if (auto c = n.Get("density_control")) f.control = c->String();
-            break;
-    }
-    if (auto s = n.Get("source")) f.source = s->String();
-    if (auto c = n.Get("channel")) f.channel = c->String();
-    if (auto v = n.Get("output")) {
-        f.output = v->String();
-        if (f.output.empty()) v->Fail("expected a channel name");
-    }
-    return f;
 }
 
 Hypertexture ParseHypertexture(const Node& n) {
@@ -568,25 +439,6 @@ std::vector<Light> ParseLights(const Node& n) {
     return lights;
 }
 
-// The arity each filter wants of its control volume (0: none read).
-int WantedArity(const FilterSpec& f) {
-    switch (f.kind) {
-        case FilterSpec::Kind::kLookup:
-            return f.control.empty() ? 0 : 1;
-        case FilterSpec::Kind::kScale:
-            return 1;
-        case FilterSpec::Kind::kDistort:
-            return 3;
-        case FilterSpec::Kind::kMaterialise:
-            return int(f.channels.size());
-        case FilterSpec::Kind::kStroke:
-            return f.control.empty() ? 0 : 1;
-        case FilterSpec::Kind::kDistance:
-            return 0;
-    }
-    return 0;
-}
-
 void CheckCvgTerm(const Node& n, const CvgTermSpec& t, const Scene& scene) {
     if (!t.object.empty()) {
         if (!scene.objects.count(t.object)) n.Fail("no object named '" + t.object + "'");
@@ -616,9 +468,9 @@ void CheckReferences(const Node& root, const Scene& scene) {
                 fn.At("transfer_function")
                     .Fail("no transfer function named '" + f.transfer_function + "'");
             }
-            const int want = WantedArity(f);
+            const int want = detail::WantedArity(f);
             if (want == 0) continue;
-            const char* key = f.kind == FilterSpec::Kind::kStroke ? "density_control" : "control";
+            const char* key = detail::ControlKey(f);
             const auto c = scene.controls.find(f.control);
             if (c == scene.controls.end())
                 fn.At(key).Fail("no control volume named '" + f.control + "'");
@@ -789,7 +641,7 @@ Scene ParseScene(const std::string& json_text, const std::filesystem::path& base
         }
         if (auto t = n.Get("transform")) obj.transform = ParseTransform(*t);
         if (auto f = n.Get("filters"))
-            for (const auto& e : f->Array()) obj.filters.push_back(ParseFilter(e));
+            for (const auto& e : f->Array()) obj.filters.push_back(detail::ParseModelFilter(e));
         scene.objects.emplace(name, std::move(obj));
     }
     ParseRender(root.At("render"), scene);
@@ -982,44 +834,10 @@ class SceneBuilder {
     }
 
     void Apply(Volume& volume, const std::string& self, const FilterSpec& f) {
-        using K = FilterSpec::Kind;
-        switch (f.kind) {
-            case K::kLookup: {
-                const DeviceTransferFunction& table = Table(f.transfer_function);
-                if (f.control.empty() && f.into.empty()) {
-                    Classify(volume, table, f.source);
-                    return;
-                }
-                using C = LookupComponent;
-                const std::vector<LookupTarget> all = {{"opacity", C::kOpacity},
-                                                       {"red", C::kRed},
-                                                       {"green", C::kGreen},
-                                                       {"blue", C::kBlue}};
-                Lookup(volume,
-                       f.control.empty() ? ControlVolume::Stored(volume, {f.source})
-                                         : Control(f.control, self, &volume),
-                       table, f.into.empty() ? all : f.into);
-                return;
-            }
-            case K::kDistance:
-                DistanceVolume(volume, f.distance, f.source, f.output);
-                return;
-            case K::kScale:
-                Scale(volume, f.channel, Control(f.control, self, &volume));
-                return;
-            case K::kDistort:
-                Distort(volume, f.channel, Control(f.control, self, &volume), f.boundary, f.output);
-                return;
-            case K::kMaterialise:
-                Materialise(volume, Control(f.control, self, &volume), f.channels);
-                return;
-            case K::kStroke: {
-                StrokeSettings settings = f.stroke;
-                if (!f.control.empty()) settings.density_control = Control(f.control, self, &volume);
-                Stroke(volume, f.channel, settings, f.output);
-                return;
-            }
-        }
+        detail::ApplyModelFilter(
+            volume, f,
+            {[&](const std::string& name) -> const DeviceTransferFunction& { return Table(name); },
+             [&](const std::string& name) { return Control(name, self, &volume); }});
     }
 
     Context& context_;

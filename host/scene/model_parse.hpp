@@ -1,0 +1,32 @@
+// Internal: the modelling filters of scene files (objects.NAME.filters, docs/scene-format.md),
+// one table entry per kind in host/scene/model_parse.cpp: its name, keys, parser, the arity of
+// the control volume it reads, and how it runs on the object being built.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "host/scene/json_node.hpp"
+#include "volart/scene.hpp"
+
+namespace volart::detail {
+
+// What running a filter needs from the scene being built: its transfer functions, and its control
+// volumes (a stored one that names the object being filtered reads it as it is now).
+struct FilterRuntime {
+    std::function<const DeviceTransferFunction&(const std::string&)> table;
+    std::function<ControlVolume(const std::string&)> control;
+};
+
+FilterSpec ParseModelFilter(const Node& n);
+// "clamp" or "zero", the boundary rule of a stored control volume or a distortion.
+ControlVolume::Boundary ParseBoundary(const Node& b);
+// 1 to 4 strings: a string alone or an array of them.
+std::vector<Node> OneToFour(const Node& n, const char* what);
+// The components the filter wants of its control volume (0: it reads none), and the key naming it.
+int WantedArity(const FilterSpec& f);
+const char* ControlKey(const FilterSpec& f);
+void ApplyModelFilter(Volume& volume, const FilterSpec& f, const FilterRuntime& runtime);
+
+}  // namespace volart::detail
