@@ -251,8 +251,10 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
                                        : l0.type == Light::Type::kDirectional
                                            ? -glm::normalize(glm::dvec3(l0.direction))
                                            : glm::normalize(glm::dvec3(l0.position) - xw);
+                            const double classified = smp.rgba.w;
                             SampleFilters(s.filters, smp, fc);
                             c = smp.rgba;
+                            if (smp.ambiguous && classified > 0) out.ambiguous[pix] = 1;
                         }
                         if (hyper && beyond_grid(at(t))) c = glm::dvec4(0.0);
                         const double a_tf =

@@ -29,6 +29,9 @@ struct RefSample {
     glm::dvec4 rgba{0.0};      // opacity per voxel
     glm::dvec3 cut_normal{0.0};
     bool cut = false;
+    // A cutaway's test at this sample is decided by rounding (it lies within 1e-4 of a plane, of
+    // the end of a cut face, or between two box faces): float and double may disagree there.
+    bool ambiguous = false;
 };
 
 struct RefFilterContext {
@@ -72,6 +75,7 @@ inline void SampleFilters(const std::vector<RenderFilter>& filters, RefSample& s
             const glm::dvec3 n = glm::normalize(glm::dvec3(p->normal));
             const double h = glm::dot(n, s.x - glm::dvec3(p->point));
             const double th = p->thickness > 0 ? p->thickness : thickness_default;
+            s.ambiguous = s.ambiguous || std::abs(h) < 1e-4 || std::abs(h - th) < 1e-4;
             if (h < 0) {
                 s.cut = true;
                 s.rgba.w = 0;
@@ -87,6 +91,10 @@ inline void SampleFilters(const std::vector<RenderFilter>& filters, RefSample& s
             glm::dvec3 n(0.0);
             n[axis] = 1;
             const double th = b->thickness > 0 ? b->thickness : thickness_default;
+            const double second = out.x + out.y + out.z - m -
+                                  std::min({out.x, out.y, out.z});  // the middle one
+            s.ambiguous = s.ambiguous || std::abs(m) < 1e-4 || std::abs(m + th) < 1e-4 ||
+                          m - second < 1e-4;
             if (m > 0) {
                 s.cut = true;
                 s.rgba.w = 0;
