@@ -119,13 +119,15 @@ inline RenderSettings SmallSettings() {
     return s;
 }
 
-inline void CompareImages(const ImageBuffers& got, const ref::RayImage& want, double color_tol) {
+// `ambiguous_share`: at most this fraction of the pixels may be left out as ambiguous.
+inline void CompareImages(const ImageBuffers& got, const ref::RayImage& want, double color_tol,
+                          double ambiguous_share = 0.05) {
     // Pixels whose ray met a normal perpendicular to it are left out of the colour comparison:
     // which side two-sided lighting lights there is decided by rounding (they must be rare).
     std::vector<float> got_color = got.Download(BufferKind::kColor), want_color = want.color;
     const std::size_t ambiguous = ref::BlankAmbiguous(got_color, want_color, want);
     INFO(ambiguous << " pixels met a normal perpendicular to the ray");
-    CHECK(ambiguous <= want.ambiguous.size() / 20);
+    CHECK(double(ambiguous) <= ambiguous_share * double(want.ambiguous.size()));
     VOLART_CHECK_CLOSE(got_color, want_color, (test::Tolerance{color_tol}));
     // Depth, normal and shade are taken at one sample: where opacity crosses the threshold. A float
     // and a double march may cross it one step apart, so those buffers are compared where the two

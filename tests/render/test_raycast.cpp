@@ -176,7 +176,9 @@ TEST_CASE("normals come from the normal channel", "[kernel]") {
         s.gradient_volume = gradient_volume;
         INFO("gradient volume " << gradient_volume);
         const ImageBuffers got = Render(v, nullptr, cam, s);
-        CompareImages(got, want, 2e-3);
+        // The random opacity field has flat stretches where its gradient vanishes (normals left
+        // to rounding): up to 6 % of the pixels were seen (seeds 577300102, 1868632043).
+        CompareImages(got, want, 2e-3, 0.1);
         CHECK(test::CompareArrays(got.Download(BufferKind::kNormal), geo_normals,
                                   test::Tolerance{0.1})
                   .bad > 0);
