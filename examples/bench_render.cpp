@@ -60,7 +60,6 @@ int main(int argc, char** argv) try {
         RenderMode mode;
         bool shading;
         Classification classification;
-        Hypertexture::Kind hypertexture = Hypertexture::Kind::kNone;
         std::vector<RenderFilter> filters = {};
         ImagePlane plane = {};
     };
@@ -71,6 +70,22 @@ int main(int argc, char** argv) try {
         SilhouetteEnhance{0.4f, 2.0f, 2.0f}, OrientedFade{std::nullopt, 0.5f, 2.0f},
         DistanceColor{{0.15f, 0.25f, 0.6f}, 0, 0, 0.6f, 1.0f},
         ToneShading{{0.5f, 0.45f, 0.1f}, {0.05f, 0.1f, 0.45f}, 0.3f, 0.6f}};
+    // The hypertextures of examples/scenes/ct_head_hypertexture_*.json, over the same transfer
+    // function (skin and bone).
+    Hypertexture shell;
+    shell.reach = 16;
+    shell.frequency = 0.03f;
+    shell.octaves = 3;
+    shell.amplitude = 0.8f;
+    shell.bias = 0.4f;
+    shell.density = 0.1f;
+    Hypertexture melt;
+    melt.kind = Hypertexture::Kind::kMelt;
+    melt.reach = 3;
+    melt.frequency = 0.08f;
+    melt.amplitude = 0.3f;
+    melt.density = 0.9f;
+    melt.displacement = 40;
     const ImagePlane warp{ImagePlane::Shape::kPatch, ImagePlane::Rays::kFromEye, false, 3,
                           {{-0.28f, 0.28f, 1.15f}, {0, 0.3f, 0.95f}, {0.28f, 0.28f, 1.15f},
                            {-0.3f, 0, 0.95f}, {0, 0, 0.75f}, {0.3f, 0, 0.95f},
@@ -81,18 +96,19 @@ int main(int argc, char** argv) try {
                           {"dvr_pre_shaded", RenderMode::kDvr, true, Classification::kPre},
                           {"mip", RenderMode::kMip, false, Classification::kPost},
                           {"hypertexture_shell", RenderMode::kDvr, true, Classification::kPost,
-                           Hypertexture::Kind::kShell},
+                           {shell}},
                           {"hypertexture_melt", RenderMode::kDvr, true, Classification::kPost,
-                           Hypertexture::Kind::kMelt},
+                           {melt}},
                           {"dvr_illustration", RenderMode::kDvr, true, Classification::kPost,
-                           Hypertexture::Kind::kNone, illustration},
-                          {"dvr_curved_plane", RenderMode::kDvr, true, Classification::kPost,
-                           Hypertexture::Kind::kNone, {}, warp}};
+                           illustration},
+                          {"dvr_curved_plane", RenderMode::kDvr, true, Classification::kPost, {},
+                           warp}};
     for (const Config& c : all) {
         if (configs.find("," + std::string(c.name) + ",") == std::string::npos) continue;
         if (c.classification == Classification::kPre && !head.HasChannel("opacity"))
             Classify(head, tf);
-        if (c.hypertexture != Hypertexture::Kind::kNone && !head.HasChannel("distance"))
+        const bool hyper = !c.filters.empty() && std::holds_alternative<Hypertexture>(c.filters[0]);
+        if (hyper && !head.HasChannel("distance"))
             DistanceVolume(head, DistanceOptions{1400.0f, DistanceMode::kSurface, true});
         RenderSettings s;
         s.width = width;
@@ -107,24 +123,6 @@ int main(int argc, char** argv) try {
         s.image_plane = c.plane;
         s.lights = {Light{Light::Type::kDirectional, {0.5f, -0.8f, -0.4f}, {}, {1, 1, 1}, 0.9f},
                     Light{Light::Type::kDirectional, {-0.7f, -0.3f, 0.2f}, {}, {1, 1, 1}, 0.3f}};
-        // The hypertextures of examples/scenes/ct_head_hypertexture_*.json, over the same
-        // transfer function (skin and bone).
-        Hypertexture& h = s.hypertexture;
-        h.kind = c.hypertexture;
-        if (h.kind == Hypertexture::Kind::kShell) {
-            h.reach = 16;
-            h.frequency = 0.03f;
-            h.octaves = 3;
-            h.amplitude = 0.8f;
-            h.bias = 0.4f;
-            h.density = 0.1f;
-        } else if (h.kind == Hypertexture::Kind::kMelt) {
-            h.reach = 3;
-            h.frequency = 0.08f;
-            h.amplitude = 0.3f;
-            h.density = 0.9f;
-            h.displacement = 40;
-        }
         // One untimed render counts the samples every ray takes.
         RenderSettings counting = s;
         counting.buffers = {BufferKind::kSamples};

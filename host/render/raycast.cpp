@@ -23,9 +23,8 @@
 namespace volart {
 namespace {
 
-static_assert(sizeof(RenderParams) == 16 * (2 * VOLART_MAX_LIGHTS + 21) + 4 * 20,
+static_assert(sizeof(RenderParams) == 16 * (2 * VOLART_MAX_LIGHTS + 22) + 4 * 20,
               "RenderParams: C++ and OpenCL C layouts must agree");
-static_assert(sizeof(HypertextureParams) == 16 * 8);
 static_assert(RenderSettings::kMaxLights == VOLART_MAX_LIGHTS);
 
 bool Finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
@@ -100,34 +99,6 @@ void Validate(const Volume& volume, const DeviceTransferFunction* tf, const Rend
     volume.channel("geo");  // throws naming the channels if missing
     Require(volume.HasChannel(s.normal_channel),
             "normal_channel '" + s.normal_channel + "' is not a channel of the volume");
-    const Hypertexture& h = s.hypertexture;
-    if (h.kind != Hypertexture::Kind::kNone) {
-        Require(s.mode == RenderMode::kDvr, "hypertexture needs mode DVR");
-        Require(volume.HasChannel(h.distance_channel),
-                "hypertexture needs the distance channel '" + h.distance_channel +
-                    "' (make it with DistanceVolume, signed, surface mode)");
-        Require(std::isfinite(h.reach) && h.reach > 0, "hypertexture reach must be positive");
-        Require(std::isfinite(h.frequency) && h.frequency > 0,
-                "hypertexture frequency must be positive");
-        Require(h.octaves >= 1 && h.octaves <= 16, "hypertexture octaves must be 1 to 16");
-        Require(std::isfinite(h.lacunarity) && h.lacunarity > 0 && std::isfinite(h.noise_gain) &&
-                    h.noise_gain > 0,
-                "hypertexture lacunarity and noise_gain must be positive");
-        Require(std::isfinite(h.amplitude) && h.amplitude >= 0,
-                "hypertexture amplitude must be finite and >= 0");
-        Require(h.bias > 0 && h.bias < 1 && h.gain > 0 && h.gain < 1,
-                "hypertexture bias and gain must be in (0, 1)");
-        Require(h.density >= 0 && h.density <= 1, "hypertexture density must be in [0, 1]");
-        Require(std::isfinite(h.displacement) && h.displacement >= 0,
-                "hypertexture displacement must be finite and >= 0");
-        Require(Finite(h.up) && glm::length(h.up) > 1e-12f, "hypertexture up must be non-zero");
-        Require(Finite(h.color_inner) && Finite(h.color_outer),
-                "hypertexture colours must be finite");
-        // The grown box is marched sample by sample beyond the grid: keep it bounded.
-        const Bounds b = volume.WorldBounds();
-        Require(h.reach * (1 + h.amplitude) + h.displacement <= 4.0f * glm::length(b.Extent()),
-                "hypertexture reach plus displacement exceeds four times the volume's size");
-    }
     if (s.mode == RenderMode::kDvr && s.classification == Classification::kPre) {
         for (const char* c : {"opacity", "red", "green", "blue"}) {
             if (!volume.HasChannel(c)) {
@@ -148,7 +119,6 @@ struct Plan {
     RaySet::Kind rays = RaySet::Kind::kPixels;
     bool pre = false, lut = false, table_corrected = false, shading = false;
     bool gradient_volume = false, writes_normal = false, deferred_cvg = false, opacity_normals = false;
-    Hypertexture::Kind hypertexture = Hypertexture::Kind::kNone;
     const detail::FilterProgram* filters = nullptr;
     bool packets = false;  // raycast_packets.cl, 16 rays a work-item
 };
@@ -160,7 +130,6 @@ struct BuildOption {
 
 // The ray caster's build options (kernels/render/*.clh say what each selects), one table.
 const std::vector<BuildOption>& Options() {
-    using K = Hypertexture::Kind;
     static const std::vector<BuildOption> kOptions = {
         {"BRICK", [](const Plan&) { return detail::kBrickSize; }},
         {"LANES", [](const Plan& p) { return p.packets ? 16 : 1; }},
@@ -187,10 +156,8 @@ const std::vector<BuildOption>& Options() {
         {"WRITES_NORMAL", [](const Plan& p) { return p.writes_normal; }},
         {"DEFERRED_CVG", [](const Plan& p) { return p.deferred_cvg; }},
         {"NORMAL_FIELD", [](const Plan& p) { return p.opacity_normals; }},
-        {"HYPERTEXTURE", [](const Plan& p) { return p.hypertexture == K::kShell ? 1
-                                                    : p.hypertexture == K::kMelt  ? 2
-                                                    : p.hypertexture == K::kFire  ? 3
-                                                                                  : 0; }},
+        {"GROWN_BOX", [](const Plan& p) { return p.mode == RenderMode::kDvr && p.filters->grow > 0; }},
+        {"MAKES_OPACITY", [](const Plan& p) { return p.filters->makes_opacity; }},
         {"GEOMETRY_FILTERS", [](const Plan& p) { return p.filters->geometry; }},
         {"CUTAWAY_FILTERS", [](const Plan& p) { return p.filters->cutaway; }},
         {"SAMPLE_FILTERS", [](const Plan& p) { return p.filters->sample; }},
@@ -324,6 +291,7 @@ detail::FilterContext MakeFilterContext(Context& context, const RenderSettings& 
                                         const DeviceTransferFunction* tf) {
     detail::FilterContext c;
     c.context = &context;
+    c.mode = s.mode;
     const glm::vec3 centre(p.world_center.s[0], p.world_center.s[1], p.world_center.s[2]);
     const float radius = p.world_center.s[3];
     const float distance = camera.projection == Camera::Projection::kPerspective
@@ -342,7 +310,7 @@ detail::FilterContext MakeFilterContext(Context& context, const RenderSettings& 
 // What one march binds besides the parameters and outputs (stand-ins where unused).
 struct MarchInputs {
     const Buffer *geo, *opacity, *red, *green, *blue, *lut, *skip, *minmax, *gradients, *normals;
-    const Buffer *distance, *hyper, *cvg_table;
+    const Buffer* cvg_table;
     const std::vector<cl_float4>* plane_points;
 };
 
@@ -369,7 +337,7 @@ void Launch(Context& context, const Plan& plan, const RenderParams& params,
     detail::BindFilterControls(kernel, filters, *in.geo);
     const Buffer plane =
         context.Upload(in.plane_points->data(), in.plane_points->size() * sizeof(cl_float4));
-    kernel.Args(*in.distance, *in.hyper, *in.cvg_table, plane);
+    kernel.Args(*in.cvg_table, plane);
     BindOutputs(kernel, out, slots);
     kernel.Args(records);
     if (bind_more) bind_more(kernel);
@@ -407,8 +375,18 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     std::vector<cl_float4> plane_points;
     RenderParams p = MakeParams(camera, s, i2w, volume.geometry().size, voxel, &plane_points);
     detail::FilterContext filter_context = MakeFilterContext(context, s, p, camera, voxel, tf);
+    filter_context.volume = &volume;
     detail::FilterProgram filters = detail::CompileFilters(s.filters, filter_context);
     Validate(volume, tf, s, filters.classifies);
+    const glm::mat4 w2i = glm::inverse(i2w);
+    if (s.mode == RenderMode::kDvr && filters.grow > 0.0f) {
+        // The margin in index units per axis: world length times the length of each row of
+        // world -> index.
+        const glm::mat3 lin(w2i);
+        p.grow = detail::Float4(filters.grow * glm::vec3(glm::length(glm::row(lin, 0)),
+                                                         glm::length(glm::row(lin, 1)),
+                                                         glm::length(glm::row(lin, 2))));
+    }
     if (tf) {
         p.lut_size = DeviceTransferFunction::kTableSize;
         p.lut_lo = tf->lo();
@@ -417,13 +395,8 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     std::vector<BufferKind> slots;
     ImageBuffers out = MakeImage(context, s, &slots);
     const bool pre = s.mode == RenderMode::kDvr && s.classification == Classification::kPre;
-    const Hypertexture& ht = s.hypertexture;
-    const bool hyper = ht.kind != Hypertexture::Kind::kNone;
-    const glm::mat4 w2i = glm::inverse(i2w);
-    // How far beyond the surface the hypertexture can be non-zero.
-    const float hyper_margin = ht.reach * (1.0f + ht.amplitude) + ht.displacement;
     // Which bricks can contribute: from the transfer function (DVR), the iso-value, or the
-    // classified opacity, and the hypertexture's reach; MIP reads the brick maxima directly.
+    // classified opacity, and where filters make opacity; MIP reads the brick maxima directly.
     Buffer occupancy;
     if (filters.no_skip) {
         // nothing is skipped
@@ -435,9 +408,10 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     } else if (s.mode == RenderMode::kIso) {
         occupancy = detail::OccupancyFromRange(volume, "geo", s.iso, s.iso);
     }
-    if (hyper && !occupancy.empty()) {
+    for (const detail::MarchedNear& m : filters.near) {
+        if (occupancy.empty()) break;
         const Buffer near = detail::OccupancyFromRange(
-            volume, ht.distance_channel, -std::numeric_limits<float>::infinity(), hyper_margin);
+            volume, m.channel, -std::numeric_limits<float>::infinity(), m.below);
         detail::UniteOccupancy(volume, occupancy, near);
     }
     const Buffer skip =
@@ -458,7 +432,6 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     plan.writes_normal = std::any_of(s.buffers.begin(), s.buffers.end(), [](BufferKind k) {
         return k == BufferKind::kNormal || k == BufferKind::kShade;
     });
-    plan.hypertexture = ht.kind;
     plan.filters = &filters;
     Buffer step_table;
     if (plan.table_corrected) {
@@ -481,7 +454,7 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
         s.ray_packets && context.device().type == "cpu" &&
         ((s.mode == RenderMode::kDvr && !pre && tf && filters.lanes16 && !filters.no_skip) ||
          (s.mode == RenderMode::kIso && s.filters.empty())) &&
-        !hyper && s.rays.kind != RaySet::Kind::kRandomPoints &&
+        s.rays.kind != RaySet::Kind::kRandomPoints &&
         (plan.gradient_volume || !wants_gradients) && n.x >= 2 &&
         4.0 * double(n.x) * double(n.y) * double(n.z) < 2147483647.0;
     plan.packets = packets;
@@ -496,33 +469,9 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     const Buffer& green = pre ? volume.channel("green") : geo;
     const Buffer& blue = pre ? volume.channel("blue") : geo;
     const Buffer& table = !step_table.empty() ? step_table : tf ? tf->table() : geo;
-    Buffer hyper_params;
-    if (hyper) {
-        HypertextureParams h{};
-        h.shape = cl_float4{{ht.reach, ht.frequency, ht.amplitude, ht.density}};
-        h.ramp = cl_float4{{ht.bias, ht.gain, ht.displacement, ht.lacunarity}};
-        h.up = detail::Float4(glm::normalize(ht.up));
-        h.inner = detail::Float4(ht.color_inner);
-        h.outer = detail::Float4(ht.color_outer);
-        // The margin in index units per axis: world length times the length of each row of
-        // world -> index.
-        const glm::mat3 lin(w2i);
-        h.grow = detail::Float4(hyper_margin * glm::vec3(glm::length(glm::row(lin, 0)),
-                                                         glm::length(glm::row(lin, 1)),
-                                                         glm::length(glm::row(lin, 2))));
-        h.octaves = ht.octaves;
-        h.noise_gain = ht.noise_gain;
-        h.voxel = voxel;
-        hyper_params = context.Upload(&h, sizeof h);
-    } else {
-        const HypertextureParams none{};
-        hyper_params = context.Upload(&none, sizeof none);
-    }
-    const Buffer& distance = hyper ? volume.channel(ht.distance_channel) : geo;
     Launch(context, plan, p,
            {&geo, &opacity, &red, &green, &blue, &table, skip.empty() ? &minmax : &skip, &minmax,
-            &gradients, &volume.channel(s.normal_channel), &distance, &hyper_params, &geo,
-            &plane_points},
+            &gradients, &volume.channel(s.normal_channel), &geo, &plane_points},
            out, slots, filters, {}, {}, packets);
     return out;
 }
@@ -531,8 +480,6 @@ ImageBuffers RenderCvg(const CvgTree& tree, const VolumeGeometry& grid, const Ca
                        const RenderSettings& s) {
     ValidateSettings(camera, s);
     Require(s.mode == RenderMode::kDvr, "deferred CVG renders mode DVR only");
-    Require(s.hypertexture.kind == Hypertexture::Kind::kNone,
-            "deferred CVG does not take a hypertexture");
     Require(s.normal_channel == "geo" || s.normal_channel == "opacity",
             "deferred CVG takes normals from 'geo' or 'opacity', not '" + s.normal_channel + "'");
     Context& context = detail::CheckCvg(tree, grid);
@@ -564,12 +511,10 @@ ImageBuffers RenderCvg(const CvgTree& tree, const VolumeGeometry& grid, const Ca
     plan.filters = &filters;
     const Volume& leaf0 = *tree.objects()[0];
     const Buffer& unused = leaf0.channel("geo");
-    const HypertextureParams none{};
-    const Buffer hyper_params = context.Upload(&none, sizeof none);
     Launch(context, plan, p,
            {&leaf0.channel("geo"), &leaf0.channel("opacity"), &leaf0.channel("red"),
             &leaf0.channel("green"), &leaf0.channel("blue"), &unused, &unused, &unused, &unused,
-            &unused, &unused, &hyper_params, &table, &plane_points},
+            &unused, &table, &plane_points},
            out, slots, filters, tree.ToOpenCL(),
            [&](detail::Kernel& kernel) { detail::BindCvgLeaves(kernel, tree, 1); }, false);
     return out;

@@ -73,6 +73,19 @@ class Packer {
         return "rc" + std::to_string(slot);
     }
 
+    // A slot for a control volume the filter makes itself (the program keeps it).
+    std::string OwnControl(ControlVolume c, std::initializer_list<int> arities) {
+        program_.owned.push_back(std::make_shared<const ControlVolume>(std::move(c)));
+        return Control(*program_.owned.back(), arities);
+    }
+    // The filter gives transparent samples opacity where `channel` <= `below` and up to `grow`
+    // (world) beyond the grid's box.
+    void MakesOpacity(const std::string& channel, float below, float grow) {
+        program_.makes_opacity = true;
+        program_.near.push_back({channel, below});
+        program_.grow = std::max(program_.grow, grow);
+    }
+
     // Depth range: the filter's if given (near < far), else the render's.
     void PutDepth(float near, float far, float a, float b) {
         Finite(near, "near");
@@ -345,6 +358,55 @@ struct Traits<TransferFunction2D> {
         p.Put(float(f.gradient_bins));
         for (const cl_float4& e : Rasterise(f)) p.Put(e.s[0], e.s[1], e.s[2], e.s[3]);
         return "sf_tf2d(P, s, dir, " + p.Block() + ");";
+    }
+};
+
+template <>
+struct Traits<Hypertexture> {
+    static constexpr const char* kName = "hypertexture";
+    static constexpr Family kFamily = Family::kSample;
+    static constexpr bool kGradient = true;  // the sample's own normal, blended with the effect's
+    static constexpr bool kLanes16 = true;
+    static std::string Pack(const Hypertexture& h, Packer& p) {
+        const Volume* volume = p.ctx().volume;
+        p.Require(p.ctx().mode == RenderMode::kDvr, "hypertexture needs mode DVR");
+        p.Require(volume != nullptr, "needs the rendered volume's distance channel (deferred CVG "
+                                     "has none: materialise the term first)");
+        p.Require(volume->HasChannel(h.distance_channel),
+                  "needs the distance channel '" + h.distance_channel +
+                      "' (make it with DistanceVolume, signed, surface mode)");
+        p.Require(std::isfinite(h.reach) && h.reach > 0, "reach must be positive");
+        p.Require(std::isfinite(h.frequency) && h.frequency > 0, "frequency must be positive");
+        p.Require(h.octaves >= 1 && h.octaves <= 16, "octaves must be 1 to 16");
+        p.Require(std::isfinite(h.lacunarity) && h.lacunarity > 0 && std::isfinite(h.noise_gain) &&
+                      h.noise_gain > 0,
+                  "lacunarity and noise_gain must be positive");
+        p.Require(std::isfinite(h.amplitude) && h.amplitude >= 0,
+                  "amplitude must be finite and >= 0");
+        p.Require(h.bias > 0 && h.bias < 1 && h.gain > 0 && h.gain < 1,
+                  "bias and gain must be in (0, 1)");
+        p.Require(h.density >= 0 && h.density <= 1, "density must be in [0, 1]");
+        p.Require(std::isfinite(h.displacement) && h.displacement >= 0,
+                  "displacement must be finite and >= 0");
+        p.Require(Finite(h.up) && glm::length(h.up) > 1e-12f, "up must be non-zero");
+        p.Require(Finite(h.color_inner) && Finite(h.color_outer), "colours must be finite");
+        // The grown box is marched sample by sample beyond the grid: keep it bounded.
+        const float margin = h.reach * (1 + h.amplitude) + h.displacement;
+        p.Require(margin <= 4.0f * glm::length(volume->WorldBounds().Extent()),
+                  "reach plus displacement exceeds four times the volume's size");
+        const std::string slot = p.OwnControl(
+            ControlVolume::Stored(*volume, {h.distance_channel}), {1});
+        p.MakesOpacity(h.distance_channel, margin, margin);
+        const float kind = h.kind == Hypertexture::Kind::kShell  ? 1.0f
+                           : h.kind == Hypertexture::Kind::kMelt ? 2.0f
+                                                                 : 3.0f;
+        p.Put(h.reach, h.frequency, h.amplitude, h.density);
+        p.Put(h.bias, h.gain, h.displacement, h.lacunarity);
+        p.Put(glm::normalize(h.up), kind);
+        p.Put(h.color_inner, h.noise_gain);
+        p.Put(h.color_outer, float(h.octaves));
+        p.Put(p.ctx().voxel);
+        return "sf_hypertexture(P, s, dir, " + p.Block() + ", " + slot + "_c0);";
     }
 };
 

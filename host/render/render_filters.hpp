@@ -3,6 +3,7 @@
 // volumes they read.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,15 @@ struct FilterContext {
     float voxel = 1.0f;        // the grid's smallest world spacing
     float value_range = 1.0f;  // the transfer function's value range (1 without one)
     int lanes = 1;             // the program's lanes: 1, or 16 (the packets)
+    RenderMode mode = RenderMode::kDvr;
+    const Volume* volume = nullptr;  // the rendered volume (none for deferred CVG)
+};
+
+// Bricks the march must visit whatever the transfer function says: where `channel` of the
+// rendered volume is at most `below` (a hypertexture's reach around its surface).
+struct MarchedNear {
+    std::string channel;
+    float below = 0.0f;
 };
 
 // The generated code, the filter block and the control-volume slots of a render.
@@ -35,6 +45,11 @@ struct FilterProgram {
                               // transfer function makes opacity where the 1-D one has none)
     bool classifies = false;  // a TransferFunction2D gives colour and opacity
     bool lanes16 = true;      // every filter has a 16-lane form (the packets can run them)
+    bool makes_opacity = false;  // a sample filter may give transparent samples opacity, within
+                                 // the bricks of `near` and beyond the grid
+    float grow = 0.0f;           // how far (world) beyond the grid's box filters make opacity
+    std::vector<MarchedNear> near;
+    std::vector<std::shared_ptr<const ControlVolume>> owned;  // slots the filters made themselves
 };
 
 // Checks every filter (InvalidArgument "render settings: filters[i] (name): ..."), packs its

@@ -140,6 +140,34 @@ const std::vector<Kind>& Kinds() {
              }
              return f;
          }},
+        {"hypertexture",
+         {"kind", "distance", "reach", "frequency", "octaves", "lacunarity", "noise_gain",
+          "amplitude", "bias", "gain", "density", "displacement", "up", "color_inner",
+          "color_outer"},
+         [](const Node& n, const Resolve&) -> RenderFilter {
+             Hypertexture h;
+             h.kind = n.At("kind").Choice<Hypertexture::Kind>({{"shell", Hypertexture::Kind::kShell},
+                                                               {"melt", Hypertexture::Kind::kMelt},
+                                                               {"fire", Hypertexture::Kind::kFire}});
+             if (auto v = n.Get("distance")) h.distance_channel = v->String();
+             if (auto v = n.Get("reach")) h.reach = v->Float(1e-6, 1e6);
+             if (auto v = n.Get("frequency")) h.frequency = v->Float(1e-9, 1e6);
+             if (auto v = n.Get("octaves")) h.octaves = v->Int(1, 16);
+             if (auto v = n.Get("lacunarity")) h.lacunarity = v->Float(1e-3, 100);
+             if (auto v = n.Get("noise_gain")) h.noise_gain = v->Float(1e-3, 10);
+             if (auto v = n.Get("amplitude")) h.amplitude = v->Float(0, 100);
+             if (auto v = n.Get("bias")) h.bias = v->Float(1e-3, 0.999);
+             if (auto v = n.Get("gain")) h.gain = v->Float(1e-3, 0.999);
+             if (auto v = n.Get("density")) h.density = v->Float(0, 1);
+             if (auto v = n.Get("displacement")) h.displacement = v->Float(0, 1e6);
+             if (auto v = n.Get("up")) {
+                 h.up = v->Vec<3>();
+                 if (glm::length(h.up) == 0.0f) v->Fail("must be non-zero");
+             }
+             if (auto v = n.Get("color_inner")) h.color_inner = v->Color();
+             if (auto v = n.Get("color_outer")) h.color_outer = v->Color();
+             return h;
+         }},
         {"clip_plane", {"point", "normal", "thickness"},
          [](const Node& n, const Resolve&) -> RenderFilter {
              ClipPlane f;

@@ -287,34 +287,6 @@ CvgTermSpec ParseCvgTerm(const Node& n) {
     return t;
 }
 
-Hypertexture ParseHypertexture(const Node& n) {
-    n.Object({"kind", "distance", "reach", "frequency", "octaves", "lacunarity", "noise_gain",
-              "amplitude", "bias", "gain", "density", "displacement", "up", "color_inner",
-              "color_outer"});
-    Hypertexture h;
-    h.kind = n.At("kind").Choice<Hypertexture::Kind>({{"shell", Hypertexture::Kind::kShell},
-                                                      {"melt", Hypertexture::Kind::kMelt},
-                                                      {"fire", Hypertexture::Kind::kFire}});
-    if (auto v = n.Get("distance")) h.distance_channel = v->String();
-    if (auto v = n.Get("reach")) h.reach = v->Float(1e-6, 1e6);
-    if (auto v = n.Get("frequency")) h.frequency = v->Float(1e-9, 1e6);
-    if (auto v = n.Get("octaves")) h.octaves = v->Int(1, 16);
-    if (auto v = n.Get("lacunarity")) h.lacunarity = v->Float(1e-3, 100);
-    if (auto v = n.Get("noise_gain")) h.noise_gain = v->Float(1e-3, 10);
-    if (auto v = n.Get("amplitude")) h.amplitude = v->Float(0, 100);
-    if (auto v = n.Get("bias")) h.bias = v->Float(1e-3, 0.999);
-    if (auto v = n.Get("gain")) h.gain = v->Float(1e-3, 0.999);
-    if (auto v = n.Get("density")) h.density = v->Float(0, 1);
-    if (auto v = n.Get("displacement")) h.displacement = v->Float(0, 1e6);
-    if (auto v = n.Get("up")) {
-        h.up = v->Vec<3>();
-        if (glm::length(h.up) == 0.0f) v->Fail("must be non-zero");
-    }
-    if (auto v = n.Get("color_inner")) h.color_inner = v->Color();
-    if (auto v = n.Get("color_outer")) h.color_outer = v->Color();
-    return h;
-}
-
 void ParseRender(const Node& n, Scene& scene) {
     n.Object({"object", "transfer_function", "mode", "classification", "width", "height", "step",
               "iso", "shading", "jitter", "seed", "background", "early_termination",
@@ -351,10 +323,8 @@ void ParseRender(const Node& n, Scene& scene) {
         if (auto v = m->Get("specular")) s.material.specular = v->Float(0, 100);
         if (auto v = m->Get("shininess")) s.material.shininess = v->Float(1, 10000);
     }
-    if (auto h = n.Get("hypertexture")) {
-        s.hypertexture = ParseHypertexture(*h);
-        if (s.mode != RenderMode::kDvr) h->Fail("hypertextures need mode 'dvr'");
-    }
+    if (n.Get("hypertexture"))
+        n.At("hypertexture").Fail("is a render filter now: {\"type\": \"hypertexture\", ...} in 'filters'");
     if (auto list = n.Get("filters")) {
         for (const Node& f : list->Array()) {
             scene.render_filters.push_back(detail::ParseRenderFilter(f));
@@ -503,15 +473,18 @@ void CheckReferences(const Node& root, const Scene& scene) {
                      [](const RenderFilterSpec& f) { return f.kind == "tf2d"; })) {
         render.Fail("DVR with post-classification needs 'transfer_function' (or a tf2d filter)");
     }
-    if (scene.settings.hypertexture.kind != Hypertexture::Kind::kNone) {
+    const auto& filter_nodes = render.Get("filters");
+    for (std::size_t i = 0; i < scene.render_filters.size(); ++i) {
+        const RenderFilterSpec& spec = scene.render_filters[i];
+        if (spec.kind != "hypertexture") continue;
+        const auto h = std::get<Hypertexture>(spec.make({}));
         bool made = false;
         for (const auto& f : scene.objects.at(scene.render_object).filters)
-            made = made || (f.kind == FilterSpec::Kind::kDistance &&
-                            f.output == scene.settings.hypertexture.distance_channel);
+            made = made || (f.kind == FilterSpec::Kind::kDistance && f.output == h.distance_channel);
         if (!made) {
-            render.At("hypertexture")
-                .Fail("needs a 'distance' filter on the rendered object writing channel '" +
-                      scene.settings.hypertexture.distance_channel + "'");
+            filter_nodes->Array()[i].Fail(
+                "needs a 'distance' filter on the rendered object writing channel '" +
+                h.distance_channel + "'");
         }
     }
     if (scene.settings.mode == RenderMode::kMip && scene.render_transfer_function.empty()) {

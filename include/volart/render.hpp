@@ -93,34 +93,6 @@ struct RaySet {
     float footprint = 0.0f;
 };
 
-// f_hypertexture(R, t, d, C_att) -> (opacity, colour) (paper 4.6; Perlin and Hoffert 1989): a
-// density evaluated at every DVR sample from a signed distance volume d (world units, negative
-// inside, e.g. DistanceVolume(..., kSurface, signed)), shaped by noise, bias and gain, so the
-// effect fills the space around the surface. With s = d(x') / reach the density is
-//   gain(g, bias(b, clamp(1 - s + amplitude * n(x), 0, 1)))
-// where n is fBm noise of x * frequency, and x' is x itself (kShell), x moved up by a noisy
-// amount (kMelt: material drips down), or x moved down by turbulence (kFire: flames rise).
-// Rays march through the grid's box grown by the effect's reach. The hypertexture is composited
-// with the transfer function's colour and opacity at the same sample.
-struct Hypertexture {
-    enum class Kind { kNone, kShell, kMelt, kFire };
-    Kind kind = Kind::kNone;
-    std::string distance_channel = "distance";
-    float reach = 4.0f;      // world distance beyond the surface where the ramp reaches 0
-    float frequency = 0.1f;  // noise frequency, per world unit
-    int octaves = 4;         // fBm octaves, 1 to 16
-    float lacunarity = 2.0f;
-    float noise_gain = 0.5f;         // amplitude ratio between octaves
-    float amplitude = 0.5f;          // noise added to the density ramp
-    float bias = 0.5f;               // Perlin's bias of the density (0.5: none)
-    float gain = 0.5f;               // Perlin's gain of the density (0.5: none)
-    float density = 0.3f;            // opacity of one voxel of full density
-    float displacement = 0.0f;       // kMelt: longest drip; kFire: tallest flame (world units)
-    glm::vec3 up{0.0f, 0.0f, 1.0f};  // world up: drips fall against it, flames rise along it
-    glm::vec3 color_inner{1.0f};     // colour at the surface
-    glm::vec3 color_outer{1.0f};     // colour at the reach
-};
-
 // Where colour and opacity come from in DVR: post-classification looks the transfer function up
 // per sample from the interpolated "geo"; pre-classification interpolates the volume's "opacity",
 // "red", "green", "blue" channels written by Classify.
@@ -155,7 +127,6 @@ struct RenderSettings {
     std::string normal_channel = "geo";
     Material material;
     std::vector<Light> lights{Light{}};
-    Hypertexture hypertexture;  // DVR only
     ImagePlane image_plane;
     RaySet rays;
     // The render's filters on samples and normals, in order (render_filters.hpp).

@@ -7,7 +7,8 @@
 //   sample    f(R, t, x, C) -> x' on a sample's colour and opacity per voxel, in DVR at every
 //             sample, in iso and MIP at the hit: DepthCue, the volume illustration enhancements of
 //             Ebert and Rheingans 2000 (BoundaryEnhance, SilhouetteEnhance, OrientedFade,
-//             DistanceColor, ToneShading), ControlScale, ExpressionScale, TransferFunction2D
+//             DistanceColor, ToneShading), ControlScale, ExpressionScale, TransferFunction2D,
+//             Hypertexture
 //   normal    the normal before shading and the normal buffer: NormalDistort, Bump
 // The rays themselves come from the ray set and the image plane (ImagePlane, f_ray, and RaySet in
 // render.hpp). Each filter's comment below gives its formula; docs/scene-format.md its scene keys;
@@ -124,6 +125,41 @@ struct TransferFunction2D {
     int value_bins = 256, gradient_bins = 64;
 };
 
+// f_hypertexture(R, t, d, C_att) -> (opacity, colour) (paper 4.6; Perlin and Hoffert 1989): a
+// density at every DVR sample from a signed distance channel d of the rendered volume (world
+// units, negative inside, e.g. DistanceVolume(..., kSurface, signed)), shaped by noise, bias and
+// gain, so the effect fills the space around the surface. With s = d(x') / reach the density is
+//   gain(g, bias(b, clamp(1 - s + amplitude * n(x), 0, 1)))
+// where n is fBm noise of x * frequency, and x' is x itself (kShell), x moved up by a noisy
+// amount (kMelt: material drips down), or x moved down by turbulence (kFire: flames rise). It is
+// taken as 0 where d(x) exceeds reach (1 + amplitude) + displacement (the noise's nominal reach),
+// and as full where d(x) < -(reach amplitude + displacement). Beyond the grid d continues as d at
+// the nearest grid point plus the distance to it.
+// The rays march through the grid's box grown by that margin, where the volume itself has no
+// data. The hypertexture, of opacity density * `density` per voxel, is composited with the
+// sample's colour and opacity as two materials in one step: the opacities combine
+// (1 - (1 - a)(1 - a_h)), and the colours, and the normals the sample is shaded with (its own and
+// the distance channel's gradient), are weighed by the opacity of a step of each.
+// DVR only; a sample filter, so it sees the filters before it in the list.
+struct Hypertexture {
+    enum class Kind { kShell, kMelt, kFire };
+    Kind kind = Kind::kShell;
+    std::string distance_channel = "distance";
+    float reach = 4.0f;      // world distance beyond the surface where the ramp reaches 0
+    float frequency = 0.1f;  // noise frequency, per world unit
+    int octaves = 4;         // fBm octaves, 1 to 16
+    float lacunarity = 2.0f;
+    float noise_gain = 0.5f;         // amplitude ratio between octaves
+    float amplitude = 0.5f;          // noise added to the density ramp
+    float bias = 0.5f;               // Perlin's bias of the density (0.5: none)
+    float gain = 0.5f;               // Perlin's gain of the density (0.5: none)
+    float density = 0.3f;            // opacity of one voxel of full density
+    float displacement = 0.0f;       // kMelt: longest drip; kFire: tallest flame (world units)
+    glm::vec3 up{0.0f, 0.0f, 1.0f};  // world up: drips fall against it, flames rise along it
+    glm::vec3 color_inner{1.0f};     // colour at the surface
+    glm::vec3 color_outer{1.0f};     // colour at the reach
+};
+
 // A clipping plane through `point` (world) keeping the side `normal` points to. Samples of the
 // kept side within `thickness` (world; 0: one step) of the plane lie on the cut face and are lit
 // by the plane's normal, so a cut through solid matter shows a lit face.
@@ -164,8 +200,8 @@ struct Bump {
 
 using RenderFilter =
     std::variant<DepthCue, BoundaryEnhance, SilhouetteEnhance, OrientedFade, DistanceColor,
-                 ToneShading, ControlScale, ExpressionScale, TransferFunction2D, ClipPlane,
-                 CropBox, Displace, NormalDistort, Bump>;
+                 ToneShading, ControlScale, ExpressionScale, TransferFunction2D, Hypertexture,
+                 ClipPlane, CropBox, Displace, NormalDistort, Bump>;
 
 // The filter's name as scene files spell it ("depth_cue", "boundary", ...).
 const char* RenderFilterName(const RenderFilter& filter);

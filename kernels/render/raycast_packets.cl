@@ -118,6 +118,12 @@ VOLART_INLINE void pk_table2(__global const float4* lut, int16 i, float16 f, int
     *b = b0 + (b1 - b0) * f;
 }
 
+// beyond_grid for 16 points.
+VOLART_INLINE int16 pk_beyond(const RenderParams* P, Pk3 p) {
+    return (p.x < -0.5f) | (p.y < -0.5f) | (p.z < -0.5f) | (p.x > (float)P->size.x - 0.5f) |
+           (p.y > (float)P->size.y - 0.5f) | (p.z > (float)P->size.z - 0.5f);
+}
+
 // brick_of and brick_index for 16 points.
 VOLART_INLINE int16 pk_brick(const RenderParams* P, Pk3 p, int16* bx, int16* by, int16* bz) {
     const int4 n = P->size, nb = P->bricks;
@@ -157,7 +163,8 @@ VOLART_INLINE float16 pk_leap(float16 t, float16 t_start, float dt, float16 exit
 typedef struct {
     int16 valid;  // the lane's pixel is in the image
     Pk3 origin, dir, view, o_i, d_i;
-    float16 t_near, t_far, t_start;
+    float16 t_near, t_far, t_start;  // the marched box (grown with GROWN_BOX)
+    float16 grid_near, grid_far;     // the grid's own box
 } PkRays;
 
 VOLART_INLINE PkRays pk_rays(const RenderParams* P, __constant const RenderParams* P_constant,
@@ -202,17 +209,29 @@ VOLART_INLINE PkRays pk_rays(const RenderParams* P, __constant const RenderParam
     // the one-ray kernel's index-space rays, bit for bit
     R.o_i = pk3(vload16(0, oi[0]), vload16(0, oi[1]), vload16(0, oi[2]));
     R.d_i = pk3(vload16(0, di[0]), vload16(0, di[1]), vload16(0, di[2]));
-    // intersect_box with the grid's box
+    // intersect_box with the marched box (the grid's, grown by P->grow)
     const Pk3 o_i = R.o_i, d_i = R.d_i;
     const Pk3 safe_d = pk3(select(d_i.x, (float16)1e-30f, fabs(d_i.x) < 1e-30f),
                            select(d_i.y, (float16)1e-30f, fabs(d_i.y) < 1e-30f),
                            select(d_i.z, (float16)1e-30f, fabs(d_i.z) < 1e-30f));
     const Pk3 inv = pk3(1.0f / safe_d.x, 1.0f / safe_d.y, 1.0f / safe_d.z);
-    const float16 tax = (-0.5f - o_i.x) * inv.x, tbx = ((float)P->size.x - 0.5f - o_i.x) * inv.x;
-    const float16 tay = (-0.5f - o_i.y) * inv.y, tby = ((float)P->size.y - 0.5f - o_i.y) * inv.y;
-    const float16 taz = (-0.5f - o_i.z) * inv.z, tbz = ((float)P->size.z - 0.5f - o_i.z) * inv.z;
+    const float4 lo = (float4)(-0.5f) - P->grow, hi = convert_float4(P->size) - 0.5f + P->grow;
+    const float16 tax = (lo.x - o_i.x) * inv.x, tbx = (hi.x - o_i.x) * inv.x;
+    const float16 tay = (lo.y - o_i.y) * inv.y, tby = (hi.y - o_i.y) * inv.y;
+    const float16 taz = (lo.z - o_i.z) * inv.z, tbz = (hi.z - o_i.z) * inv.z;
     R.t_near = fmax(fmax(fmax(fmin(tax, tbx), fmin(tay, tby)), fmin(taz, tbz)), 0.0f);
     R.t_far = fmin(fmin(fmax(tax, tbx), fmax(tay, tby)), fmax(taz, tbz));
+#if GROWN_BOX
+    const float4 glo = (float4)(-0.5f), ghi = convert_float4(P->size) - 0.5f;
+    const float16 gax = (glo.x - o_i.x) * inv.x, gbx = (ghi.x - o_i.x) * inv.x;
+    const float16 gay = (glo.y - o_i.y) * inv.y, gby = (ghi.y - o_i.y) * inv.y;
+    const float16 gaz = (glo.z - o_i.z) * inv.z, gbz = (ghi.z - o_i.z) * inv.z;
+    R.grid_near = fmax(fmax(fmin(gax, gbx), fmin(gay, gby)), fmin(gaz, gbz));
+    R.grid_far = fmin(fmin(fmax(gax, gbx), fmax(gay, gby)), fmax(gaz, gbz));
+#else
+    R.grid_near = R.t_near;
+    R.grid_far = R.t_far;
+#endif
     R.t_start = R.t_near + (P->jitter ? random3_16(as_uint16(px), as_uint16(py), P->seed) * P->step
                                       : (float16)0.0f);
     return R;
@@ -376,7 +395,11 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
             const float16 tl = select((float16)0.0f, t, look);
             int16 bx, by, bz;
             const int16 b = pk_brick(P, pk_along(o_i, tl, d_i), &bx, &by, &bz);
-            const int16 k = select((int16)0, PK_GATHER_BYTE(skip, select((int16)0, b, look)), look);
+            int16 k = select((int16)0, PK_GATHER_BYTE(skip, select((int16)0, b, look)), look);
+#if GROWN_BOX
+            // The skip map covers the grid only: beyond it the filters decide (below).
+            k = select(k, (int16)0, pk_beyond(P, pk_along(o_i, tl, d_i)));
+#endif
             const int16 kk = max(k, 1);
             const float16 exit = pk_cube_exit(P, o_i, d_i, bx, by, bz, kk);
             const int16 leaping = look & (k != 0);
@@ -408,6 +431,9 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
         const int16 e = pk_entry(P, value, &f, &transparent);
         float16 bl, cw;
         pk_table2(lut, e, f, 2, &bl, &cw);
+#if GROWN_BOX
+        transparent |= pk_beyond(P, p);  // no data beyond the grid: NaN reads as nothing
+#endif
         cw = select(cw, (float16)0.0f, transparent);
 #if PACKET_FILTERS
         // The samples through the cutaways and sample filters (render/sample.clh), as take_sample
@@ -415,7 +441,7 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
         // that make it where the table has none have no 16-lane form), so packets whose samples
         // are all transparent skip them, and their gradients.
         Sample S;
-        if (pk_any(sample & (cw > 0.0f))) {
+        if (pk_any(MAKES_OPACITY ? sample : sample & (cw > 0.0f))) {
             float16 r, g;
             pk_table2(lut, e, f, 0, &r, &g);
             S.t = ts;
@@ -423,16 +449,17 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
             S.p = p;
             S.uvw = pk3((p.x + 0.5f) / (float)P->size.x, (p.y + 0.5f) / (float)P->size.y,
                         (p.z + 0.5f) / (float)P->size.z);
-            S.value = value;
+            S.value = select(value, (float16)NAN, transparent);
             S.gradient = SAMPLE_GRADIENT ? pk_world_gradient(P, gradients, &cell)
                                          : pk3(0.0f, 0.0f, 0.0f);
             S.r = select(r, (float16)0.0f, transparent);
             S.g = select(g, (float16)0.0f, transparent);
             S.b = select(bl, (float16)0.0f, transparent);
             S.a = cw;
-            S.cut_normal = pk3(0.0f, 0.0f, 0.0f);
+            S.normal_override = pk3(0.0f, 0.0f, 0.0f);
             S.cut = 0;
             S.id = 1.0f;
+            S.clear = INFINITY;
 #if CUTAWAY_FILTERS
             cutaway_filters(&S, R.dir, HOOK_PASS);
 #endif
@@ -483,9 +510,9 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
 #else
                 n = pk_facing(pk_world_gradient(P, gradients, &cell), &R);
 #endif
-#if CUTAWAY_FILTERS
-                n = pk_select(n, pk_facing(S.cut_normal, &R),
-                              pk_dot(S.cut_normal, S.cut_normal) > 0.0f);
+#if CUTAWAY_FILTERS || SAMPLE_FILTERS
+                n = pk_select(n, pk_facing(S.normal_override, &R),
+                              pk_dot(S.normal_override, S.normal_override) > 0.0f);
 #endif
 #if NORMAL_FILTERS
                 n = pk_select(n, pk_facing(normal_filters(&S, R.dir, n, HOOK_PASS), &R),
@@ -509,6 +536,17 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
             opaque = contributes & (acc_a >= P->early_termination);
             live &= ~opaque;
         }
+#if GROWN_BOX && !NO_SKIP
+        // Lanes whose sample beyond the grid made nothing leap past what the filters say is
+        // clear, but not into the grid's box (march_dvr.clh).
+        const int16 idle = sample & ~contributes & ~((t >= R.grid_near) & (t <= R.grid_far));
+        if (pk_any(idle)) {
+            const int16 before_grid = (R.grid_near < R.grid_far) & (t < R.grid_near);
+            const float16 target =
+                select(t + S.clear, fmin(t + S.clear, R.grid_near), before_grid);
+            t = select(t, fmax(t, t_start + (PK_CEIL((target - t_start) / dt) - 1.0f) * dt), idle);
+        }
+#endif
         t = select(t, t + dt, sample);
         in_brick = sample & ~opaque & (t <= t_end);
     }

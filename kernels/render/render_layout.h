@@ -45,6 +45,8 @@ typedef struct {
     VA_INT4 size;    // the grid's voxels per axis
     VA_INT4 bricks;  // bricks of BRICK^3 voxels per axis
     VA_FLOAT4 world_center;  // xyz: the marched box's centre in the world; w: its radius
+    VA_FLOAT4 grow;  // xyz: how far (index units per axis) the marched box extends beyond the
+                     // grid's, where sample filters make opacity (GROWN_BOX); else 0
     VA_INT width, height, light_count, lut_size;
     VA_FLOAT step, opacity_exponent, iso, early_termination;
     VA_FLOAT depth_threshold, lut_lo, lut_inv_range;
@@ -58,17 +60,5 @@ typedef struct {
     // in their own __constant buffer (kept out of this struct, which the packet kernel copies).
     VA_INT plane_nu, plane_nv, pad0, pad1;
 } RenderParams;
-
-// f_hypertexture's parameters (kernels/render/hypertexture.clh).
-typedef struct {
-    VA_FLOAT4 shape;  // reach, frequency, amplitude, density (opacity of one voxel)
-    VA_FLOAT4 ramp;   // bias, gain, displacement, lacunarity
-    VA_FLOAT4 up;     // unit world up
-    VA_FLOAT4 inner;  // colour at the surface
-    VA_FLOAT4 outer;  // colour at the reach
-    VA_FLOAT4 grow;   // xyz: index-space margin of the grown box
-    VA_INT octaves, pad0, pad1, pad2;
-    VA_FLOAT noise_gain, voxel, pad3, pad4;
-} HypertextureParams;
 
 #endif

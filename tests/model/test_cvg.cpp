@@ -373,8 +373,8 @@ TEST_CASE("CVG errors are reported before any device work", "[error]") {
     CHECK_THROWS_WITH(ParseCvgOp("minus"), Contains("unknown CVG operator 'minus'"));
     bad([](RenderSettings& s) { s.mode = RenderMode::kIso; }, "DVR only");
     bad([](RenderSettings& s) { s.mode = RenderMode::kMip; }, "DVR only");
-    bad([](RenderSettings& s) { s.hypertexture.kind = Hypertexture::Kind::kShell; },
-        "hypertexture");
+    bad([](RenderSettings& s) { s.filters = {Hypertexture{}}; },
+        "filters[0] (hypertexture): needs the rendered volume's distance channel");
     bad([](RenderSettings& s) { s.normal_channel = "red"; }, "'geo' or 'opacity', not 'red'");
     bad([](RenderSettings& s) { s.step = 0; }, "step");
     VolumeGeometry flat = grid;

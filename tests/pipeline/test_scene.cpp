@@ -167,6 +167,13 @@ TEST_CASE("bad render filters image planes and ray sets name the key path", "[er
                 "render.filters[0].expression");
     ExpectError(with(R"("filters": [ { "type": "clip_plane", "point": [0, 0, 0], "normal": [0, 0, 0] } ])"),
                 "render.filters[0].normal: must be non-zero");
+    ExpectError(with(R"("filters": [ { "type": "hypertexture", "kind": "shell" } ])"),
+                "render.filters[0]: needs a 'distance' filter on the rendered object writing "
+                "channel 'distance'");
+    ExpectError(with(R"("filters": [ { "type": "hypertexture", "kind": "smoke" } ])"),
+                "render.filters[0].kind: unknown value 'smoke'");
+    ExpectError(with(R"("hypertexture": { "kind": "shell" })"),
+                "render.hypertexture: is a render filter now");
     ExpectError(with(R"("image_plane": { "shape": "sphere" })"),
                 "render.image_plane.shape: unknown value 'sphere'");
     ExpectError(with(R"("image_plane": { "shape": "patch", "points": [] })"),

@@ -42,35 +42,6 @@ struct RayInputs {
     double value_range = 1.0;              // the transfer function's value range
 };
 
-// The hypertexture density of include/volart/render.hpp at world point x, and its ramp position.
-inline double HypertextureDensity(const RayInputs& in, const Hypertexture& h, glm::dvec3 x,
-                                  double* ramp_out) {
-    const glm::dvec3 up = glm::normalize(glm::dvec3(h.up));
-    auto fbm = [&](glm::dvec3 q) {
-        q *= double(h.frequency);
-        return ref::Fbm(q.x, q.y, q.z, h.octaves, h.lacunarity, h.noise_gain);
-    };
-    glm::dvec3 xs = x;
-    if (h.kind == Hypertexture::Kind::kMelt) {
-        const double drip = 0.5 + 0.5 * fbm(x - glm::dot(x, up) * up);
-        xs = x + up * (double(h.displacement) * drip * drip);
-    } else if (h.kind == Hypertexture::Kind::kFire) {
-        const glm::dvec3 q = x * double(h.frequency);
-        xs = x - up * (double(h.displacement) *
-                       ref::Turbulence(q.x, q.y, q.z, h.octaves, h.lacunarity, h.noise_gain));
-    }
-    const glm::dvec3 qi = glm::dvec3(in.world_to_index * glm::dvec4(xs, 1.0));
-    glm::dvec3 inside = qi;
-    for (int a = 0; a < 3; ++a)
-        inside[a] = std::clamp(qi[a], 0.0, double(in.distance->size[a] - 1));
-    const double d = Trilinear(*in.distance, qi) + glm::length(qi - inside) * in.voxel;
-    const double s = d / h.reach;
-    *ramp_out = s;
-    if (s > 1.0 + h.amplitude) return 0.0;
-    const double ramp = std::clamp(1.0 - s + h.amplitude * fbm(x), 0.0, 1.0);
-    return ref::Gain(h.gain, ref::Bias(h.bias, ramp));
-}
-
 inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSettings& s) {
     RayImage out;
     out.width = s.width;
@@ -93,12 +64,14 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
     const glm::dmat3 lin(in.world_to_index);
     const glm::dvec3 size(in.geo.size);
     const double dt = s.step * in.voxel;
-    const Hypertexture& ht = s.hypertexture;
-    const bool hyper = ht.kind != Hypertexture::Kind::kNone;
-    // The box grown by the hypertexture's reach, in index units per axis.
+    // The box grown by the hypertextures' reach, in index units per axis.
+    double margin = 0.0;
+    for (const auto& f : s.filters)
+        if (const auto* h = std::get_if<Hypertexture>(&f))
+            margin = std::max(margin, double(h->reach) * (1.0 + h->amplitude) + h->displacement);
+    const bool hyper = s.mode == RenderMode::kDvr && margin > 0;
     glm::dvec3 grow(0.0);
     if (hyper) {
-        const double margin = double(ht.reach) * (1.0 + ht.amplitude) + ht.displacement;
         for (int a = 0; a < 3; ++a)
             grow[a] = margin * glm::length(glm::dvec3(lin[0][a], lin[1][a], lin[2][a]));
     }
@@ -211,6 +184,20 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
                 fc.voxel = in.voxel;
                 fc.value_range = in.value_range;
                 fc.control = in.control;
+                fc.opacity_exponent = s.step;
+                if (in.distance) {
+                    fc.distance = [&](glm::dvec3 x) {
+                        const glm::dvec3 qi = glm::dvec3(in.world_to_index * glm::dvec4(x, 1.0));
+                        glm::dvec3 inside = qi;
+                        for (int a = 0; a < 3; ++a)
+                            inside[a] = std::clamp(qi[a], 0.0, double(in.distance->size[a] - 1));
+                        return Trilinear(*in.distance, qi) + glm::length(qi - inside) * in.voxel;
+                    };
+                    fc.distance_gradient = [&](glm::dvec3 x) {
+                        const glm::dvec3 qi = glm::dvec3(in.world_to_index * glm::dvec4(x, 1.0));
+                        return glm::transpose(lin) * Gradient(*in.distance, qi);
+                    };
+                }
                 {
                     const glm::dmat4 i2w = glm::inverse(in.world_to_index);
                     const glm::dvec3 centre = glm::dvec3(i2w * glm::dvec4((size - 1.0) / 2.0, 1));
@@ -246,6 +233,10 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
                             smp.value = Trilinear(in.geo, p);
                             smp.gradient = world_gradient(p);
                             smp.rgba = classify(p);
+                            if (hyper && beyond_grid(p)) {  // no data beyond the grid
+                                smp.value = std::numeric_limits<double>::quiet_NaN();
+                                smp.rgba = glm::dvec4(0.0);
+                            }
                             const Light& l0 = s.lights.empty() ? Light{} : s.lights[0];
                             fc.light = s.lights.empty() ? -dir
                                        : l0.type == Light::Type::kDirectional
@@ -254,59 +245,26 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
                             const double classified = smp.rgba.w;
                             SampleFilters(s.filters, smp, fc);
                             c = smp.rgba;
-                            if (smp.ambiguous && classified > 0) out.ambiguous[pix] = 1;
+                            if (smp.ambiguous && (classified > 0 || smp.rgba.w > 0))
+                                out.ambiguous[pix] = 1;
                         }
-                        if (hyper && beyond_grid(at(t))) c = glm::dvec4(0.0);
-                        const double a_tf =
+                        const double a =
                             c.w > 0 ? 1 - std::pow(1 - std::min(c.w, 1.0), double(s.step)) : 0.0;
-                        double a_h = 0.0, ramp = 0.0;
-                        if (hyper) {
-                            const double density =
-                                HypertextureDensity(in, ht, origin + t * dir, &ramp);
-                            if (density > 0)
-                                a_h = 1 - std::pow(1 - std::min(density * ht.density, 0.999),
-                                                   double(s.step));
-                        }
-                        if (!(a_tf > 0) && !(a_h > 0)) continue;
-                        const double a = 1 - (1 - a_tf) * (1 - a_h);
+                        if (!(a > 0)) continue;
                         glm::dvec3 rgb(c);
                         const bool crossing =
                             std::isinf(depth) && acc.w + (1 - acc.w) * a >= s.depth_threshold;
                         glm::dvec3 nn(0.0);
                         double intensity = 1.0;
                         const bool need_normal = s.shading || crossing;
-                        if (need_normal && a_tf > 0) {
-                            nn = glm::length(smp.cut_normal) > 0
-                                     ? FacingNormal(smp.cut_normal, dir)
+                        if (need_normal) {
+                            nn = glm::length(smp.normal_override) > 0
+                                     ? FacingNormal(smp.normal_override, dir)
                                      : normal_at(p, dir);
                             if (!s.filters.empty() && glm::length(nn) > 0)
                                 nn = FacingNormal(NormalFilters(s.filters, nn, smp, fc, uvw_of), dir);
                             const glm::dvec3 shaded = shade(rgb, nn, dir, xw, &intensity);
                             if (s.shading) rgb = shaded;
-                        }
-                        if (a_h > 0) {
-                            glm::dvec3 rgb_h =
-                                glm::mix(glm::dvec3(ht.color_inner), glm::dvec3(ht.color_outer),
-                                         std::clamp(ramp, 0.0, 1.0));
-                            if (need_normal) {
-                                const glm::dvec3 g =
-                                    glm::transpose(lin) * Gradient(*in.distance, at(t));
-                                glm::dvec3 nh(0.0);
-                                if (glm::length(g) > 1e-20) {
-                                    nh = glm::normalize(g);
-                                    if (std::abs(glm::dot(nh, dir)) < 1e-3) out.ambiguous[pix] = 1;
-                                    if (glm::dot(nh, dir) > 0) nh = -nh;
-                                }
-                                double ih;
-                                const glm::dvec3 shaded =
-                                    shade(rgb_h, nh, dir, origin + t * dir, &ih);
-                                if (s.shading) rgb_h = shaded;
-                                if (a_h > a_tf) {
-                                    nn = nh;
-                                    intensity = ih;
-                                }
-                            }
-                            rgb = (a_tf * rgb + a_h * rgb_h) / (a_tf + a_h);
                         }
                         if (crossing) {
                             nrm = nn;

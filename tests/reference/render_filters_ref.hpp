@@ -12,6 +12,7 @@
 #include <variant>
 #include <vector>
 
+#include "tests/reference/noise_ref.hpp"
 #include "volart/render.hpp"
 
 namespace volart::ref {
@@ -27,10 +28,11 @@ struct RefSample {
     double t = 0, value = 0;
     glm::dvec3 gradient{0.0};  // world
     glm::dvec4 rgba{0.0};      // opacity per voxel
-    glm::dvec3 cut_normal{0.0};
+    glm::dvec3 normal_override{0.0};  // a cut face's normal, or a hypertexture's blend
     bool cut = false;
     // A cutaway's test at this sample is decided by rounding (it lies within 1e-4 of a plane, of
-    // the end of a cut face, or between two box faces): float and double may disagree there.
+    // the end of a cut face, or between two box faces), or a hypertexture's normal is nearly
+    // perpendicular to the ray: float and double may disagree there.
     bool ambiguous = false;
 };
 
@@ -40,7 +42,12 @@ struct RefFilterContext {
     double near = 0, far = 1;   // the render's depth range
     glm::dvec3 background{0.0};
     double step = 1, voxel = 1, value_range = 1;
+    double opacity_exponent = 1;  // the step in voxels: a step's opacity is 1 - (1 - a)^this
     ControlEval control;
+    // The hypertexture's signed distance at a world point (continued beyond the grid), and the
+    // world-space gradient of its channel there.
+    std::function<double(glm::dvec3)> distance;
+    std::function<glm::dvec3(glm::dvec3)> distance_gradient;
 };
 
 inline double Pow(double x, double e) { return x > 0 ? std::pow(x, e) : (e == 0 ? 1.0 : 0.0); }
@@ -55,6 +62,34 @@ inline double Depth01(double t, float near, float far, const RefFilterContext& c
     const bool given = near != 0.0f || far != 0.0f;
     const double n = given ? near : c.near, f = given ? far : c.far;
     return std::clamp((t - n) / (f - n), 0.0, 1.0);
+}
+
+// The hypertexture's density at world point x as include/volart/render_filters.hpp defines it,
+// and its ramp position d(x') / reach.
+inline double HypertextureDensity(const Hypertexture& h, const RefFilterContext& c, glm::dvec3 x,
+                                  double* ramp) {
+    const double d0 = c.distance(x), disp = h.displacement;
+    *ramp = 1.0;
+    if (d0 - disp > h.reach * (1.0 + h.amplitude)) return 0.0;
+    *ramp = 0.0;
+    if (d0 + disp < -h.reach * double(h.amplitude)) return 1.0;
+    const glm::dvec3 up = glm::normalize(glm::dvec3(h.up));
+    auto fbm = [&](glm::dvec3 q) {
+        q *= double(h.frequency);
+        return Fbm(q.x, q.y, q.z, h.octaves, h.lacunarity, h.noise_gain);
+    };
+    glm::dvec3 xs = x;
+    if (h.kind == Hypertexture::Kind::kMelt) {
+        const double drip = 0.5 + 0.5 * fbm(x - glm::dot(x, up) * up);
+        xs = x + up * (disp * drip * drip);
+    } else if (h.kind == Hypertexture::Kind::kFire) {
+        const glm::dvec3 q = x * double(h.frequency);
+        xs = x - up * (disp * Turbulence(q.x, q.y, q.z, h.octaves, h.lacunarity, h.noise_gain));
+    }
+    const double s = c.distance(xs) / h.reach;
+    *ramp = s;
+    if (s > 1.0 + h.amplitude) return 0.0;
+    return Gain(h.gain, Bias(h.bias, std::clamp(1.0 - s + h.amplitude * fbm(x), 0.0, 1.0)));
 }
 
 // The geometry filters: the point where the volume is read.
@@ -79,9 +114,9 @@ inline void SampleFilters(const std::vector<RenderFilter>& filters, RefSample& s
             if (h < 0) {
                 s.cut = true;
                 s.rgba.w = 0;
-                s.cut_normal = n;
+                s.normal_override = n;
             } else if (h < th && !s.cut) {
-                s.cut_normal = n;
+                s.normal_override = n;
             }
         } else if (const auto* b = std::get_if<CropBox>(&f)) {
             const glm::dvec3 out =
@@ -98,9 +133,9 @@ inline void SampleFilters(const std::vector<RenderFilter>& filters, RefSample& s
             if (m > 0) {
                 s.cut = true;
                 s.rgba.w = 0;
-                s.cut_normal = n;
+                s.normal_override = n;
             } else if (m > -th && !s.cut) {
-                s.cut_normal = n;
+                s.normal_override = n;
             }
         }
     }
@@ -153,6 +188,30 @@ inline void SampleFilters(const std::vector<RenderFilter>& filters, RefSample& s
             } else {
                 const glm::dvec3 k = es->expressions.size() == 3 ? v : glm::dvec3(v.x);
                 rgb *= glm::dvec3(1.0) + (k - glm::dvec3(1.0)) * double(es->amount);
+            }
+        } else if (const auto* h = std::get_if<Hypertexture>(&f)) {
+            // Two materials in one step: opacities combine, colours and normals are weighed by
+            // the opacity of a step of each.
+            double ramp = 0;
+            const double a_h = std::min(HypertextureDensity(*h, c, s.x, &ramp) * h->density, 0.999);
+            if (a_h > 0) {
+                const double a0 = std::min(a, 1.0);
+                auto step = [&](double x) {
+                    return x > 0 ? 1 - std::pow(1 - x, c.opacity_exponent) : 0.0;
+                };
+                const double k = step(a_h) / (step(a0) + step(a_h));
+                const glm::dvec3 rgb_h = glm::mix(glm::dvec3(h->color_inner),
+                                                  glm::dvec3(h->color_outer),
+                                                  std::clamp(ramp, 0.0, 1.0));
+                rgb += (rgb_h - rgb) * k;
+                a = 1 - (1 - a0) * (1 - a_h);
+                const glm::dvec3 own = glm::length(s.normal_override) > 0
+                                           ? FacingNormal(s.normal_override, c.dir)
+                                           : n;
+                const glm::dvec3 g = c.distance_gradient(s.x);
+                if (glm::length(g) > 0 && std::abs(glm::dot(glm::normalize(g), c.dir)) < 1e-3)
+                    s.ambiguous = true;
+                s.normal_override = own * (1 - k) + FacingNormal(g, c.dir) * k;
             }
         } else if (const auto* tf = std::get_if<TransferFunction2D>(&f)) {
             // The widgets evaluated directly (the kernel reads a rasterised table).

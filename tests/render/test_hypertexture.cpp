@@ -1,5 +1,6 @@
-// Hypertextures in the ray caster against the CPU ray marcher, on random volumes with their signed
-// distance volumes, for every kind; and their bad parameters.
+// Hypertextures (a sample filter) in the ray caster against the CPU ray marcher, on random volumes
+// with their signed distance volumes, for every kind, in the packets and the one-ray kernel; and
+// their bad parameters.
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "tests/reference/raycast_ref.hpp"
@@ -63,14 +64,16 @@ TEST_CASE("hypertextures match the CPU ray marcher", "[kernel]") {
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     for (auto kind :
          {Hypertexture::Kind::kShell, Hypertexture::Kind::kMelt, Hypertexture::Kind::kFire}) {
-        for (bool shading : {true, false}) {
+        for (int variant = 0; variant < 3; ++variant) {
+            const bool shading = variant != 1, packets = variant != 2;
             RenderSettings s;
             s.width = 33;
             s.height = 27;
             s.shading = shading;
+            s.ray_packets = packets;
             s.seed = rng();
             s.early_termination = 1.0f;  // as in test_raycast.cpp: no threshold to straddle
-            Hypertexture& h = s.hypertexture;
+            Hypertexture h;
             h.kind = kind;
             h.reach = 1.5f + 2 * u(rng);
             h.frequency = 0.2f + 0.3f * u(rng);
@@ -82,13 +85,14 @@ TEST_CASE("hypertextures match the CPU ray marcher", "[kernel]") {
             h.displacement = kind == Hypertexture::Kind::kShell ? 0.0f : 1.0f + 3 * u(rng);
             h.color_inner = {u(rng), u(rng), u(rng)};
             h.color_outer = {u(rng), u(rng), u(rng)};
+            s.filters = {h};
             // Bounds grown by the effect, so that it is all in view.
             Bounds b = v.WorldBounds();
             const float m = h.reach * (1 + h.amplitude) + h.displacement;
             b.min -= m;
             b.max += m;
             const Camera cam = Camera::Framing(b, 360 * u(rng), 40 * u(rng) - 20);
-            INFO("kind " << int(kind) << " shading " << shading);
+            INFO("kind " << int(kind) << " shading " << shading << " packets " << packets);
             const ImageBuffers img = Render(v, &table, cam, s);
             const ref::RayImage want = ref::RayMarch(in, cam, s);
             std::vector<float> got_color = img.Download(BufferKind::kColor),
@@ -109,13 +113,16 @@ TEST_CASE("impossible hypertextures are rejected before any device work", "[erro
     DeviceTransferFunction table(ctx, TransferFunction({{0, {1, 1, 1}}}, {{0, 1}}));
     const Camera cam = Camera::Framing(v.WorldBounds(), 0, 0);
     RenderSettings s;
-    s.hypertexture.kind = Hypertexture::Kind::kShell;
-    CHECK_THROWS_WITH(Render(v, &table, cam, s), Contains("distance channel 'distance'"));
+    s.filters = {Hypertexture{}};
+    CHECK_THROWS_WITH(Render(v, &table, cam, s),
+                      Contains("filters[0] (hypertexture): needs the distance channel 'distance'"));
     v.AddChannel("distance");
     ctx.FillFloat(v.channel("distance"), 1.0f);
     auto bad = [&](auto&& change, const char* message) {
         RenderSettings t = s;
-        change(t.hypertexture);
+        Hypertexture h;
+        change(h);
+        t.filters = {h};
         CHECK_THROWS_WITH(Render(v, &table, cam, t), Contains(message));
     };
     bad([](Hypertexture& h) { h.reach = 0; }, "reach must be positive");
