@@ -1,6 +1,9 @@
 // Brick min/max (cached per channel), occupancy and skip maps for empty-space skipping.
 #include "host/render/occupancy.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "host/core/cl.hpp"
 
 namespace volart::detail {
@@ -68,11 +71,25 @@ Buffer OccupancyFromRange(const Volume& volume, const std::string& channel, floa
     return occupancy;
 }
 
-void UniteOccupancy(const Volume& volume, Buffer& into, const Buffer& other) {
+Buffer SweepOccupancy(const Volume& volume, const Buffer& occupancy, glm::vec3 sweep) {
+    const glm::vec3 in_bricks = sweep / float(kBrickSize);
+    const float longest = std::max({std::abs(in_bricks.x), std::abs(in_bricks.y), std::abs(in_bricks.z)});
+    const int steps = int(std::ceil(longest)) + 1;  // pieces shorter than a brick
+    const glm::ivec3 bricks = BrickCounts(volume.geometry().size);
+    Buffer out = volume.context().Allocate(occupancy.bytes());
+    Kernel(volume.context(), "render/occupancy", "occupancy_sweep", Options())
+        .Args(occupancy, Int4(bricks), Float4(in_bricks), cl_int(steps), out)
+        .Launch3D(bricks, {8, 4, 2});
+    return out;
+}
+
+Buffer UniteOccupancy(const Volume& volume, const Buffer& a, const Buffer& b) {
     const int count = BrickTotal(volume);
+    Buffer out = volume.context().Allocate(a.bytes());
     Kernel(volume.context(), "render/occupancy", "occupancy_union", Options())
-        .Args(into, other, cl_int(count))
+        .Args(a, b, cl_int(count), out)
         .Launch1D(std::size_t(count), 64);
+    return out;
 }
 
 }  // namespace volart::detail

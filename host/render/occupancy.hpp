@@ -25,8 +25,10 @@ Buffer OccupancyFromTable(const Volume& volume, const std::string& channel,
                           const DeviceTransferFunction& tf);
 // From the bricks whose value range meets [lo, hi]:
 Buffer OccupancyFromRange(const Volume& volume, const std::string& channel, float lo, float hi);
-// Marks in `into` the bricks occupied in `other` too.
-void UniteOccupancy(const Volume& volume, Buffer& into, const Buffer& other);
+// The bricks the occupied ones of `occupancy` reach when swept along `sweep` (index units) too.
+Buffer SweepOccupancy(const Volume& volume, const Buffer& occupancy, glm::vec3 sweep);
+// The bricks occupied in either map.
+Buffer UniteOccupancy(const Volume& volume, const Buffer& a, const Buffer& b);
 
 // The skip map of an occupancy map: 0 where the brick can contribute, else k >= 1 such that every
 // brick within k - 1 of it (Chebyshev distance) is empty too; k is capped at kSkipCap.

@@ -23,7 +23,7 @@
 namespace volart {
 namespace {
 
-static_assert(sizeof(RenderParams) == 16 * (2 * VOLART_MAX_LIGHTS + 22) + 4 * 20,
+static_assert(sizeof(RenderParams) == 16 * (2 * VOLART_MAX_LIGHTS + 23) + 4 * 20,
               "RenderParams: C++ and OpenCL C layouts must agree");
 static_assert(RenderSettings::kMaxLights == VOLART_MAX_LIGHTS);
 
@@ -156,13 +156,17 @@ const std::vector<BuildOption>& Options() {
         {"WRITES_NORMAL", [](const Plan& p) { return p.writes_normal; }},
         {"DEFERRED_CVG", [](const Plan& p) { return p.deferred_cvg; }},
         {"NORMAL_FIELD", [](const Plan& p) { return p.opacity_normals; }},
-        {"GROWN_BOX", [](const Plan& p) { return p.mode == RenderMode::kDvr && p.filters->grow > 0; }},
+        {"GROWN_BOX",
+         [](const Plan& p) { return p.mode == RenderMode::kDvr && !p.filters->near.empty(); }},
         {"MAKES_OPACITY", [](const Plan& p) { return p.filters->makes_opacity; }},
         {"GEOMETRY_FILTERS", [](const Plan& p) { return p.filters->geometry; }},
         {"CUTAWAY_FILTERS", [](const Plan& p) { return p.filters->cutaway; }},
         {"SAMPLE_FILTERS", [](const Plan& p) { return p.filters->sample; }},
         {"NORMAL_FILTERS", [](const Plan& p) { return p.filters->normal; }},
-        {"SAMPLE_GRADIENT", [](const Plan& p) { return p.filters->sample && p.filters->gradient; }},
+        {"SAMPLE_GRADIENT",
+         [](const Plan& p) {
+             return p.filters->sample && p.filters->gradient ? (p.filters->classifies ? 2 : 1) : 0;
+         }},
         {"NO_SKIP", [](const Plan& p) { return p.filters->no_skip; }},
     };
     return kOptions;
@@ -309,7 +313,8 @@ detail::FilterContext MakeFilterContext(Context& context, const RenderSettings& 
 
 // What one march binds besides the parameters and outputs (stand-ins where unused).
 struct MarchInputs {
-    const Buffer *geo, *opacity, *red, *green, *blue, *lut, *skip, *minmax, *gradients, *normals;
+    const Buffer *geo, *opacity, *red, *green, *blue, *lut, *skip, *volume_skip, *minmax, *gradients,
+        *normals;
     const Buffer* cvg_table;
     const std::vector<cl_float4>* plane_points;
 };
@@ -332,7 +337,8 @@ void Launch(Context& context, const Plan& plan, const RenderParams& params,
     detail::Kernel kernel(context, packets ? "render/raycast_packets" : "render/raycast",
                           packets ? "raycast_packets" : "raycast", options,
                           extra_code + filters.code + write);
-    kernel.Args(*in.geo, *in.opacity, *in.red, *in.green, *in.blue, *in.lut, *in.skip, *in.minmax,
+    kernel.Args(*in.geo, *in.opacity, *in.red, *in.green, *in.blue, *in.lut, *in.skip,
+                *in.volume_skip, *in.minmax,
                 *in.gradients, *in.normals, p, block);
     detail::BindFilterControls(kernel, filters, *in.geo);
     const Buffer plane =
@@ -379,13 +385,20 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     detail::FilterProgram filters = detail::CompileFilters(s.filters, filter_context);
     Validate(volume, tf, s, filters.classifies);
     const glm::mat4 w2i = glm::inverse(i2w);
-    if (s.mode == RenderMode::kDvr && filters.grow > 0.0f) {
-        // The margin in index units per axis: world length times the length of each row of
-        // world -> index.
-        const glm::mat3 lin(w2i);
-        p.grow = detail::Float4(filters.grow * glm::vec3(glm::length(glm::row(lin, 0)),
-                                                         glm::length(glm::row(lin, 1)),
-                                                         glm::length(glm::row(lin, 2))));
+    const glm::mat3 lin(w2i);
+    if (s.mode == RenderMode::kDvr) {
+        // The box that holds the filters' regions, in index units per axis: a world margin times
+        // the length of each row of world -> index, and the sweep on its side.
+        const glm::vec3 rows(glm::length(glm::row(lin, 0)), glm::length(glm::row(lin, 1)),
+                             glm::length(glm::row(lin, 2)));
+        glm::vec3 lo(0.0f), hi(0.0f);
+        for (const detail::MarchedNear& m : filters.near) {
+            const glm::vec3 sweep = lin * m.sweep;
+            lo = glm::max(lo, m.below * rows + glm::max(-sweep, 0.0f));
+            hi = glm::max(hi, m.below * rows + glm::max(sweep, 0.0f));
+        }
+        p.grow_lo = detail::Float4(lo);
+        p.grow_hi = detail::Float4(hi);
     }
     if (tf) {
         p.lut_size = DeviceTransferFunction::kTableSize;
@@ -408,14 +421,22 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     } else if (s.mode == RenderMode::kIso) {
         occupancy = detail::OccupancyFromRange(volume, "geo", s.iso, s.iso);
     }
+    // With filters that make opacity, the march visits their regions too (`marched`); where only
+    // they can contribute, the volume's own skip map (`volume_skip`) lets it leap what they say is
+    // clear.
+    Buffer marched;
     for (const detail::MarchedNear& m : filters.near) {
         if (occupancy.empty()) break;
-        const Buffer near = detail::OccupancyFromRange(
+        Buffer near = detail::OccupancyFromRange(
             volume, m.channel, -std::numeric_limits<float>::infinity(), m.below);
-        detail::UniteOccupancy(volume, occupancy, near);
+        if (m.sweep != glm::vec3(0.0f)) near = detail::SweepOccupancy(volume, near, lin * m.sweep);
+        marched = detail::UniteOccupancy(volume, marched.empty() ? occupancy : marched, near);
     }
-    const Buffer skip =
-        occupancy.empty() ? Buffer() : detail::SkipMap(volume, std::move(occupancy));
+    const bool two_maps = !marched.empty();
+    const Buffer skip = two_maps            ? detail::SkipMap(volume, std::move(marched))
+                        : occupancy.empty() ? Buffer()
+                                            : detail::SkipMap(volume, std::move(occupancy));
+    const Buffer volume_skip = two_maps ? detail::SkipMap(volume, std::move(occupancy)) : Buffer();
     const Buffer& minmax = detail::BrickMinMax(volume, "geo");
 
     Plan plan;
@@ -470,7 +491,8 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     const Buffer& blue = pre ? volume.channel("blue") : geo;
     const Buffer& table = !step_table.empty() ? step_table : tf ? tf->table() : geo;
     Launch(context, plan, p,
-           {&geo, &opacity, &red, &green, &blue, &table, skip.empty() ? &minmax : &skip, &minmax,
+           {&geo, &opacity, &red, &green, &blue, &table, skip.empty() ? &minmax : &skip,
+            volume_skip.empty() ? &minmax : &volume_skip, &minmax,
             &gradients, &volume.channel(s.normal_channel), &geo, &plane_points},
            out, slots, filters, {}, {}, packets);
     return out;
@@ -514,7 +536,7 @@ ImageBuffers RenderCvg(const CvgTree& tree, const VolumeGeometry& grid, const Ca
     Launch(context, plan, p,
            {&leaf0.channel("geo"), &leaf0.channel("opacity"), &leaf0.channel("red"),
             &leaf0.channel("green"), &leaf0.channel("blue"), &unused, &unused, &unused, &unused,
-            &unused, &table, &plane_points},
+            &unused, &unused, &table, &plane_points},
            out, slots, filters, tree.ToOpenCL(),
            [&](detail::Kernel& kernel) { detail::BindCvgLeaves(kernel, tree, 1); }, false);
     return out;

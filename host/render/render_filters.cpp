@@ -78,12 +78,10 @@ class Packer {
         program_.owned.push_back(std::make_shared<const ControlVolume>(std::move(c)));
         return Control(*program_.owned.back(), arities);
     }
-    // The filter gives transparent samples opacity where `channel` <= `below` and up to `grow`
-    // (world) beyond the grid's box.
-    void MakesOpacity(const std::string& channel, float below, float grow) {
+    // The filter gives transparent samples opacity in the region `near` (MarchedNear).
+    void MakesOpacity(MarchedNear near) {
         program_.makes_opacity = true;
-        program_.near.push_back({channel, below});
-        program_.grow = std::max(program_.grow, grow);
+        program_.near.push_back(std::move(near));
     }
 
     // Depth range: the filter's if given (near < far), else the render's.
@@ -372,6 +370,8 @@ struct Traits<Hypertexture> {
         p.Require(p.ctx().mode == RenderMode::kDvr, "hypertexture needs mode DVR");
         p.Require(volume != nullptr, "needs the rendered volume's distance channel (deferred CVG "
                                      "has none: materialise the term first)");
+        p.Require(double(volume->geometry().VoxelCount()) < 2147483647.0,
+                  "the volume has 2^31 voxels or more (its indices are 32-bit)");
         p.Require(volume->HasChannel(h.distance_channel),
                   "needs the distance channel '" + h.distance_channel +
                       "' (make it with DistanceVolume, signed, surface mode)");
@@ -396,7 +396,15 @@ struct Traits<Hypertexture> {
                   "reach plus displacement exceeds four times the volume's size");
         const std::string slot = p.OwnControl(
             ControlVolume::Stored(*volume, {h.distance_channel}), {1});
-        p.MakesOpacity(h.distance_channel, margin, margin);
+        // Where the density can be non-zero: within the ramp's reach of the surface, swept down by
+        // the drips or up by the flames (turbulence reaches the sum of its octaves' gains).
+        const glm::vec3 up = glm::normalize(h.up);
+        float turbulence = 0.0f, amplitude = 1.05f;  // noise stays within about 1.04
+        for (int i = 0; i < h.octaves; ++i, amplitude *= h.noise_gain) turbulence += amplitude;
+        const glm::vec3 sweep = h.kind == Hypertexture::Kind::kMelt   ? -h.displacement * up
+                                : h.kind == Hypertexture::Kind::kFire ? h.displacement * turbulence * up
+                                                                      : glm::vec3(0.0f);
+        p.MakesOpacity({h.distance_channel, h.reach * (1 + h.amplitude), sweep});
         const float kind = h.kind == Hypertexture::Kind::kShell  ? 1.0f
                            : h.kind == Hypertexture::Kind::kMelt ? 2.0f
                                                                  : 3.0f;

@@ -25,11 +25,15 @@ struct FilterContext {
     const Volume* volume = nullptr;  // the rendered volume (none for deferred CVG)
 };
 
-// Bricks the march must visit whatever the transfer function says: where `channel` of the
-// rendered volume is at most `below` (a hypertexture's reach around its surface).
+// Where a filter makes opacity whatever the transfer function says, which the march must visit:
+// where `channel` of the rendered volume is at most `below` (world units: a hypertexture's reach
+// around its surface), and what that region reaches when swept along `sweep` (world; drips hang
+// below the surface). Beyond the grid, the channel continues as a distance: the region reaches
+// `below` beyond the grid's box, and the sweep further.
 struct MarchedNear {
     std::string channel;
     float below = 0.0f;
+    glm::vec3 sweep{0.0f};
 };
 
 // The generated code, the filter block and the control-volume slots of a render.
@@ -46,8 +50,7 @@ struct FilterProgram {
     bool classifies = false;  // a TransferFunction2D gives colour and opacity
     bool lanes16 = true;      // every filter has a 16-lane form (the packets can run them)
     bool makes_opacity = false;  // a sample filter may give transparent samples opacity, within
-                                 // the bricks of `near` and beyond the grid
-    float grow = 0.0f;           // how far (world) beyond the grid's box filters make opacity
+                                 // the regions of `near`
     std::vector<MarchedNear> near;
     std::vector<std::shared_ptr<const ControlVolume>> owned;  // slots the filters made themselves
 };

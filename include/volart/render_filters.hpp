@@ -135,8 +135,10 @@ struct TransferFunction2D {
 // taken as 0 where d(x) exceeds reach (1 + amplitude) + displacement (the noise's nominal reach),
 // and as full where d(x) < -(reach amplitude + displacement). Beyond the grid d continues as d at
 // the nearest grid point plus the distance to it.
-// The rays march through the grid's box grown by that margin, where the volume itself has no
-// data. The hypertexture, of opacity density * `density` per voxel, is composited with the
+// The rays march through the grid's box grown by reach (1 + amplitude) on every side, and on one
+// side by the sweep of the effect: kMelt's displacement against `up`, kFire's displacement times
+// the turbulence's reach (1.05 times the sum of its octaves' gains) along `up`. Beyond the grid the
+// volume itself has no data. The hypertexture, of opacity density * `density` per voxel, is composited with the
 // sample's colour and opacity as two materials in one step: the opacities combine
 // (1 - (1 - a)(1 - a_h)), and the colours, and the normals the sample is shaded with (its own and
 // the distance channel's gradient), are weighed by the opacity of a step of each.

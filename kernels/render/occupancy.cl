@@ -79,8 +79,37 @@ __kernel void skip_distance(__global const uchar* in, int4 bricks, int axis, int
 }
 
 // A brick is occupied when it is occupied in either map (0 is occupied).
-__kernel void occupancy_union(__global uchar* into, __global const uchar* other, int count) {
+__kernel void occupancy_union(__global const uchar* a, __global const uchar* b, int count,
+                              __global uchar* out) {
     const int i = get_global_id(0);
     if (i >= count) return;
-    into[i] = min(into[i], other[i]);
+    out[i] = min(a[i], b[i]);
+}
+
+// The bricks that the occupied ones reach when swept along `sweep` (in bricks): a brick is
+// occupied when an occupied brick's cube meets its own moved by -lambda sweep for some lambda in
+// [0, 1] (a hypertexture's drips hang below its surface). The sweep is cut into `steps` pieces
+// less than a brick long on every axis; each piece takes every brick offset its box of offsets
+// touches, so the continuous sweep is covered.
+__kernel void occupancy_sweep(__global const uchar* in, int4 bricks, float4 sweep, int steps,
+                              __global uchar* out) {
+    const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
+    if (x >= bricks.x || y >= bricks.y || z >= bricks.z) return;
+    const int3 at = (int3)(x, y, z);
+    uchar best = in[x + bricks.x * (y + bricks.y * z)];
+    for (int j = 0; j < steps && best; ++j) {
+        const float3 a = sweep.xyz * ((float)j / (float)steps);
+        const float3 b = sweep.xyz * ((float)(j + 1) / (float)steps);
+        const int3 lo = convert_int3(floor(fmin(a, b))), hi = convert_int3(ceil(fmax(a, b)));
+        for (int dz = lo.z; dz <= hi.z; ++dz) {
+            for (int dy = lo.y; dy <= hi.y; ++dy) {
+                for (int dx = lo.x; dx <= hi.x; ++dx) {
+                    const int3 c = at - (int3)(dx, dy, dz);
+                    if (all(c >= 0) && all(c < bricks.xyz))
+                        best = min(best, in[c.x + bricks.x * (c.y + bricks.y * c.z)]);
+                }
+            }
+        }
+    }
+    out[x + bricks.x * (y + bricks.y * z)] = best;
 }

@@ -209,13 +209,13 @@ VOLART_INLINE PkRays pk_rays(const RenderParams* P, __constant const RenderParam
     // the one-ray kernel's index-space rays, bit for bit
     R.o_i = pk3(vload16(0, oi[0]), vload16(0, oi[1]), vload16(0, oi[2]));
     R.d_i = pk3(vload16(0, di[0]), vload16(0, di[1]), vload16(0, di[2]));
-    // intersect_box with the marched box (the grid's, grown by P->grow)
+    // intersect_box with the marched box (the grid's, grown by P->grow_lo and grow_hi)
     const Pk3 o_i = R.o_i, d_i = R.d_i;
     const Pk3 safe_d = pk3(select(d_i.x, (float16)1e-30f, fabs(d_i.x) < 1e-30f),
                            select(d_i.y, (float16)1e-30f, fabs(d_i.y) < 1e-30f),
                            select(d_i.z, (float16)1e-30f, fabs(d_i.z) < 1e-30f));
     const Pk3 inv = pk3(1.0f / safe_d.x, 1.0f / safe_d.y, 1.0f / safe_d.z);
-    const float4 lo = (float4)(-0.5f) - P->grow, hi = convert_float4(P->size) - 0.5f + P->grow;
+    const float4 lo = (float4)(-0.5f) - P->grow_lo, hi = convert_float4(P->size) - 0.5f + P->grow_hi;
     const float16 tax = (lo.x - o_i.x) * inv.x, tbx = (hi.x - o_i.x) * inv.x;
     const float16 tay = (lo.y - o_i.y) * inv.y, tby = (hi.y - o_i.y) * inv.y;
     const float16 taz = (lo.z - o_i.z) * inv.z, tbz = (hi.z - o_i.z) * inv.z;
@@ -383,6 +383,9 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
     float16 t = select((float16)0.0f, t_start, live);  // finite in every lane
     float16 t_end = 0.0f;
     int16 in_brick = 0;  // the lane's next sample lies in its occupied brick (t <= t_end)
+#if GROWN_BOX && !NO_SKIP
+    float16 filters_only = -INFINITY;  // up to where only the filters contribute (march_dvr.clh)
+#endif
     while (pk_any(live)) {
         // Lanes at a brick boundary: leave the box, leap over an empty cube, or enter a brick
         // (whose first sample is taken, like the scalar march's do-while).
@@ -397,8 +400,9 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
             const int16 b = pk_brick(P, pk_along(o_i, tl, d_i), &bx, &by, &bz);
             int16 k = select((int16)0, PK_GATHER_BYTE(skip, select((int16)0, b, look)), look);
 #if GROWN_BOX
-            // The skip map covers the grid only: beyond it the filters decide (below).
-            k = select(k, (int16)0, pk_beyond(P, pk_along(o_i, tl, d_i)));
+            // The skip maps cover the grid only: beyond it the filters decide (below).
+            const int16 beyond = ~((tl >= R.grid_near) & (tl <= R.grid_far));
+            k = select(k, (int16)0, beyond);
 #endif
             const int16 kk = max(k, 1);
             const float16 exit = pk_cube_exit(P, o_i, d_i, bx, by, bz, kk);
@@ -406,6 +410,19 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
             t = select(t, pk_leap(t, t_start, dt, exit) + dt, leaping);
             enter = look & (k == 0);
             t_end = select(t_end, fmin(exit, t_far), enter);
+#if GROWN_BOX && !NO_SKIP
+            // march_dvr.clh's filters_only: beyond the grid, or in a cube the volume's own skip
+            // map marks empty, only the filters contribute.
+            const int16 kv = select((int16)0, PK_GATHER_BYTE(volume_skip, select((int16)0, b, look)),
+                                    enter & ~beyond);
+            const float16 volume_exit = pk_cube_exit(P, o_i, d_i, bx, by, bz, max(kv, 1));
+            const float16 to_grid =
+                select((float16)INFINITY, R.grid_near, (R.grid_near < R.grid_far) & (t < R.grid_near));
+            filters_only = select(filters_only,
+                                  select(select((float16)-INFINITY, volume_exit, kv != 0), to_grid,
+                                         beyond),
+                                  enter);
+#endif
         }
         const int16 sample = live & (in_brick | enter);
         if (!pk_any(sample)) continue;
@@ -450,8 +467,9 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
             S.uvw = pk3((p.x + 0.5f) / (float)P->size.x, (p.y + 0.5f) / (float)P->size.y,
                         (p.z + 0.5f) / (float)P->size.z);
             S.value = select(value, (float16)NAN, transparent);
-            S.gradient = SAMPLE_GRADIENT ? pk_world_gradient(P, gradients, &cell)
-                                         : pk3(0.0f, 0.0f, 0.0f);
+            S.gradient = SAMPLE_GRADIENT && pk_any(sample & (cw > 0.0f))
+                             ? pk_world_gradient(P, gradients, &cell)
+                             : pk3(0.0f, 0.0f, 0.0f);
             S.r = select(r, (float16)0.0f, transparent);
             S.g = select(g, (float16)0.0f, transparent);
             S.b = select(bl, (float16)0.0f, transparent);
@@ -503,8 +521,8 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
 #if SHADING || WRITES_NORMAL
             if (pk_any(need_normal)) {
 #if PACKET_FILTERS
-                // sample_normal's order: a cut face's normal, else the gradient's; then the normal
-                // filters.
+                // sample_normal's order: the filters' normal (a cut face's, a hypertexture's), else
+                // the gradient's; then the normal filters.
 #if SAMPLE_GRADIENT
                 n = pk_facing(S.gradient, &R);  // the filters' gradient, read once
 #else
@@ -537,13 +555,11 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
             live &= ~opaque;
         }
 #if GROWN_BOX && !NO_SKIP
-        // Lanes whose sample beyond the grid made nothing leap past what the filters say is
-        // clear, but not into the grid's box (march_dvr.clh).
-        const int16 idle = sample & ~contributes & ~((t >= R.grid_near) & (t <= R.grid_far));
+        // Lanes whose sample made nothing where only the filters contribute leap past what they
+        // say is clear, but not beyond that stretch (march_dvr.clh).
+        const int16 idle = sample & ~contributes & (t < filters_only);
         if (pk_any(idle)) {
-            const int16 before_grid = (R.grid_near < R.grid_far) & (t < R.grid_near);
-            const float16 target =
-                select(t + S.clear, fmin(t + S.clear, R.grid_near), before_grid);
+            const float16 target = fmin(t + S.clear, filters_only);
             t = select(t, fmax(t, t_start + (PK_CEIL((target - t_start) / dt) - 1.0f) * dt), idle);
         }
 #endif

@@ -45,8 +45,9 @@ typedef struct {
     VA_INT4 size;    // the grid's voxels per axis
     VA_INT4 bricks;  // bricks of BRICK^3 voxels per axis
     VA_FLOAT4 world_center;  // xyz: the marched box's centre in the world; w: its radius
-    VA_FLOAT4 grow;  // xyz: how far (index units per axis) the marched box extends beyond the
-                     // grid's, where sample filters make opacity (GROWN_BOX); else 0
+    VA_FLOAT4 grow_lo, grow_hi;  // xyz: how far (index units per axis) the marched box extends
+                                 // beyond the grid's below and above, where sample filters make
+                                 // opacity (GROWN_BOX); else 0
     VA_INT width, height, light_count, lut_size;
     VA_FLOAT step, opacity_exponent, iso, early_termination;
     VA_FLOAT depth_threshold, lut_lo, lut_inv_range;

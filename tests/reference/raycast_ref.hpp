@@ -64,16 +64,27 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
     const glm::dmat3 lin(in.world_to_index);
     const glm::dvec3 size(in.geo.size);
     const double dt = s.step * in.voxel;
-    // The box grown by the hypertextures' reach, in index units per axis.
-    double margin = 0.0;
-    for (const auto& f : s.filters)
-        if (const auto* h = std::get_if<Hypertexture>(&f))
-            margin = std::max(margin, double(h->reach) * (1.0 + h->amplitude) + h->displacement);
-    const bool hyper = s.mode == RenderMode::kDvr && margin > 0;
-    glm::dvec3 grow(0.0);
-    if (hyper) {
-        for (int a = 0; a < 3; ++a)
-            grow[a] = margin * glm::length(glm::dvec3(lin[0][a], lin[1][a], lin[2][a]));
+    // The box grown by the hypertextures' reach on every side and their sweep on its side
+    // (render_filters.hpp), in index units per axis.
+    glm::dvec3 grow_lo(0.0), grow_hi(0.0);
+    bool hyper = false;
+    for (const auto& f : s.filters) {
+        const auto* h = std::get_if<Hypertexture>(&f);
+        if (!h || s.mode != RenderMode::kDvr) continue;
+        hyper = true;
+        double turbulence = 0.0, amplitude = 1.05;
+        for (int i = 0; i < h->octaves; ++i, amplitude *= h->noise_gain) turbulence += amplitude;
+        const glm::dvec3 up = glm::normalize(glm::dvec3(h->up));
+        const glm::dvec3 sweep =
+            lin * (h->kind == Hypertexture::Kind::kMelt   ? -double(h->displacement) * up
+                   : h->kind == Hypertexture::Kind::kFire ? h->displacement * turbulence * up
+                                                          : glm::dvec3(0.0));
+        for (int a = 0; a < 3; ++a) {
+            const double m = double(h->reach) * (1.0 + h->amplitude) *
+                             glm::length(glm::dvec3(lin[0][a], lin[1][a], lin[2][a]));
+            grow_lo[a] = std::max(grow_lo[a], m + std::max(-sweep[a], 0.0));
+            grow_hi[a] = std::max(grow_hi[a], m + std::max(sweep[a], 0.0));
+        }
     }
     auto beyond_grid = [&](glm::dvec3 p) {
         for (int a = 0; a < 3; ++a)
@@ -159,7 +170,7 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
             const glm::dvec3 di = lin * dir;
             double t0 = -1e300, t1 = 1e300;
             for (int a = 0; a < 3; ++a) {
-                const double lo = -0.5 - grow[a], hi = size[a] - 0.5 + grow[a];
+                const double lo = -0.5 - grow_lo[a], hi = size[a] - 0.5 + grow_hi[a];
                 if (std::abs(di[a]) < 1e-30) {
                     if (oi[a] < lo || oi[a] > hi) t0 = 1e300;
                     continue;

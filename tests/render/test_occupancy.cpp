@@ -109,3 +109,48 @@ TEST_CASE("the gradient volume holds central differences and renders like the di
     const auto without = Render(v, &table, cam, s).Download(BufferKind::kColor);
     VOLART_CHECK_CLOSE(with, without, (test::Tolerance{1e-4}));
 }
+
+TEST_CASE("swept occupancy covers the continuous sweep of the occupied bricks, and little more",
+          "[kernel]") {
+    VOLART_SEEDED_RNG(rng);
+    Context& ctx = test::TestContext();
+    VolumeGeometry g;
+    g.size = {37, 29, 23};
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::vector<float> values(g.VoxelCount(), 0.0f);
+    for (auto& v : values) v = u(rng) < 0.002f ? 1.0f : 0.0f;
+    Volume v = Volume::FromHost(ctx, HostVolume::FromFloat(g, values));
+    const glm::ivec3 n = detail::BrickCounts(g.size);
+    const Buffer occupancy = detail::OccupancyFromRange(v, "geo", 0.5f, 2.0f);
+    const auto before = DownloadBytes(ctx, occupancy);
+    for (int trial = 0; trial < 4; ++trial) {
+        // Index units; up to about 4 bricks along each axis, either way.
+        const glm::vec3 sweep(32 * u(rng) - 16, 32 * u(rng) - 16, trial == 0 ? 0.0f : 32 * u(rng) - 16);
+        INFO("sweep " << sweep.x << " " << sweep.y << " " << sweep.z);
+        const auto got = DownloadBytes(ctx, detail::SweepOccupancy(v, occupancy, sweep));
+        const glm::dvec3 s = glm::dvec3(sweep) / double(detail::kBrickSize);
+        // The max-norm distance from brick b to the segment c + [0, 1] s of occupied brick c,
+        // densely sampled: < 1 means the moved cube overlaps c's (it must be marked); the kernel
+        // may mark bricks up to 2 away (its pieces' boxes), no further.
+        int missed = 0, extra = 0;
+        for (int bz = 0; bz < n.z; ++bz)
+            for (int by = 0; by < n.y; ++by)
+                for (int bx = 0; bx < n.x; ++bx) {
+                    double nearest = 1e9;
+                    for (int c = 0; c < n.x * n.y * n.z; ++c) {
+                        if (before[std::size_t(c)] != 0) continue;
+                        const glm::dvec3 cb(c % n.x, (c / n.x) % n.y, c / (n.x * n.y));
+                        for (int k = 0; k <= 400; ++k) {
+                            const glm::dvec3 d = glm::dvec3(bx, by, bz) - cb - (k / 400.0) * s;
+                            nearest = std::min(nearest, std::max({std::abs(d.x), std::abs(d.y),
+                                                                  std::abs(d.z)}));
+                        }
+                    }
+                    const bool marked = got[std::size_t(bx + n.x * (by + n.y * bz))] == 0;
+                    missed += nearest < 0.99 && !marked;
+                    extra += nearest >= 2.0 && marked;
+                }
+        CHECK(missed == 0);
+        CHECK(extra == 0);
+    }
+}
