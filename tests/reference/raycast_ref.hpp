@@ -7,6 +7,7 @@
 #include <functional>
 #include <glm/glm.hpp>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "tests/reference/noise_ref.hpp"
@@ -40,6 +41,10 @@ struct RayInputs {
     const Grid* distance = nullptr;        // the hypertexture's signed distance volume
     ControlEval control;                   // the render filters' control volumes
     double value_range = 1.0;              // the transfer function's value range
+    // Where each pixel's ray crosses the image (in pixels from the top-left corner), or none (the
+    // pixel shows the background). Empty: through the pixel's centre. Rays from random points are
+    // checked with it: each pixel takes the point of its nearest ray.
+    std::function<std::optional<glm::dvec2>(int px, int py)> image_point;
 };
 
 inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSettings& s) {
@@ -139,15 +144,22 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
         for (int px = 0; px < s.width; ++px) {
             const std::size_t pix = std::size_t(py) * s.width + px;
             current_pixel = pix;
-            const double u = (px + 0.5) / s.width * 2 - 1;
-            const double v = 1 - (py + 0.5) / s.height * 2;
+            glm::dvec2 image(px + 0.5, py + 0.5);
+            bool fired = true;
+            if (in.image_point) {
+                const auto at = in.image_point(px, py);
+                fired = at.has_value();
+                if (fired) image = *at;
+            }
+            const double u = image.x / s.width * 2 - 1;
+            const double v = 1 - image.y / s.height * 2;
             glm::dvec3 origin = glm::dvec3(cam.eye), dir = fwd;
             if (s.image_plane.shape != ImagePlane::Shape::kFlat) {
                 // f_ray: the plane point in the camera frame, from the eye or along the normal.
                 glm::dvec3 pn;
                 const glm::dvec3 q =
-                    ImagePlanePoint(s.image_plane, {half_w, half_h}, persp, (px + 0.5) / s.width,
-                                    (py + 0.5) / s.height, &pn);
+                    ImagePlanePoint(s.image_plane, {half_w, half_h}, persp, image.x / s.width,
+                                    image.y / s.height, &pn);
                 const double scale =
                     persp ? glm::length(glm::dvec3(cam.target) - glm::dvec3(cam.eye)) : 1.0;
                 const glm::dvec3 qw =
@@ -184,7 +196,7 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
             glm::dvec4 acc(0.0);
             double depth = std::numeric_limits<double>::infinity(), sh = 0.0;
             glm::dvec3 nrm(0.0);
-            if (t0 < t1) {
+            if (fired && t0 < t1) {
                 const double start = t0 + (s.jitter ? Random3(px, py, s.seed) * dt : 0.0);
                 auto at = [&](double t) { return oi + t * di; };
                 // The render filters' view of this ray.
@@ -228,37 +240,54 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
                 auto uvw_of = [&](glm::dvec3 xw) {
                     return (glm::dvec3(in.world_to_index * glm::dvec4(xw, 1)) + 0.5) / size;
                 };
+                // The sample at ray parameter t through the filters (its grid point in *p), and
+                // the normal it is shaded with.
+                auto filtered_sample = [&](double t, glm::dvec3* p) {
+                    RefSample smp;
+                    glm::dvec3 xw = origin + t * dir;
+                    *p = at(t);
+                    if (s.filters.empty()) {
+                        smp.rgba = classify(*p);
+                        return smp;
+                    }
+                    xw = GeometryFilters(s.filters, xw, uvw_of(xw), fc);
+                    *p = glm::dvec3(in.world_to_index * glm::dvec4(xw, 1));
+                    smp.x = xw;
+                    smp.uvw = uvw_of(xw);
+                    smp.t = t;
+                    smp.value = Trilinear(in.geo, *p);
+                    smp.gradient = world_gradient(*p);
+                    smp.rgba = classify(*p);
+                    if (hyper && beyond_grid(*p)) {  // no data beyond the grid
+                        smp.value = std::numeric_limits<double>::quiet_NaN();
+                        smp.rgba = glm::dvec4(0.0);
+                    }
+                    const Light& l0 = s.lights.empty() ? Light{} : s.lights[0];
+                    fc.light = s.lights.empty() ? -dir
+                               : l0.type == Light::Type::kDirectional
+                                   ? -glm::normalize(glm::dvec3(l0.direction))
+                                   : glm::normalize(glm::dvec3(l0.position) - xw);
+                    const double classified = smp.rgba.w;
+                    SampleFilters(s.filters, smp, fc);
+                    if (smp.ambiguous && (classified > 0 || smp.rgba.w > 0 ||
+                                          s.mode != RenderMode::kDvr))
+                        out.ambiguous[pix] = 1;
+                    return smp;
+                };
+                auto filtered_normal = [&](const RefSample& smp, glm::dvec3 p) {
+                    glm::dvec3 nn = glm::length(smp.normal_override) > 0
+                                        ? FacingNormal(smp.normal_override, dir)
+                                        : normal_at(p, dir);
+                    if (!s.filters.empty() && glm::length(nn) > 0)
+                        nn = FacingNormal(NormalFilters(s.filters, nn, smp, fc, uvw_of), dir);
+                    return nn;
+                };
                 if (s.mode == RenderMode::kDvr) {
                     for (double t = start; t <= t1; t += dt) {
-                        glm::dvec3 xw = origin + t * dir, p = at(t);
-                        RefSample smp;
-                        glm::dvec4 c;
-                        if (s.filters.empty()) {
-                            c = classify(p);
-                        } else {
-                            xw = GeometryFilters(s.filters, xw, uvw_of(xw), fc);
-                            p = glm::dvec3(in.world_to_index * glm::dvec4(xw, 1));
-                            smp.x = xw;
-                            smp.uvw = uvw_of(xw);
-                            smp.t = t;
-                            smp.value = Trilinear(in.geo, p);
-                            smp.gradient = world_gradient(p);
-                            smp.rgba = classify(p);
-                            if (hyper && beyond_grid(p)) {  // no data beyond the grid
-                                smp.value = std::numeric_limits<double>::quiet_NaN();
-                                smp.rgba = glm::dvec4(0.0);
-                            }
-                            const Light& l0 = s.lights.empty() ? Light{} : s.lights[0];
-                            fc.light = s.lights.empty() ? -dir
-                                       : l0.type == Light::Type::kDirectional
-                                           ? -glm::normalize(glm::dvec3(l0.direction))
-                                           : glm::normalize(glm::dvec3(l0.position) - xw);
-                            const double classified = smp.rgba.w;
-                            SampleFilters(s.filters, smp, fc);
-                            c = smp.rgba;
-                            if (smp.ambiguous && (classified > 0 || smp.rgba.w > 0))
-                                out.ambiguous[pix] = 1;
-                        }
+                        glm::dvec3 p;
+                        const RefSample smp = filtered_sample(t, &p);
+                        const glm::dvec3 xw = s.filters.empty() ? origin + t * dir : smp.x;
+                        const glm::dvec4 c = smp.rgba;
                         const double a =
                             c.w > 0 ? 1 - std::pow(1 - std::min(c.w, 1.0), double(s.step)) : 0.0;
                         if (!(a > 0)) continue;
@@ -269,11 +298,7 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
                         double intensity = 1.0;
                         const bool need_normal = s.shading || crossing;
                         if (need_normal) {
-                            nn = glm::length(smp.normal_override) > 0
-                                     ? FacingNormal(smp.normal_override, dir)
-                                     : normal_at(p, dir);
-                            if (!s.filters.empty() && glm::length(nn) > 0)
-                                nn = FacingNormal(NormalFilters(s.filters, nn, smp, fc, uvw_of), dir);
+                            nn = filtered_normal(smp, p);
                             const glm::dvec3 shaded = shade(rgb, nn, dir, xw, &intensity);
                             if (s.shading) rgb = shaded;
                         }
@@ -310,10 +335,11 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
                         if (tc >= t1) break;
                     }
                     if (!std::isinf(hit)) {
-                        const glm::dvec4 c = classify(at(hit));
-                        nrm = normal_at(at(hit), dir);
-                        acc = glm::dvec4(shade(glm::dvec3(c), nrm, dir, origin + hit * dir, &sh),
-                                         1.0);
+                        glm::dvec3 p;
+                        const RefSample smp = filtered_sample(hit, &p);
+                        nrm = filtered_normal(smp, p);
+                        acc = glm::dvec4(
+                            shade(glm::dvec3(smp.rgba), nrm, dir, origin + hit * dir, &sh), 1.0);
                         depth = hit;
                     }
                 } else {
@@ -326,11 +352,12 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
                         }
                     }
                     if (!std::isinf(tb)) {
-                        const glm::dvec4 c =
-                            in.tf ? in.tf(best) : glm::dvec4(glm::dvec3(s.surface_color), 1.0);
-                        acc = glm::dvec4(glm::dvec3(c) * c.w, c.w);
+                        glm::dvec3 p;
+                        const RefSample smp = filtered_sample(tb, &p);
+                        const double a = std::min(smp.rgba.w, 1.0);
+                        acc = glm::dvec4(glm::dvec3(smp.rgba) * a, a);
                         depth = tb;
-                        nrm = normal_at(at(tb), dir);
+                        nrm = filtered_normal(smp, p);
                         sh = 1.0;
                     }
                 }

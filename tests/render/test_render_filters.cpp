@@ -5,6 +5,7 @@
 #include <map>
 
 #include "tests/reference/control_ref.hpp"
+#include "tests/reference/random_ref.hpp"
 #include "tests/render/raycast_fixtures.hpp"
 #include "volart/error.hpp"
 
@@ -147,6 +148,53 @@ TEST_CASE("sample cutaway geometry and normal filters match the CPU ray marcher"
         const Camera cam = f.View();
         INFO(name);
         CompareImages(Render(f.v, &f.table, cam, s), ref::RayMarch(f.in, cam, s), 3e-3);
+    }
+}
+
+TEST_CASE("sample and normal filters at the hit of iso-surfaces and MIP match the CPU ray marcher",
+          "[kernel]") {
+    VOLART_SEEDED_RNG(seed_rng);
+    Fixture f(seed_rng());
+    const std::vector<RenderFilter> filters = {
+        DepthCue{0, 0, 0.7f, 0.6f, 1.5f, glm::vec3(0.9f, 0.9f, 1.0f)},
+        SilhouetteEnhance{0.3f, 1.0f, 2.0f},
+        DistanceColor{{0.1f, 0.2f, 0.6f}, 0, 0, 0.7f, 1.0f},
+        ToneShading{},
+        ControlScale{f.controls.Make({"0.5 + 0.5 * sin(y)", "0.8", "0.5 + 0.5 * cos(x)"}),
+                     ScaleTarget::kColor, 1.0f},
+        NormalDistort{f.controls.Make({"0.4 * sin(z)", "0.4 * cos(x)", "0"}), 1.0f},
+        Bump{f.controls.Make({"sin(x * 1.3) * sin(y * 1.1) * 0.8"}), 1.5f, 0.25f}};
+    // The iso-value halfway through the transfer function's range, where the field has surfaces.
+    const float lo = f.table.lo(), hi = lo + 1.0f / f.table.inv_range();
+    // Iso-surfaces take the table's colour whatever its opacity: here 0 (the filters still read
+    // the gradient).
+    const TransferFunction colour_only({{lo, {0.9f, 0.3f, 0.2f}}, {hi, {0.2f, 0.5f, 1.0f}}},
+                                       {{lo, 0.0f}, {hi, 0.0f}});
+    const DeviceTransferFunction colour_table(f.ctx, colour_only);
+    for (RenderMode mode : {RenderMode::kIso, RenderMode::kMip}) {
+        const bool iso = mode == RenderMode::kIso;
+        RenderSettings s = SmallSettings();
+        s.mode = mode;
+        s.iso = 0.5f * (lo + hi);
+        s.filters = filters;
+        s.jitter = false;
+        const Camera cam = f.View();
+        INFO((iso ? "iso" : "MIP"));
+        ref::RayInputs in = f.in;
+        if (iso) in.tf = [&](double x) { return glm::dvec4(colour_only.Evaluate(float(x))); };
+        const ImageBuffers img = Render(f.v, iso ? &colour_table : &f.table, cam, s);
+        const ref::RayImage want = ref::RayMarch(in, cam, s);
+        std::vector<float> got_color = img.Download(BufferKind::kColor), want_color = want.color;
+        const std::size_t ambiguous = ref::BlankAmbiguous(got_color, want_color, want);
+        // At a maximum along the ray the gradient is often near 0, its direction left to rounding.
+        CHECK(ambiguous <= want.ambiguous.size() / (iso ? 20 : 4));
+        VOLART_CHECK_CLOSE(got_color, want_color, (test::Tolerance{4e-3}));
+        std::vector<float> got_normal = img.Download(BufferKind::kNormal),
+                           want_normal = want.normal;
+        for (std::size_t i = 0; i < want.ambiguous.size(); ++i)
+            if (want.ambiguous[i])
+                for (int c = 0; c < 3; ++c) got_normal[i * 3 + c] = want_normal[i * 3 + c] = 0.0f;
+        VOLART_CHECK_CLOSE(got_normal, want_normal, (test::Tolerance{2e-2}));
     }
 }
 
@@ -317,6 +365,51 @@ TEST_CASE("ray sets of random pixels and random points are deterministic", "[ker
     CHECK(diff / double(a.size()) < 0.05);
     const auto id = points.Download(BufferKind::kId), mask = points.Download(BufferKind::kMask);
     CHECK(id == mask);  // one volume: id 1 wherever something was hit
+}
+
+TEST_CASE("rays from random points fill each pixel with its nearest ray's image", "[kernel]") {
+    VOLART_SEEDED_RNG(seed_rng);
+    Fixture f(seed_rng());
+    RenderSettings s = SmallSettings();
+    s.jitter = false;  // a ray's jitter follows its number, the reference's its pixel
+    s.seed = seed_rng();
+    s.rays.kind = RaySet::Kind::kRandomPoints;
+    s.rays.count = s.width * s.height / 4;
+    s.rays.footprint = seed_rng() % 2 ? 0.0f : 1.2f;  // automatic, or one that leaves gaps
+    const Camera cam = f.View();
+    // The rays' points and the documented rule: the nearest within the footprint, the lower ray
+    // number among those equally near (to 1/2047 of the footprint's square), in float as the
+    // device computes it.
+    const float r = s.rays.footprint > 0.0f
+                        ? s.rays.footprint
+                        : 1.5f * std::sqrt(float(s.width * s.height) / float(s.rays.count));
+    std::vector<glm::vec2> points;
+    for (int id = 0; id < s.rays.count; ++id)
+        points.push_back({ref::Random3(id, 0x5eedu, s.seed) * float(s.width),
+                          ref::Random3(id, 0xba11u, s.seed) * float(s.height)});
+    std::vector<int> winner(std::size_t(s.width) * s.height, -1);
+    std::size_t gaps = 0;
+    for (int py = 0; py < s.height; ++py)
+        for (int px = 0; px < s.width; ++px) {
+            long best = -1;
+            for (int id = 0; id < s.rays.count; ++id) {
+                const glm::vec2 d = glm::vec2(px + 0.5f, py + 0.5f) - points[std::size_t(id)];
+                const float d2 = glm::dot(d, d) * (1.0f / (r * r));
+                if (d2 > 1.0f) continue;
+                const long key = (long(d2 * 2047.0f) << 20) | id;
+                if (best < 0 || key < best) best = key;
+            }
+            winner[std::size_t(py) * s.width + px] = best < 0 ? -1 : int(best & ((1 << 20) - 1));
+            gaps += best < 0;
+        }
+    ref::RayInputs in = f.in;
+    in.image_point = [&](int px, int py) -> std::optional<glm::dvec2> {
+        const int id = winner[std::size_t(py) * s.width + px];
+        if (id < 0) return std::nullopt;
+        return glm::dvec2(points[std::size_t(id)]);
+    };
+    INFO(gaps << " pixels beyond every ray's footprint");
+    CompareImages(Render(f.v, &f.table, cam, s), ref::RayMarch(in, cam, s), 3e-3);
 }
 
 TEST_CASE("bad filters and image planes and ray sets are rejected before any device work",
