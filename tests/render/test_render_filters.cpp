@@ -85,16 +85,10 @@ struct Fixture {
     }
 };
 
-}  // namespace
-
-TEST_CASE("sample cutaway geometry and normal filters match the CPU ray marcher", "[kernel]") {
-    VOLART_SEEDED_RNG(seed_rng);
-    Fixture f(seed_rng());
-    const glm::vec3 c = f.v.WorldBounds().Center();
-    ToneShading tone;
+// A 2D transfer function whose widget edges and falloff kinks lie on the table's nodes (64 value
+// units, 10 gradient units apart), where the rasterised table is exact.
+TransferFunction2D ExactTf2d() {
     TransferFunction2D tf2d;
-    // Widget edges and falloff kinks on the table's nodes (64 value units, 10 gradient units
-    // apart), where the rasterised table is exact.
     tf2d.value_min = 0.0f;
     tf2d.value_max = 4096.0f;
     tf2d.value_bins = 65;
@@ -102,6 +96,17 @@ TEST_CASE("sample cutaway geometry and normal filters match the CPU ray marcher"
     tf2d.gradient_bins = 65;
     tf2d.widgets = {{960, 1984, 0, 400, {1.0f, 0.6f, 0.3f}, 0.3f, 0.5f},
                     {2496, 3520, 200, 600, {0.3f, 0.6f, 1.0f}, 0.6f, 0.5f}};
+    return tf2d;
+}
+
+}  // namespace
+
+TEST_CASE("sample cutaway geometry and normal filters match the CPU ray marcher", "[kernel]") {
+    VOLART_SEEDED_RNG(seed_rng);
+    Fixture f(seed_rng());
+    const glm::vec3 c = f.v.WorldBounds().Center();
+    ToneShading tone;
+    const TransferFunction2D tf2d = ExactTf2d();
     const std::vector<std::pair<const char*, std::vector<RenderFilter>>> cases = {
         {"depth cue", {DepthCue{0, 0, 0.7f, 0.6f, 1.5f, glm::vec3(0.9f, 0.9f, 1.0f)}}},
         {"Ebert-Rheingans set",
@@ -151,7 +156,8 @@ TEST_CASE("sample cutaway geometry and normal filters match the CPU ray marcher"
     }
 }
 
-TEST_CASE("sample and normal filters at the hit of iso-surfaces and MIP match the CPU ray marcher",
+TEST_CASE("sample and normal filters and 2D transfer functions at the hit of iso-surfaces and MIP "
+          "match the CPU ray marcher",
           "[kernel]") {
     VOLART_SEEDED_RNG(seed_rng);
     Fixture f(seed_rng());
@@ -171,15 +177,17 @@ TEST_CASE("sample and normal filters at the hit of iso-surfaces and MIP match th
     const TransferFunction colour_only({{lo, {0.9f, 0.3f, 0.2f}}, {hi, {0.2f, 0.5f, 1.0f}}},
                                        {{lo, 0.0f}, {hi, 0.0f}});
     const DeviceTransferFunction colour_table(f.ctx, colour_only);
-    for (RenderMode mode : {RenderMode::kIso, RenderMode::kMip}) {
+    for (int variant = 0; variant < 4; ++variant) {
+        const RenderMode mode = variant % 2 ? RenderMode::kMip : RenderMode::kIso;
         const bool iso = mode == RenderMode::kIso;
         RenderSettings s = SmallSettings();
         s.mode = mode;
         s.iso = 0.5f * (lo + hi);
-        s.filters = filters;
+        // The filters, or a 2D transfer function that classifies the hit.
+        s.filters = variant < 2 ? filters : std::vector<RenderFilter>{ExactTf2d()};
         s.jitter = false;
         const Camera cam = f.View();
-        INFO((iso ? "iso" : "MIP"));
+        INFO((iso ? "iso" : "MIP") << (variant < 2 ? " with filters" : " with a 2D transfer function"));
         ref::RayInputs in = f.in;
         if (iso) in.tf = [&](double x) { return glm::dvec4(colour_only.Evaluate(float(x))); };
         const ImageBuffers img = Render(f.v, iso ? &colour_table : &f.table, cam, s);
