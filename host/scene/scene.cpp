@@ -552,16 +552,52 @@ const char* const kDefaultSceneJson = R"json({
 }
 )json";
 
+// Parses JSON text. A syntax error, or a number no double holds (1e400), is an InvalidArgument
+// naming `origin` and, for the number, the key path where it stands (nlohmann reports neither
+// the path nor, for the number, the JSON it broke).
+json ParseJson(const std::string& text, const std::string& origin) {
+    struct Level {
+        bool array;
+        std::string key;
+        std::size_t index = 0;
+    };
+    std::vector<Level> levels;
+    auto path = [&] {
+        std::string out;
+        for (const Level& l : levels) {
+            if (l.array)
+                out += "[" + std::to_string(l.index) + "]";
+            else if (!l.key.empty())
+                out += (out.empty() ? "" : ".") + l.key;
+        }
+        return out.empty() ? std::string("(top level)") : out;
+    };
+    // Keeps the path of the value being read: a key names it in an object, a count in an array.
+    const json::parser_callback_t track = [&](int, json::parse_event_t event, json& parsed) {
+        using E = json::parse_event_t;
+        const bool ends_value = event == E::value || event == E::object_end || event == E::array_end;
+        if (event == E::object_end || event == E::array_end) levels.pop_back();
+        if (ends_value && !levels.empty() && levels.back().array) ++levels.back().index;
+        if (event == E::object_start) levels.push_back({false, ""});
+        if (event == E::array_start) levels.push_back({true, ""});
+        if (event == E::key) levels.back().key = parsed.get<std::string>();
+        return true;
+    };
+    try {
+        return json::parse(text, track);
+    } catch (const json::parse_error& e) {
+        throw InvalidArgument(origin + ": not valid JSON: " + e.what());
+    } catch (const json::exception& e) {
+        throw InvalidArgument(origin + ": " + path() + ": " +
+                              (e.id == 406 ? "a number beyond the range of a double" : e.what()));
+    }
+}
+
 }  // namespace
 
 Scene ParseScene(const std::string& json_text, const std::filesystem::path& base_dir,
                  const std::string& origin) {
-    json doc;
-    try {
-        doc = json::parse(json_text);
-    } catch (const json::parse_error& e) {
-        throw InvalidArgument(origin + ": not valid JSON: " + e.what());
-    }
+    const json doc = ParseJson(json_text, origin);
     const Node root(doc, "", origin);
     root.Object({"volumes", "transfer_functions", "controls", "objects", "render", "camera",
                  "lights", "ambient", "output"});
@@ -644,13 +680,8 @@ Scene ParseScene(const std::string& json_text, const std::filesystem::path& base
 }
 
 Procedure ParseProcedureJson(const std::string& text, const std::string& origin) {
-    json doc;
     const bool bare = text.find('{') == std::string::npos;
-    try {
-        doc = bare ? json{{"procedure", text}} : json::parse(text);
-    } catch (const json::parse_error& e) {
-        throw InvalidArgument(origin + ": not valid JSON: " + e.what());
-    }
+    const json doc = bare ? json{{"procedure", text}} : ParseJson(text, origin);
     return ParseProcedure(Node(doc, "", origin), {});
 }
 

@@ -54,6 +54,15 @@ TEST_CASE("a scene file describes sources, objects, filters, render and lights",
 
 TEST_CASE("bad scene files name the key path of the problem", "[error]") {
     ExpectError("{", "not valid JSON");
+    // A number no double holds is named by its key path (nlohmann throws out_of_range there).
+    ExpectError(Replace(kGood, R"("width": 32)", R"("width": 1e400)"),
+                "render.width: a number beyond the range of a double");
+    ExpectError(Replace(kGood, R"("position": [5, 5, 5])", R"("position": [5, -1e999, 5])"),
+                "lights[1].position[1]: a number beyond the range of a double");
+    CHECK_THROWS_AS(ParseProcedureJson(R"({"procedure": "sphere", "radius": 1e400})", "--procedure"),
+                    InvalidArgument);
+    CHECK_THROWS_WITH(ParseProcedureJson(R"({"procedure": "sphere", "radius": 1e400})", "--procedure"),
+                      Contains("--procedure: radius: a number beyond the range of a double"));
     ExpectError(Replace(kGood, R"("direction": [0, 0, -1])", R"("direction": [0, 1])"),
                 "lights[0].direction: expected 3 numbers");
     ExpectError(Replace(kGood, R"("position": [5, 5, 5])", R"("position": [5, "a", 5])"),
