@@ -156,6 +156,9 @@ void WriteExr(const std::filesystem::path& path, const ImageBuffers& buffers) {
     auto z = std::find(names.begin(), names.end(), "Z");
     spec.z_channel = z == names.end() ? -1 : int(z - names.begin());
     spec.attribute("compression", "zip");
+    // OpenImageIO stamps the time of writing (capDate) unless given one: left empty, the same
+    // render gives the same bytes.
+    spec.attribute("DateTime", "");
     WriteImage(path, spec, OIIO::TypeDesc::FLOAT, interleaved.data());
 }
 

@@ -67,6 +67,8 @@ TEST_CASE("the EXR holds every buffer as named float channels", "[kernel]") {
         }
     }
     CHECK(FilesIn(dir.path()) == 1);  // no temporary file left
+    // No time of writing in the header: the same buffers give the same bytes.
+    CHECK(spec.get_string_attribute("DateTime").empty());
 }
 
 TEST_CASE("the PNG holds the colour buffer in 8 bits", "[kernel]") {
