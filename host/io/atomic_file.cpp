@@ -32,20 +32,34 @@ std::filesystem::path AtomicTempPath(const std::filesystem::path& path) {
 
 void WriteFileAtomically(const std::filesystem::path& path,
                          const std::function<void(const std::filesystem::path& temp_path)>& write) {
-    const std::filesystem::path temp = AtomicTempPath(path);
+    WriteFilesAtomically({path}, [&](const std::vector<std::filesystem::path>& temps) {
+        write(temps[0]);
+    });
+}
+
+void WriteFilesAtomically(
+    const std::vector<std::filesystem::path>& paths,
+    const std::function<void(const std::vector<std::filesystem::path>& temp_paths)>& write) {
+    std::vector<std::filesystem::path> temps;
+    for (const auto& p : paths) temps.push_back(AtomicTempPath(p));
     std::error_code ignored;
+    auto remove_temps = [&](std::size_t from) {
+        for (std::size_t i = from; i < temps.size(); ++i) std::filesystem::remove(temps[i], ignored);
+    };
     try {
-        write(temp);
+        write(temps);
     } catch (...) {
-        std::filesystem::remove(temp, ignored);
+        remove_temps(0);
         throw;
     }
-    std::error_code error;
-    std::filesystem::rename(temp, path, error);
-    if (error) {
-        std::filesystem::remove(temp, ignored);
-        throw IoError(path.string() +
-                      ": cannot move the finished file into place: " + error.message());
+    for (std::size_t i = 0; i < paths.size(); ++i) {
+        std::error_code error;
+        std::filesystem::rename(temps[i], paths[i], error);
+        if (error) {
+            remove_temps(i);
+            throw IoError(paths[i].string() +
+                          ": cannot move the finished file into place: " + error.message());
+        }
     }
 }
 

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <vector>
 
 namespace volart {
 
@@ -18,5 +19,13 @@ std::filesystem::path AtomicTempPath(const std::filesystem::path& path);
 // exception from write propagates, a failed rename throws IoError naming `path`.
 void WriteFileAtomically(const std::filesystem::path& path,
                          const std::function<void(const std::filesystem::path& temp_path)>& write);
+
+// Several files written as one result: write(temp_paths) fills a temporary file for each of
+// `paths`, and only once all are complete are they renamed into place, in order. If write throws,
+// none of `paths` changes and no temporary file stays. (A rename failing half-way, which the
+// folder's own permissions decide, throws IoError naming the file; the earlier ones are in place.)
+void WriteFilesAtomically(
+    const std::vector<std::filesystem::path>& paths,
+    const std::function<void(const std::vector<std::filesystem::path>& temp_paths)>& write);
 
 }  // namespace volart

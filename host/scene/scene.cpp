@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "host/io/atomic_file.hpp"
 #include "host/scene/json_node.hpp"
 #include "host/scene/model_parse.hpp"
 #include "host/scene/render_parse.hpp"
@@ -874,14 +875,14 @@ std::vector<std::filesystem::path> WriteSceneOutputs(const Scene& scene, const I
     if (ec)
         throw IoError(directory.string() + ": cannot create the output folder: " + ec.message());
     std::vector<std::filesystem::path> written;
-    if (scene.output.png) {
-        written.push_back(directory / (scene.output.name + ".png"));
-        WritePng(written.back(), images);
-    }
-    if (scene.output.exr) {
-        written.push_back(directory / (scene.output.name + ".exr"));
-        WriteExr(written.back(), images);
-    }
+    if (scene.output.png) written.push_back(directory / (scene.output.name + ".png"));
+    if (scene.output.exr) written.push_back(directory / (scene.output.name + ".exr"));
+    // One result: if the EXR fails (a full disk), the PNG of the failed run does not stay either.
+    WriteFilesAtomically(written, [&](const std::vector<std::filesystem::path>& temps) {
+        std::size_t i = 0;
+        if (scene.output.png) WritePng(temps[i++], images);
+        if (scene.output.exr) WriteExr(temps[i++], images);
+    });
     return written;
 }
 

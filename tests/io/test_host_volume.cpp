@@ -176,5 +176,34 @@ TEST_CASE("WriteFileAtomically leaves nothing behind when writing fails", "[io][
     CHECK_FALSE(std::filesystem::exists(dir / "never.nrrd"));
 }
 
+TEST_CASE("WriteFilesAtomically changes no file when writing one of them fails",
+          "[io][atomic][error]") {
+    TempDir dir;
+    const std::filesystem::path png = dir / "out.png", exr = dir / "out.exr";
+    test::WriteFile(png, "old png");
+    // The second file fails after the first is complete (the EXR of a render on a full disk).
+    CHECK_THROWS_WITH(WriteFilesAtomically({png, exr},
+                                           [&](const std::vector<std::filesystem::path>& temps) {
+                                               test::WriteFile(temps[0], "new png");
+                                               test::WriteFile(temps[1], "half an exr");
+                                               throw std::runtime_error("disk full");
+                                           }),
+                      "disk full");
+    CHECK(test::ReadFile(png) == "old png");
+    CHECK_FALSE(std::filesystem::exists(exr));
+    CHECK(std::distance(std::filesystem::directory_iterator(dir.path()),
+                        std::filesystem::directory_iterator()) == 1);
+    // Both complete: both in place, nothing else.
+    WriteFilesAtomically({png, exr}, [&](const std::vector<std::filesystem::path>& temps) {
+        CHECK_FALSE(std::filesystem::exists(exr));
+        test::WriteFile(temps[0], "new png");
+        test::WriteFile(temps[1], "new exr");
+    });
+    CHECK(test::ReadFile(png) == "new png");
+    CHECK(test::ReadFile(exr) == "new exr");
+    CHECK(std::distance(std::filesystem::directory_iterator(dir.path()),
+                        std::filesystem::directory_iterator()) == 2);
+}
+
 }  // namespace
 }  // namespace volart
