@@ -100,6 +100,9 @@ constexpr double kDefaultLacunarity = 2.0;
 constexpr double kDefaultGain = 0.5;
 constexpr int kMaxOctaves = 16;
 constexpr int kMaxDepth = 200;
+// Terms and operations in one expression: the device compiler's time grows with them (a 100 KB sum
+// held PoCL's for over a minute; 12000 took 3 s).
+constexpr std::size_t kMaxNodes = 10000;
 
 bool IsNoise(Fn fn) {
     return fn == Fn::kNoise || fn == Fn::kFbm || fn == Fn::kTurbulence || fn == Fn::kBias ||
@@ -609,6 +612,10 @@ class Parser {
     }
 
     int Add(Op op, int col, std::vector<int> args, Fn fn = Fn::kSin) {
+        if (impl_.nodes.size() >= kMaxNodes) {
+            throw InvalidArgument(Col(col) + "expression too large (more than " +
+                                  std::to_string(kMaxNodes) + " terms and operations)");
+        }
         Node n;
         n.op = op;
         n.fn = fn;

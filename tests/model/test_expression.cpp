@@ -475,6 +475,17 @@ TEST_CASE("expression errors give the column and the problem", "[error]") {
     for (int i = 0; i < 5000; ++i) powers += "^2";
     CHECK_THROWS_WITH(Expression::Parse(powers), Contains("nested too deeply"));
     CHECK(Expression::Parse(std::string(5001, '-') + "x").Evaluate({2, 0, 0}, {}) == -2);
+    // Size: 10000 terms and operations parse, more is an error (a 100 KB sum held the device
+    // compiler for minutes).
+    auto sum = [](int terms) {
+        std::string text = "x";
+        for (int i = 1; i < terms; ++i) text += "+x";
+        return text;
+    };
+    CHECK(Expression::Parse(sum(5000)).Evaluate({1, 0, 0}, {}) == 5000);
+    CHECK_THROWS_WITH(Expression::Parse(sum(5001)),
+                      Contains("expression too large (more than 10000 terms and operations)"));
+    CHECK_THROWS_AS(Expression::Parse(sum(50000)), InvalidArgument);
 }
 
 TEST_CASE("expression parameter lists and host calls are checked", "[error]") {
