@@ -48,6 +48,7 @@ add_library(volart
     host/core/context.cpp
     host/core/volume.cpp
     host/distance/edt.cpp
+    host/image/outline.cpp
     host/model/control.cpp
     host/model/convert.cpp
     host/model/cvg.cpp
@@ -67,12 +68,13 @@ add_library(volart
     host/render/occupancy.cpp
     host/render/raycast.cpp
     host/render/render_filters.cpp
+    host/scene/image_parse.cpp
     host/scene/model_parse.cpp
     host/scene/render_parse.cpp
     host/scene/scene.cpp
 )
 volart_embed_kernels(TARGET volart
-    KERNELS distance/edt
+    KERNELS distance/edt image/outline
             model/convert model/cvg model/distort model/lookup model/materialise model/procedural
             model/probe model/scale model/stroke
             render/gradient render/occupancy render/raycast render/raycast_packets render/splat

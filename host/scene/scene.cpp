@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "host/io/atomic_file.hpp"
+#include "host/scene/image_parse.hpp"
 #include "host/scene/json_node.hpp"
 #include "host/scene/model_parse.hpp"
 #include "host/scene/render_parse.hpp"
@@ -600,8 +601,8 @@ Scene ParseScene(const std::string& json_text, const std::filesystem::path& base
                  const std::string& origin) {
     const json doc = ParseJson(json_text, origin);
     const Node root(doc, "", origin);
-    root.Object({"volumes", "transfer_functions", "controls", "objects", "render", "camera",
-                 "lights", "ambient", "output"});
+    root.Object({"volumes", "transfer_functions", "controls", "objects", "render", "image",
+                 "camera", "lights", "ambient", "output"});
     Scene scene;
     for (const auto& [name, n] : root.At("volumes").Items())
         scene.volumes.emplace(name, ParseSource(n, base_dir));
@@ -662,6 +663,9 @@ Scene ParseScene(const std::string& json_text, const std::filesystem::path& base
             scene.settings.ambient_light = glm::vec3(a->Float(0, 100));
         else
             scene.settings.ambient_light = a->Color();
+    }
+    if (auto passes = root.Get("image")) {
+        for (const Node& pass : passes->Array()) scene.image.push_back(detail::ParseImagePass(pass));
     }
     if (auto o = root.Get("output")) {
         o->Object({"name", "png", "exr"});
@@ -784,12 +788,23 @@ class SceneBuilder {
             settings.filters.push_back(
                 f.make([&](const std::string& name) { return Control(name, "", nullptr); }));
         }
-        if (term) return RenderCvg(*term, Grid(obj, *term), camera, settings);
+        // The buffers the image passes read are rendered too.
+        for (const ImagePass& pass : scene.image)
+            for (BufferKind k : detail::ImagePassBuffers(pass))
+                if (std::find(settings.buffers.begin(), settings.buffers.end(), k) ==
+                    settings.buffers.end())
+                    settings.buffers.push_back(k);
         const DeviceTransferFunction* tf = scene.render_transfer_function.empty()
                                                ? nullptr
                                                : &Table(scene.render_transfer_function);
-        return volart::Render(*volume, tf, camera, settings);
+        ImageBuffers image = term ? RenderCvg(*term, Grid(obj, *term), camera, settings)
+                                  : volart::Render(*volume, tf, camera, settings);
+        for (const ImagePass& pass : scene.image)
+            std::visit([&](const auto& p) { Apply(image, p); }, pass);
+        return image;
     }
+
+    static void Apply(ImageBuffers& image, const Outline& o) { ApplyOutline(image, o); }
 
     Volume Take(const std::string& name) {
         Object(name);

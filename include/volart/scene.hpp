@@ -9,6 +9,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "volart/control.hpp"
@@ -16,6 +17,7 @@
 #include "volart/distance.hpp"
 #include "volart/filters.hpp"
 #include "volart/image.hpp"
+#include "volart/image_passes.hpp"
 #include "volart/model.hpp"
 #include "volart/render.hpp"
 #include "volart/stroke.hpp"
@@ -111,6 +113,9 @@ struct OutputSpec {
     bool exr = true;
 };
 
+// One pass of the image stage (include/volart/image_passes.hpp).
+using ImagePass = std::variant<Outline>;
+
 struct Scene {
     std::map<std::string, VolumeSource> volumes;
     std::map<std::string, TransferFunction> transfer_functions;
@@ -121,6 +126,7 @@ struct Scene {
     std::vector<RenderFilterSpec> render_filters;
     CameraSpec camera;
     RenderSettings settings;
+    std::vector<ImagePass> image;  // image passes over the render's buffers, in order
     OutputSpec output;
 };
 

@@ -156,6 +156,23 @@ TEST_CASE("render filters image planes and ray sets in scene files", "[pipeline]
     CHECK(img.width() == 32);
 }
 
+TEST_CASE("the image stage runs its passes over the rendered buffers", "[pipeline]") {
+    const std::string with = Replace(
+        kGood, R"("lights": [)",
+        R"("image": [ { "type": "outline", "color": [1, 0, 0], "width": 2 } ], "lights": [)");
+    const Scene s = Parse(with);
+    REQUIRE(s.image.size() == 1);
+    CHECK(std::get<Outline>(s.image[0]).width == 2);
+    Context& ctx = test::TestContext();
+    const ImageBuffers plain = RenderScene(ctx, Parse(kGood)), lined = RenderScene(ctx, s);
+    CHECK(lined.Has(BufferKind::kId));  // rendered for the pass though render.buffers omits it
+    const auto a = plain.Download(BufferKind::kColor), b = lined.Download(BufferKind::kColor);
+    std::size_t red = 0;
+    for (std::size_t i = 0; i < a.size(); i += 4)
+        red += a[i] != b[i] && b[i] == 1.0f && b[i + 1] == 0.0f && b[i + 2] == 0.0f;
+    CHECK(red > 0);
+}
+
 TEST_CASE("bad render filters image planes and ray sets name the key path", "[error]") {
     const std::string render =
         R"("render": { "object": "b", "transfer_function": "t", "width": 32, "height": 16 })";
@@ -183,6 +200,11 @@ TEST_CASE("bad render filters image planes and ray sets name the key path", "[er
                 "render.filters[0].kind: unknown value 'smoke'");
     ExpectError(with(R"("hypertexture": { "kind": "shell" })"),
                 "render.hypertexture: is a render filter now");
+    ExpectError(Replace(kGood, R"("lights": [)", R"("image": [ { "type": "blur" } ], "lights": [)"),
+                "image[0].type: unknown image pass 'blur' (expected one of: outline)");
+    ExpectError(Replace(kGood, R"("lights": [)",
+                        R"("image": [ { "type": "outline", "width": 9 } ], "lights": [)"),
+                "image[0].width: expected an integer in [1, 8]");
     ExpectError(with(R"("image_plane": { "shape": "sphere" })"),
                 "render.image_plane.shape: unknown value 'sphere'");
     ExpectError(with(R"("image_plane": { "shape": "patch", "points": [] })"),

@@ -17,6 +17,19 @@
 namespace volart::test::render {
 
 
+// A grid of `size` voxels of `spacing`, centred on the world origin, holding the signed
+// distance to `sphere` (Generate): the analytic surface of the iso-surface and outline tests.
+inline Volume SphereVolume(Context& ctx, glm::ivec3 size, const Procedure& sphere,
+                           glm::vec3 spacing = glm::vec3(1.0f)) {
+    VolumeGeometry g;
+    g.spacing = spacing;
+    g.size = size;
+    g.origin = -0.5f * glm::vec3(g.size - 1) * spacing;
+    Volume v(ctx, g);
+    Generate(v, sphere);
+    return v;
+}
+
 // Random Gaussian bumps in [0, 4000), faded to exactly 0 within 1.5 voxels of every face, so that
 // where a ray enters or leaves the box cannot matter.
 inline std::vector<float> SmoothField(glm::ivec3 n, std::mt19937& rng) {

@@ -238,15 +238,11 @@ TEST_CASE("iso-surface depth matches the analytic ray-sphere intersection", "[ke
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
     for (glm::vec3 spacing :
          {glm::vec3(1, 1, 1), glm::vec3(1, 1, 2), glm::vec3(0.7f, 1.1f, 1.6f)}) {
-        VolumeGeometry g;
-        g.spacing = spacing;
-        g.size = glm::ivec3(glm::ceil(glm::vec3(44.0f) / spacing));
-        g.origin = -0.5f * glm::vec3(g.size - 1) * spacing;
-        Volume v(ctx, g);
         Procedure sphere;
         sphere.center = {2 * u(rng), 2 * u(rng), 2 * u(rng)};
         sphere.radius = 15.0f;
-        Generate(v, sphere);
+        const Volume v = SphereVolume(ctx, glm::ivec3(glm::ceil(glm::vec3(44.0f) / spacing)),
+                                      sphere, spacing);
         for (auto projection :
              {Camera::Projection::kOrthographic, Camera::Projection::kPerspective}) {
             Camera cam = Camera::Framing(v.WorldBounds(), 360 * (u(rng) + 1), 60 * u(rng));

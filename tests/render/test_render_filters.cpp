@@ -233,14 +233,10 @@ TEST_CASE("an iso-surface cut by a clip plane shows the plane's lit face", "[ker
     // A sphere cut through its centre, seen head-on: rays within the cut disc hit the plane,
     // with the plane's normal; the others miss or meet the sphere behind the plane.
     Context& ctx = test::TestContext();
-    VolumeGeometry g;
-    g.size = {41, 37, 45};
-    g.origin = -0.5f * glm::vec3(g.size - 1);
-    Volume v(ctx, g);
     Procedure sphere;
     sphere.center = {0.7f, -0.4f, 0.3f};
     sphere.radius = 15.0f;
-    Generate(v, sphere);
+    const Volume v = SphereVolume(ctx, {41, 37, 45}, sphere);
     Camera cam;
     cam.projection = Camera::Projection::kOrthographic;
     cam.eye = {0, 0, 60};

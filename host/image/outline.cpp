@@ -1,0 +1,36 @@
+// ApplyOutline: checks the parameters and buffers, then kernels/image/outline.cl over the image.
+#include <cmath>
+
+#include "host/core/cl.hpp"
+#include "volart/error.hpp"
+#include "volart/image_passes.hpp"
+
+namespace volart {
+
+void ApplyOutline(ImageBuffers& image, const Outline& o) {
+    auto require = [](bool ok, const std::string& what) {
+        if (!ok) throw InvalidArgument("outline: " + what);
+    };
+    require(std::isfinite(o.depth_jump) && o.depth_jump > 0.0f, "depth_jump must be positive");
+    require(o.crease_angle >= 0.0f && o.crease_angle <= 180.0f,
+            "crease_angle must be 0 to 180 degrees");
+    require(o.width >= 1 && o.width <= 8, "width must be 1 to 8 pixels");
+    require(std::isfinite(o.color.x) && std::isfinite(o.color.y) && std::isfinite(o.color.z),
+            "color must be finite");
+    require(o.darkness >= 0.0f && o.darkness <= 1.0f, "darkness must be in [0, 1]");
+    for (BufferKind k : {BufferKind::kColor, BufferKind::kDepth, BufferKind::kNormal})
+        require(image.Has(k), std::string("needs the '") + BufferName(k) + "' buffer");
+    require(!o.ids || image.Has(BufferKind::kId),
+            "needs the 'id' buffer (render it, or set ids to false)");
+    const Buffer& depth = image.Get(BufferKind::kDepth);
+    const Buffer& id = o.ids ? image.Get(BufferKind::kId) : depth;
+    const float cos_crease = float(std::cos(double(o.crease_angle) * 3.14159265358979323846 / 180.0));
+    detail::Kernel(image.context(), "image/outline", "outline")
+        .Args(depth, image.Get(BufferKind::kNormal), id, cl_int(o.ids ? 1 : 0),
+              cl_int(image.width()), cl_int(image.height()), o.depth_jump,
+              o.crease_angle >= 180.0f ? -2.0f : cos_crease, cl_int(o.width),
+              detail::Float4(o.color, o.darkness), image.Add(BufferKind::kColor))
+        .Launch2D(std::size_t(image.width()), std::size_t(image.height()), 8, 8);
+}
+
+}  // namespace volart
