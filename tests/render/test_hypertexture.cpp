@@ -100,7 +100,15 @@ TEST_CASE("hypertextures match the CPU ray marcher", "[kernel]") {
             const std::size_t ambiguous = ref::BlankAmbiguous(got_color, want_color, want);
             INFO(ambiguous << " pixels met a normal perpendicular to the ray");
             CHECK(ambiguous <= want.ambiguous.size() / 20);
-            VOLART_CHECK_CLOSE(got_color, want_color, (test::Tolerance{3e-3}));
+            // A thin sliver of density that only one sample of a ray meets can be met by the
+            // double march and missed by the float one, whose lattice drifts by rounding (seen
+            // once in about fifty runs, seed 2070732711: one pixel's alpha 0.0018 against 0.0055,
+            // fire): a channel in a thousand may miss the tolerance, by little.
+            const test::CompareResult r =
+                test::CompareArrays(got_color, want_color, test::Tolerance{3e-3});
+            INFO(r.message);
+            CHECK(r.bad <= got_color.size() / 1000);
+            CHECK(r.max_error < 1e-2);
         }
     }
 }
