@@ -48,6 +48,7 @@ add_library(volart
     host/core/context.cpp
     host/core/volume.cpp
     host/distance/edt.cpp
+    host/image/image_filters.cpp
     host/image/outline.cpp
     host/model/control.cpp
     host/model/convert.cpp
@@ -74,7 +75,7 @@ add_library(volart
     host/scene/scene.cpp
 )
 volart_embed_kernels(TARGET volart
-    KERNELS distance/edt image/outline
+    KERNELS distance/edt image/blur image/composite image/outline image/posterize
             model/convert model/cvg model/distort model/lookup model/materialise model/procedural
             model/probe model/scale model/stroke
             render/gradient render/occupancy render/raycast render/raycast_packets render/splat

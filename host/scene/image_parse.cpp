@@ -4,6 +4,8 @@
 
 #include <functional>
 
+#include "volart/error.hpp"
+
 namespace volart::detail {
 namespace {
 
@@ -12,6 +14,17 @@ struct Kind {
     std::vector<std::string> keys;
     std::function<ImagePass(const Node&)> make;
 };
+
+BufferKind Buffer(const Node& n, const char* key, BufferKind fallback) {
+    if (auto v = n.Get(key)) {
+        try {
+            return ParseBufferKind(v->String());
+        } catch (const InvalidArgument& e) {
+            v->Fail(e.what());
+        }
+    }
+    return fallback;
+}
 
 const std::vector<Kind>& Kinds() {
     static const std::vector<Kind> kKinds = {
@@ -26,6 +39,31 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("darkness")) o.darkness = v->Float(0, 1);
              return o;
          }},
+        {"blur", {"buffer", "sigma"},
+         [](const Node& n) -> ImagePass {
+             Blur b;
+             b.buffer = Buffer(n, "buffer", b.buffer);
+             if (auto v = n.Get("sigma")) b.sigma = v->Float(0.3, 32);
+             return b;
+         }},
+        {"posterize", {"buffer", "levels"},
+         [](const Node& n) -> ImagePass {
+             Posterize p;
+             p.buffer = Buffer(n, "buffer", p.buffer);
+             if (auto v = n.Get("levels")) p.levels = v->Int(2, 256);
+             return p;
+         }},
+        {"composite", {"mode", "source", "target", "amount"},
+         [](const Node& n) -> ImagePass {
+             Composite c;
+             if (auto v = n.Get("mode"))
+                 c.mode = v->Choice<Composite::Mode>(
+                     {{"multiply", Composite::Mode::kMultiply}, {"screen", Composite::Mode::kScreen}});
+             c.source = Buffer(n, "source", c.source);
+             c.target = Buffer(n, "target", c.target);
+             if (auto v = n.Get("amount")) c.amount = v->Float(0, 1);
+             return c;
+         }},
     };
     return kKinds;
 }
@@ -35,10 +73,17 @@ const std::vector<Kind>& Kinds() {
 ImagePass ParseImagePass(const Node& n) { return TypedEntry(n, Kinds(), "image pass").make(n); }
 
 std::vector<BufferKind> ImagePassBuffers(const ImagePass& pass) {
-    const Outline& o = std::get<Outline>(pass);
-    std::vector<BufferKind> kinds = {BufferKind::kDepth, BufferKind::kNormal};
-    if (o.ids) kinds.push_back(BufferKind::kId);
-    return kinds;
+    struct Reads {
+        std::vector<BufferKind> operator()(const Outline& o) const {
+            std::vector<BufferKind> kinds = {BufferKind::kDepth, BufferKind::kNormal};
+            if (o.ids) kinds.push_back(BufferKind::kId);
+            return kinds;
+        }
+        std::vector<BufferKind> operator()(const Blur& b) const { return {b.buffer}; }
+        std::vector<BufferKind> operator()(const Posterize& p) const { return {p.buffer}; }
+        std::vector<BufferKind> operator()(const Composite& c) const { return {c.source, c.target}; }
+    };
+    return std::visit(Reads{}, pass);
 }
 
 }  // namespace volart::detail

@@ -805,6 +805,9 @@ class SceneBuilder {
     }
 
     static void Apply(ImageBuffers& image, const Outline& o) { ApplyOutline(image, o); }
+    static void Apply(ImageBuffers& image, const Blur& b) { ApplyBlur(image, b); }
+    static void Apply(ImageBuffers& image, const Posterize& p) { ApplyPosterize(image, p); }
+    static void Apply(ImageBuffers& image, const Composite& c) { ApplyComposite(image, c); }
 
     Volume Take(const std::string& name) {
         Object(name);

@@ -32,4 +32,36 @@ struct Outline {
 // Draws the outlines onto `image`'s colour buffer.
 void ApplyOutline(ImageBuffers& image, const Outline& outline);
 
+// Gaussian blur of every channel of `buffer`: weights exp(-k^2 / (2 sigma^2)) over |k| <= ceil(3
+// sigma) pixels, normalised, along x then y (separable); pixels beyond the edge repeat the edge.
+// sigma 0.3 to 32 pixels.
+struct Blur {
+    BufferKind buffer = BufferKind::kColor;
+    float sigma = 1.0f;
+};
+void ApplyBlur(ImageBuffers& image, const Blur& blur);
+
+// Tone quantisation (posterise): each channel of `buffer` (of colour: R, G and B; alpha stays),
+// clamped to [0, 1], falls into one of `levels` equal bands, b = min(floor(v levels), levels - 1),
+// and shows as b / (levels - 1). NaN stays NaN. levels 2 to 256.
+struct Posterize {
+    BufferKind buffer = BufferKind::kColor;
+    int levels = 4;
+};
+void ApplyPosterize(ImageBuffers& image, const Posterize& posterize);
+
+// Compositing `source` into `target` in place: each channel t of the target (of colour: R, G and B)
+// with the source's s there (its matching channel when both are colour, else its one channel)
+// becomes t + amount (f(t, s) - t), f = t s (multiply) or 1 - (1 - t)(1 - s) (screen). The source
+// has one channel or is the colour; amount 0 to 1. For example, the colour multiplied by a
+// posterised `shade` gives banded toon shading.
+struct Composite {
+    enum class Mode { kMultiply, kScreen };
+    Mode mode = Mode::kMultiply;
+    BufferKind source = BufferKind::kShade;
+    BufferKind target = BufferKind::kColor;
+    float amount = 1.0f;
+};
+void ApplyComposite(ImageBuffers& image, const Composite& composite);
+
 }  // namespace volart

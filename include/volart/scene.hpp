@@ -114,7 +114,7 @@ struct OutputSpec {
 };
 
 // One pass of the image stage (include/volart/image_passes.hpp).
-using ImagePass = std::variant<Outline>;
+using ImagePass = std::variant<Outline, Blur, Posterize, Composite>;
 
 struct Scene {
     std::map<std::string, VolumeSource> volumes;

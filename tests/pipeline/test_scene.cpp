@@ -200,8 +200,11 @@ TEST_CASE("bad render filters image planes and ray sets name the key path", "[er
                 "render.filters[0].kind: unknown value 'smoke'");
     ExpectError(with(R"("hypertexture": { "kind": "shell" })"),
                 "render.hypertexture: is a render filter now");
-    ExpectError(Replace(kGood, R"("lights": [)", R"("image": [ { "type": "blur" } ], "lights": [)"),
-                "image[0].type: unknown image pass 'blur' (expected one of: outline)");
+    ExpectError(Replace(kGood, R"("lights": [)", R"("image": [ { "type": "sharpen" } ], "lights": [)"),
+                "image[0].type: unknown image pass 'sharpen' (expected one of: outline, blur");
+    ExpectError(Replace(kGood, R"("lights": [)",
+                        R"("image": [ { "type": "blur", "buffer": "nope" } ], "lights": [)"),
+                "image[0].buffer: unknown image buffer 'nope'");
     ExpectError(Replace(kGood, R"("lights": [)",
                         R"("image": [ { "type": "outline", "width": 9 } ], "lights": [)"),
                 "image[0].width: expected an integer in [1, 8]");

@@ -3,6 +3,7 @@
 // float, as the definitions are thresholds on the buffers' floats.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -44,6 +45,62 @@ inline void ApplyOutline(int w, int h, const std::vector<float>& depth,
             for (int c = 0; c < 3; ++c)
                 color[p * 4 + c] = before[p * 4 + c] + (o.color[c] - before[p * 4 + c]) * o.darkness;
             color[p * 4 + 3] = before[p * 4 + 3] + (1.0f - before[p * 4 + 3]) * o.darkness;
+        }
+}
+
+// Gaussian blur of an image of `channels` channels, in double, with the documented weights.
+inline std::vector<float> Blurred(int w, int h, int channels, const std::vector<float>& in,
+                                  float sigma) {
+    const int r = int(std::ceil(3.0f * sigma));
+    std::vector<double> weight;
+    double total = 0.0;
+    for (int k = -r; k <= r; ++k) {
+        weight.push_back(std::exp(-double(k * k) / (2.0 * double(sigma) * double(sigma))));
+        total += weight.back();
+    }
+    auto at = [&](const std::vector<double>& v, int x, int y, int c) {
+        x = std::clamp(x, 0, w - 1);
+        y = std::clamp(y, 0, h - 1);
+        return v[(std::size_t(y) * w + x) * channels + c];
+    };
+    std::vector<double> a(in.begin(), in.end()), b(a.size());
+    for (int pass = 0; pass < 2; ++pass) {
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                for (int c = 0; c < channels; ++c) {
+                    double sum = 0.0;
+                    for (int k = -r; k <= r; ++k)
+                        sum += weight[std::size_t(k + r)] / total *
+                               (pass == 0 ? at(a, x + k, y, c) : at(a, x, y + k, c));
+                    b[(std::size_t(y) * w + x) * channels + c] = sum;
+                }
+        std::swap(a, b);
+    }
+    return std::vector<float>(a.begin(), a.end());
+}
+
+// Posterised tones: the first `tones` of each pixel's `channels`.
+inline void Posterized(std::vector<float>& v, int channels, int tones, int levels) {
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        if (int(i % std::size_t(channels)) >= tones || std::isnan(v[i])) continue;
+        const double t = std::clamp(double(v[i]), 0.0, 1.0);
+        const double band = std::min(std::floor(t * levels), double(levels - 1));
+        v[i] = float(band / (levels - 1));
+    }
+}
+
+// Multiply or screen of the first `tones` channels of target with source (one channel, or the
+// matching one).
+inline void Composited(std::vector<float>& target, int target_channels, int tones,
+                       const std::vector<float>& source, int source_channels,
+                       Composite::Mode mode, float amount) {
+    const std::size_t pixels = target.size() / std::size_t(target_channels);
+    for (std::size_t p = 0; p < pixels; ++p)
+        for (int c = 0; c < tones; ++c) {
+            float& t = target[p * target_channels + c];
+            const double s = source[p * source_channels + (source_channels == 1 ? 0 : c)];
+            const double f = mode == Composite::Mode::kMultiply ? t * s : 1 - (1 - t) * (1 - s);
+            t = float(t + amount * (f - t));
         }
 }
 
