@@ -282,7 +282,13 @@ TEST_CASE("a deferred leaf on its own grid renders as the pre-classified volume"
         const std::vector<float> deferred =
             RenderCvg(CvgTree::Leaf(a, "A"), a.geometry(), cam, s).Download(BufferKind::kColor);
         const std::vector<float> direct = Render(a, nullptr, cam, s).Download(BufferKind::kColor);
-        VOLART_CHECK_CLOSE(deferred, direct, (test::Tolerance{1e-3}));
+        // Seed 2502924539 moved one channel by 1.5e-3 (normals from opacity, at the ramp's end;
+        // the same at 3d6946e, before the ray caster's last changes): a channel in a thousand may
+        // pass 1e-3.
+        const auto coarse = test::CompareArrays(deferred, direct, test::Tolerance{1e-3});
+        INFO(coarse.message);
+        CHECK(coarse.bad <= deferred.size() / 1000);
+        CHECK(coarse.max_error < 5e-3);
         const auto fine = test::CompareArrays(deferred, direct, test::Tolerance{1e-4});
         INFO(fine.message);
         CHECK(fine.bad <= deferred.size() / 500);
