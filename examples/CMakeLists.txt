@@ -42,11 +42,18 @@ if(VOLART_BUILD_TESTS)
                          ENVIRONMENT "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache")
 endif()
 
+add_executable(bench_image bench_image.cpp)
+target_include_directories(bench_image PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_image PRIVATE volart volart_warnings OpenCL::OpenCL)
+target_compile_options(bench_image PRIVATE -Wno-deprecated-declarations -Wno-ignored-attributes)
+
 add_executable(bench_model bench_model.cpp)
 target_include_directories(bench_model PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(bench_model PRIVATE volart volart_warnings OpenCL::OpenCL)
 target_compile_options(bench_model PRIVATE -Wno-deprecated-declarations -Wno-ignored-attributes)
 if(VOLART_BUILD_TESTS)
+    add_test(NAME bench_image_smoke COMMAND bench_image --size 33 --iters 1 --warmup 0)
+    set_tests_properties(bench_image_smoke PROPERTIES LABELS benchmark ENVIRONMENT "${env}")
     add_test(NAME bench_model_smoke COMMAND bench_model --size 20 --iters 1 --warmup 0)
     set_tests_properties(bench_model_smoke PROPERTIES LABELS benchmark
                          ENVIRONMENT "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache")

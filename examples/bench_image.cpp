@@ -1,0 +1,105 @@
+// Image-pass benchmark on one device: each pass of include/volart/image_passes.hpp over a
+// size x size image (1024 by default) against a plain copy of the colour buffer (one float4 read
+// and written per pixel, the bandwidth reference), alternated so that the ratios compare the same
+// stretches of time. Prints one parsable line per pass:
+//   bench=image pass=... size=WxH median_ms=... min_ms=... cpu_ms=... gb_per_s=... of_copy=...
+//        of_copy_cpu=... iters=... device="..."
+// gb_per_s counts the bytes the pass must move (its buffers read and written once); of_copy is its
+// bandwidth over the copy's (1: as fast as a copy per byte).
+// Usage: bench_image [--size N] [--iters N] [--warmup N] [--device SELECTOR]
+#include <cstdio>
+#include <random>
+
+#include "examples/bench_common.hpp"
+#include "host/core/cl.hpp"
+#include "volart/image_passes.hpp"
+
+using namespace volart;
+
+namespace {
+
+const char* const kCopyKernel = R"CL(
+__kernel void copy(__global const float4* in, __global float4* out, int n) {
+    const int i = get_global_id(0);
+    if (i < n) out[i] = in[i];
+}
+)CL";
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+    bench::Flags flags(argc, argv);
+    const int size = flags.Int("size", 1024);
+    const int iters = flags.Int("iters", 9), warmup = flags.Int("warmup", 2);
+    Context ctx(flags.Get("device", ""));
+    flags.CheckAllUsed();
+    if (size < 2) throw std::invalid_argument("--size must be at least 2");
+    bench::PrintHeader(ctx);
+
+    // A random image: colour, depth (a few depth layers), normals, shade and id.
+    ImageBuffers img(ctx, size, size);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    const std::size_t pixels = std::size_t(size) * size;
+    for (BufferKind k : {BufferKind::kColor, BufferKind::kDepth, BufferKind::kNormal,
+                         BufferKind::kShade, BufferKind::kId}) {
+        std::vector<float> v(pixels * BufferChannels(k));
+        for (std::size_t i = 0; i < v.size(); ++i)
+            v[i] = k == BufferKind::kDepth ? 10.0f + float((i / 97) % 3) : u(rng);
+        ctx.Write(img.Add(k), v.data(), v.size() * sizeof(float));
+    }
+    Buffer copy_out = ctx.Allocate(img.Get(BufferKind::kColor).bytes());
+
+    auto& impl = ctx.impl();
+    cl::Program program(impl.context, kCopyKernel);
+    program.build({impl.device}, "-cl-std=CL1.2");
+    cl::Kernel copy(program, "copy");
+    copy.setArg(0, img.Get(BufferKind::kColor).impl()->buffer);
+    copy.setArg(1, copy_out.impl()->buffer);
+    copy.setArg(2, cl_int(pixels));
+    const auto run_copy = [&] {
+        impl.queue.enqueueNDRangeKernel(copy, cl::NullRange, cl::NDRange((pixels + 63) / 64 * 64),
+                                        cl::NDRange(64));
+        ctx.Finish();
+    };
+
+    struct Pass {
+        const char* name;
+        double bytes_per_pixel;  // what the pass must read and write
+        std::function<void()> run;
+    };
+    Outline outline;
+    outline.ids = true;
+    const std::vector<Pass> passes = {
+        {"outline", 4.0 * (1 + 3 + 1 + 4 + 4), [&] { ApplyOutline(img, outline); }},
+        {"outline_width3", 4.0 * (1 + 3 + 1 + 4 + 4),
+         [&] {
+             Outline wide = outline;
+             wide.width = 3;
+             ApplyOutline(img, wide);
+         }},
+        {"blur_sigma2", 4.0 * 4 * 2 * 2, [&] { ApplyBlur(img, Blur{BufferKind::kColor, 2.0f}); }},
+        {"posterize", 4.0 * 4 * 2, [&] { ApplyPosterize(img, Posterize{BufferKind::kColor, 4}); }},
+        {"composite", 4.0 * (4 * 2 + 1),
+         [&] { ApplyComposite(img, Composite{}); }},
+    };
+    for (const Pass& p : passes) {
+        const auto t = bench::MeasureInterleaved(warmup, iters, {run_copy, [&] {
+                                                                     p.run();
+                                                                     ctx.Finish();
+                                                                 }});
+        const double copy_bytes = 32.0 * double(pixels), bytes = p.bytes_per_pixel * double(pixels);
+        std::printf(
+            "bench=image pass=%s size=%dx%d median_ms=%.3f min_ms=%.3f cpu_ms=%.2f "
+            "gb_per_s=%.2f of_copy=%.2f of_copy_cpu=%.2f copy_ms=%.3f iters=%d device=\"%s\"\n",
+            p.name, size, size, t[1].median_ms, t[1].min_ms, t[1].cpu_median_ms,
+            bytes / (t[1].median_ms * 1e6),
+            (bytes / t[1].median_ms) / (copy_bytes / t[0].median_ms),
+            (bytes / t[1].cpu_median_ms) / (copy_bytes / t[0].cpu_median_ms), t[0].median_ms, iters,
+            ctx.device().name.c_str());
+    }
+    return 0;
+} catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_image: %s\n", e.what());
+    return 1;
+}
