@@ -40,11 +40,12 @@ void ApplyBlur(ImageBuffers& image, const Blur& b) {
     const Buffer temp = ctx.Allocate(data.bytes());
     const int channels = BufferChannels(b.buffer);
     for (int axis = 0; axis < 2; ++axis) {
-        const std::string options =
-            " -DAXIS=" + std::to_string(axis) + " -DRADIUS=" + std::to_string(radius);
+        const std::string options = " -DAXIS=" + std::to_string(axis) + " -DRADIUS=" +
+                                    std::to_string(radius) + " -DCHANNELS=" +
+                                    std::to_string(channels);
         detail::Kernel(ctx, "image/blur", "blur_pass", options)
-            .Args(axis == 0 ? data : temp, cl_int(image.width()), cl_int(image.height()),
-                  cl_int(channels), w, axis == 0 ? temp : data)
+            .Args(axis == 0 ? data : temp, cl_int(image.width()), cl_int(image.height()), w,
+                  axis == 0 ? temp : data)
             .Launch2D(std::size_t(image.width() * channels), std::size_t(image.height()), 64, 1);
     }
 }
@@ -53,9 +54,10 @@ void ApplyPosterize(ImageBuffers& image, const Posterize& p) {
     Require(p.levels >= 2 && p.levels <= 256, "posterize: levels must be 2 to 256");
     RequireBuffer(image, p.buffer, "posterize");
     const int count = image.width() * image.height() * BufferChannels(p.buffer);
-    detail::Kernel(image.context(), "image/posterize", "posterize")
-        .Args(image.Add(p.buffer), cl_int(count), cl_int(BufferChannels(p.buffer)),
-              cl_int(ToneChannels(p.buffer)), cl_int(p.levels))
+    detail::Kernel(image.context(), "image/posterize", "posterize",
+                   " -DCHANNELS=" + std::to_string(BufferChannels(p.buffer)))
+        .Args(image.Add(p.buffer), cl_int(count), cl_int(ToneChannels(p.buffer)),
+              cl_int(p.levels))
         .Launch1D(std::size_t(count), 64);
 }
 
