@@ -181,7 +181,10 @@ class RandomExpression {
             case 13:
                 return "tan(" + Tame(a) + " * 0.1)";
             case 14:
-                return "asin(sin(" + Tame(a) + "))";
+                // Scaled, as acos below: asin(sin(t)) is t only to rounding, and where t is an
+                // integer on a plateau (a saturated smoothstep) a ceil after it fell either way on
+                // host and device, out of reach of the test's perturbation (seed 2047064142).
+                return "asin(sin(" + Tame(a) + ") * 0.9)";
             case 15:
                 return "acos(cos(" + Tame(a) + ") * 0.9)";
             case 16:
