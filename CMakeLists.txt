@@ -66,6 +66,7 @@ add_library(volart
     host/render/image_buffers.cpp
     host/render/gradient.cpp
     host/render/image_plane.cpp
+    host/render/npr.cpp
     host/render/occupancy.cpp
     host/render/raycast.cpp
     host/render/render_filters.cpp
@@ -78,7 +79,8 @@ volart_embed_kernels(TARGET volart
     KERNELS distance/edt image/blur image/composite image/outline image/posterize
             model/convert model/cvg model/distort model/lookup model/materialise model/procedural
             model/probe model/scale model/stroke
-            render/gradient render/occupancy render/raycast render/raycast_packets render/splat
+            render/gradient render/npr_strokes render/occupancy render/raycast render/raycast_packets
+            render/splat
             render/step_table
     HEADERS common/control.clh common/cvg.clh common/lanes.clh common/noise.clh common/packet.clh
             common/procedure.clh common/random.clh common/shading.clh common/transfer.clh

@@ -16,7 +16,7 @@ struct BufferInfo {
     BufferKind kind;
     const char* name;
     std::vector<std::string> exr_channels;
-    std::vector<std::string> device_values;  // one per channel
+    std::vector<std::string> device_values;  // one per channel; none: not the march's
 };
 
 std::span<const BufferInfo> BufferRegistry();

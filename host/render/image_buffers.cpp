@@ -30,6 +30,10 @@ std::span<const BufferInfo> BufferRegistry() {
         {BufferKind::kMask, "mask", {"mask"}, {"isinf(r->depth) ? 0.0f : 1.0f"}},
         {BufferKind::kSamples, "samples", {"samples"}, {"r->samples"}},
         {BufferKind::kId, "id", {"id"}, {"r->id"}},
+        // NPR shading's (host/render/npr.cpp): nothing of the march
+        {BufferKind::kInk, "ink", {"ink"}, {}},
+        {BufferKind::kTone, "tone", {"tone"}, {}},
+        {BufferKind::kStroke, "stroke", {"stroke.X", "stroke.Y"}, {}},
     };
     return kRegistry;
 }
@@ -63,6 +67,8 @@ void WriteImage(const std::filesystem::path& path, const OIIO::ImageSpec& spec,
 
 const char* BufferName(BufferKind kind) { return detail::BufferInfoOf(kind).name; }
 
+bool MarchWrites(BufferKind kind) { return !detail::BufferInfoOf(kind).device_values.empty(); }
+
 const std::vector<std::string>& BufferChannelNames(BufferKind kind) {
     return detail::BufferInfoOf(kind).exr_channels;
 }
@@ -92,6 +98,15 @@ Buffer& ImageBuffers::Add(BufferKind kind) {
     const std::size_t bytes =
         std::size_t(width_) * std::size_t(height_) * BufferChannels(kind) * sizeof(float);
     return buffers_.emplace(kind, context_->Allocate(bytes)).first->second;
+}
+
+void ImageBuffers::Remove(BufferKind kind) { buffers_.erase(kind); }
+
+std::uint32_t ImageBuffers::StrokeCount() const {
+    if (stroke_count_.empty()) return 0;
+    std::uint32_t n = 0;
+    context_->Download(stroke_count_, &n, sizeof n);
+    return n;
 }
 
 const Buffer& ImageBuffers::Get(BufferKind kind) const {

@@ -15,6 +15,7 @@
 #include "host/render/buffer_registry.hpp"
 #include "host/render/gradient.hpp"
 #include "host/render/image_plane.hpp"
+#include "host/render/npr.hpp"
 #include "host/render/occupancy.hpp"
 #include "host/render/render_filters.hpp"
 #include "kernels/render/render_layout.h"
@@ -88,6 +89,10 @@ void ValidateSettings(const Camera& camera, const RenderSettings& s) {
             Require(std::isfinite(s.object_transform[c][r0]), "object_transform is not finite");
     Require(std::abs(glm::determinant(glm::mat3(s.object_transform))) > 1e-12f,
             "object_transform is singular");
+    for (BufferKind k : s.buffers)
+        Require(MarchWrites(k) || s.npr,
+                std::string("buffer '") + BufferName(k) + "' comes from NPR shading: set npr");
+    if (s.npr) detail::ValidateNpr(s);
 }
 
 // The checks that concern the volume and the transfer function (after ValidateSettings).
@@ -179,13 +184,17 @@ std::string BuildOptions(const Plan& plan) {
     return options;
 }
 
-// The output slots of the write stage: the requested buffers in registry order, colour first.
+// The output slots of the write stage: the march's buffers in registry order, colour first (those
+// requested, and those NPR shading reads).
 constexpr int kOutputSlots = 7;
 
 ImageBuffers MakeImage(Context& context, const RenderSettings& s, std::vector<BufferKind>* slots) {
     ImageBuffers out(context, s.width, s.height);
     out.Add(BufferKind::kColor);
-    for (BufferKind k : s.buffers) out.Add(k);
+    for (BufferKind k : s.buffers)
+        if (MarchWrites(k)) out.Add(k);
+    if (s.npr)
+        for (BufferKind k : detail::kNprInputs) out.Add(k);
     *slots = out.Kinds();
     return out;
 }
@@ -320,8 +329,8 @@ struct MarchInputs {
 };
 
 // Builds the program for `plan` and launches the march over the ray set into `out` (and, for
-// rays from random points, the splat passes).
-void Launch(Context& context, const Plan& plan, const RenderParams& params,
+// rays from random points, the splat passes), then NPR shading's strokes.
+void Launch(Context& context, const RenderSettings& s, const Plan& plan, const RenderParams& params,
             const MarchInputs& in, ImageBuffers& out, const std::vector<BufferKind>& slots,
             const detail::FilterProgram& filters, const std::string& extra_code,
             const std::function<void(detail::Kernel&)>& bind_more, bool packets) {
@@ -353,6 +362,14 @@ void Launch(Context& context, const Plan& plan, const RenderParams& params,
         kernel.Launch1D(count, 64);
     else
         kernel.Launch2D(std::size_t(params.width), std::size_t(params.height), 8, 8);
+    if (s.npr) {
+        const float world_per_pixel = 2.0f * params.half_extent.s[1] / float(params.height) *
+                                      (plan.perspective ? params.eye.s[3] : 1.0f);
+        detail::PaintNpr(context, *s.npr, params, p, options, world_per_pixel, out);
+        // The buffers it read go unless they were asked for.
+        for (BufferKind k : detail::kNprInputs)
+            if (std::find(s.buffers.begin(), s.buffers.end(), k) == s.buffers.end()) out.Remove(k);
+    }
     if (!points) return;
     // Each pixel takes the nearest ray's record (render/splat.cl).
     const int pixels = params.width * params.height;
@@ -450,7 +467,7 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     // filters change the opacity per voxel first.
     plan.table_corrected = tf && s.mode == RenderMode::kDvr && !pre && !filters.sample;
     plan.shading = s.shading;
-    plan.writes_normal = std::any_of(s.buffers.begin(), s.buffers.end(), [](BufferKind k) {
+    plan.writes_normal = s.npr || std::any_of(s.buffers.begin(), s.buffers.end(), [](BufferKind k) {
         return k == BufferKind::kNormal || k == BufferKind::kShade;
     });
     plan.filters = &filters;
@@ -490,7 +507,7 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     const Buffer& green = pre ? volume.channel("green") : geo;
     const Buffer& blue = pre ? volume.channel("blue") : geo;
     const Buffer& table = !step_table.empty() ? step_table : tf ? tf->table() : geo;
-    Launch(context, plan, p,
+    Launch(context, s, plan, p,
            {&geo, &opacity, &red, &green, &blue, &table, skip.empty() ? &minmax : &skip,
             volume_skip.empty() ? &minmax : &volume_skip, &minmax,
             &gradients, &volume.channel(s.normal_channel), &geo, &plane_points},
@@ -525,7 +542,7 @@ ImageBuffers RenderCvg(const CvgTree& tree, const VolumeGeometry& grid, const Ca
     plan.plane = &s.image_plane;
     plan.rays = s.rays.kind;
     plan.shading = s.shading;
-    plan.writes_normal = std::any_of(s.buffers.begin(), s.buffers.end(), [](BufferKind k) {
+    plan.writes_normal = s.npr || std::any_of(s.buffers.begin(), s.buffers.end(), [](BufferKind k) {
         return k == BufferKind::kNormal || k == BufferKind::kShade;
     });
     plan.deferred_cvg = true;
@@ -533,7 +550,7 @@ ImageBuffers RenderCvg(const CvgTree& tree, const VolumeGeometry& grid, const Ca
     plan.filters = &filters;
     const Volume& leaf0 = *tree.objects()[0];
     const Buffer& unused = leaf0.channel("geo");
-    Launch(context, plan, p,
+    Launch(context, s, plan, p,
            {&leaf0.channel("geo"), &leaf0.channel("opacity"), &leaf0.channel("red"),
             &leaf0.channel("green"), &leaf0.channel("blue"), &unused, &unused, &unused, &unused,
             &unused, &unused, &table, &plane_points},

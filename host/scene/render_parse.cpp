@@ -253,6 +253,38 @@ ImagePlane ParseImagePlane(const Node& n) {
     return p;
 }
 
+NprShading ParseNpr(const Node& n) {
+    n.Object({"style", "spacing", "length", "width", "darkness", "wobble", "angle", "density",
+              "light", "layers", "direction", "world_direction", "paper", "ink", "grain", "ids"});
+    NprShading p;
+    p.style = n.At("style").Choice<NprShading::Style>(
+        {{"pencil", NprShading::Style::kPencil}, {"hatching", NprShading::Style::kHatching}});
+    if (auto v = n.Get("spacing")) p.spacing = v->Float(1, 64);
+    if (auto v = n.Get("length")) p.length = v->Float(0.5, 256);
+    if (auto v = n.Get("width")) p.width = v->Float(0.25, 32);
+    if (auto v = n.Get("darkness")) p.darkness = v->Float(0, 1);
+    if (auto v = n.Get("wobble")) p.wobble = v->Float(0, 0.5);
+    if (auto v = n.Get("angle")) p.angle = v->Float(-3600, 3600);
+    if (auto v = n.Get("density")) p.density = v->Float(0, 4);
+    if (auto v = n.Get("light")) p.light = v->Float(0, 1);
+    if (auto v = n.Get("layers")) p.layers = v->Int(1, NprShading::kMaxLayers);
+    if (auto v = n.Get("direction"))
+        p.direction = v->Choice<NprShading::Direction>(
+            {{"normal", NprShading::Direction::kNormal}, {"world", NprShading::Direction::kWorld}});
+    if (auto v = n.Get("world_direction")) {
+        p.world_direction = v->Vec<3>();
+        if (glm::length(p.world_direction) == 0.0f) v->Fail("must be non-zero");
+    }
+    if (p.direction != NprShading::Direction::kWorld && n.Has("world_direction"))
+        n.At("world_direction").Fail("needs \"direction\": \"world\"");
+    if (auto v = n.Get("paper")) p.paper = v->Color();
+    if (auto v = n.Get("ink")) p.ink = v->Color();
+    if (auto v = n.Get("grain")) p.grain = v->Float(0, 1);
+    if (auto v = n.Get("ids"))
+        for (const Node& e : v->Array()) p.ids.push_back(e.Int(0, 31));
+    return p;
+}
+
 RaySet ParseRaySet(const Node& n) {
     n.Object({"set", "fraction", "count", "footprint"});
     RaySet r;

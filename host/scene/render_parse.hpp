@@ -1,5 +1,5 @@
-// Internal: the render's filters, image plane and ray set in scene files (docs/scene-format.md,
-// "render.filters", "render.image_plane", "render.rays").
+// Internal: the render's filters, image plane, ray set and NPR shading in scene files
+// (docs/scene-format.md, "render.filters", "render.image_plane", "render.rays", "render.npr").
 #pragma once
 
 #include "host/scene/json_node.hpp"
@@ -11,5 +11,7 @@ namespace volart::detail {
 RenderFilterSpec ParseRenderFilter(const Node& n);
 ImagePlane ParseImagePlane(const Node& n);
 RaySet ParseRaySet(const Node& n);
+// render.npr: f_npr-shade's strokes.
+NprShading ParseNpr(const Node& n);
 
 }  // namespace volart::detail

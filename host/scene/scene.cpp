@@ -293,7 +293,7 @@ void ParseRender(const Node& n, Scene& scene) {
     n.Object({"object", "transfer_function", "mode", "classification", "width", "height", "step",
               "iso", "shading", "jitter", "seed", "background", "early_termination",
               "depth_threshold", "surface_color", "material", "buffers", "hypertexture",
-              "normal_channel", "filters", "image_plane", "rays"});
+              "normal_channel", "filters", "image_plane", "rays", "npr"});
     RenderSettings& s = scene.settings;
     scene.render_object = n.At("object").String();
     if (auto v = n.Get("transfer_function")) scene.render_transfer_function = v->String();
@@ -337,6 +337,7 @@ void ParseRender(const Node& n, Scene& scene) {
     }
     if (auto v = n.Get("image_plane")) s.image_plane = detail::ParseImagePlane(*v);
     if (auto v = n.Get("rays")) s.rays = detail::ParseRaySet(*v);
+    if (auto v = n.Get("npr")) s.npr = detail::ParseNpr(*v);
     if (auto b = n.Get("buffers")) {
         s.buffers.clear();
         for (const auto& e : b->Array()) {

@@ -14,8 +14,14 @@
 //   samples  volume samples taken along the march (the ray's cost; not requested by default)
 //   id       the object at the depth point: 1 for a volume, 1 + the leaf's index for a CVG term
 //            rendered deferred (the leaf whose fields the term took there); 0 where nothing was hit
+// Written by NPR shading (npr.hpp), with it only:
+//   ink      ink: the strokes' coverage alone, 0 (paper) .. 1
+//   tone     the diffuse intensity the strokes answered to, in [0, 1]; 0 where none were seeded
+//   stroke   stroke.X, stroke.Y: the first stroke layer's unit direction on the image (x right, y
+//            down); 0 where nothing was hit
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -25,11 +31,15 @@
 
 namespace volart {
 
-enum class BufferKind { kColor, kDepth, kNormal, kShade, kMask, kSamples, kId };
+enum class BufferKind {
+    kColor, kDepth, kNormal, kShade, kMask, kSamples, kId, kInk, kTone, kStroke
+};
 
-// "color", "depth", "normal", "shade", "mask", "samples", "id".
+// "color", "depth", "normal", "shade", "mask", "samples", "id", "ink", "tone", "stroke".
 const char* BufferName(BufferKind kind);
-// Channels per pixel of a buffer (4, 1, 3, 1, 1, 1, 1).
+// Whether the ray caster's march writes the buffer (the NPR buffers come from NPR shading).
+bool MarchWrites(BufferKind kind);
+// Channels per pixel of a buffer (4, 1, 3, 1, 1, 1, 1, 1, 1, 2).
 int BufferChannels(BufferKind kind);
 // The EXR channel names of a buffer ("R" "G" "B" "A", "Z", ...).
 const std::vector<std::string>& BufferChannelNames(BufferKind kind);
@@ -47,23 +57,30 @@ class ImageBuffers {
     bool Has(BufferKind kind) const { return buffers_.count(kind) != 0; }
     // Allocates buffer `kind` (uninitialised) if it is not there yet.
     Buffer& Add(BufferKind kind);
+    void Remove(BufferKind kind);
     const Buffer& Get(BufferKind kind) const;
     std::vector<BufferKind> Kinds() const;
 
     // Downloads one buffer: width * height * BufferChannels(kind) floats, interleaved.
     std::vector<float> Download(BufferKind kind) const;
 
+    // The strokes NPR shading drew (npr.hpp), 0 for a render without it: downloads one counter.
+    std::uint32_t StrokeCount() const;
+    // Internal: NPR shading's device counter of strokes (one cl_uint).
+    void SetStrokeCount(Buffer counter) { stroke_count_ = std::move(counter); }
+
   private:
     Context* context_;
     int width_;
     int height_;
     std::map<BufferKind, Buffer> buffers_;
+    Buffer stroke_count_;
 };
 
 // Writes the colour buffer as an 8-bit RGB PNG (values clamped to [0, 1]).
 void WritePng(const std::filesystem::path& path, const ImageBuffers& buffers);
 // Writes every buffer present as named float channels of one EXR:
-// R G B A Z N.X N.Y N.Z shade mask samples id.
+// R G B A Z N.X N.Y N.Z shade mask samples id ink tone stroke.X stroke.Y.
 void WriteExr(const std::filesystem::path& path, const ImageBuffers& buffers);
 // Both write to a temporary name and rename; they throw IoError naming the file on failure.
 

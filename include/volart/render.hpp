@@ -4,11 +4,13 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <glm/glm.hpp>
 #include <string>
 #include <vector>
 
 #include "volart/image.hpp"
+#include "volart/npr.hpp"
 #include "volart/render_filters.hpp"
 #include "volart/transfer_function.hpp"
 #include "volart/volume.hpp"
@@ -136,6 +138,9 @@ struct RenderSettings {
     glm::mat4 object_transform{1.0f};
     std::vector<BufferKind> buffers{BufferKind::kColor, BufferKind::kDepth, BufferKind::kNormal,
                                     BufferKind::kShade, BufferKind::kMask};
+    // f_npr-shade (npr.hpp): strokes on paper in place of the shaded colour, painted from the
+    // depth point's normal and light; adds the buffers ink, tone and stroke.
+    std::optional<NprShading> npr;
 };
 
 // Renders `volume` (channel "geo", plus the classified channels for Classification::kPre) into new

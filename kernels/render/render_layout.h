@@ -21,6 +21,7 @@
 #define VA_FLOAT cl_float
 #define VA_INT cl_int
 #define VA_UINT cl_uint
+
 #endif
 
 #define VOLART_MAX_LIGHTS 8
@@ -61,5 +62,22 @@ typedef struct {
     // in their own __constant buffer (kept out of this struct, which the packet kernel copies).
     VA_INT plane_nu, plane_nv, pad0, pad1;
 } RenderParams;
+
+// f_npr-shade's strokes (render/npr_strokes.cl, include/volart/npr.hpp), seeded on a lattice of
+// cells over the rendered grid.
+typedef struct {
+    VA_FLOAT4 cell;             // xyz: a lattice cell in grid index units per axis; w: in world units
+    VA_FLOAT4 paper, ink;       // rgb
+    VA_FLOAT4 world_direction;  // xyz: unit, the first layer's direction for DIRECTION_WORLD
+    VA_INT4 cells;              // xyz: lattice cells per axis; w: all of them
+    VA_FLOAT length, width, darkness, wobble;
+    VA_FLOAT angle_cos, angle_sin, density, light;
+    VA_FLOAT grain;
+    VA_FLOAT hide;    // world: strokes stop at surfaces this much nearer than their candidate
+    VA_INT layers;
+    VA_UINT id_mask;  // bit i: id i is drawn (ids 0 .. 31); all ones: every id
+    VA_INT clip;      // strokes stay on the drawn objects' pixels (else they may overshoot them)
+    VA_INT pad0, pad1, pad2;
+} NprParams;
 
 #endif
