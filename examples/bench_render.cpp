@@ -4,12 +4,19 @@
 // Usage: bench_render [--volume FILE] [--width N] [--height N] [--iters N] [--warmup N]
 //                     [--configs dvr_shaded,iso_shaded,dvr_unshaded,dvr_pre_shaded,mip,
 //                                dvr_illustration,dvr_curved_plane,
-//                                hypertexture_shell,hypertexture_melt]
-//                     [--png PREFIX] [--device SELECTOR] [--packets 0|1]
+//                                hypertexture_shell,hypertexture_melt,npr]
+//                     [--png PREFIX] [--device SELECTOR] [--packets 0|1] [--orbit N]
 // --png writes each configuration's last frame to PREFIX<config>.png (examples/compare_vtk.py
 // uses it). --packets 0 renders DVR with the one-ray-per-work-item kernel on CPU devices too
 // (RenderSettings::ray_packets). The camera, lights and transfer function are printed in the
 // header lines.
+// `npr` renders the pencil and hatching of examples/scenes/fig7{a,b}_*.json (the bone iso-surface)
+// interleaved with shaded DVR and with the same iso-surface without strokes, printing each one's
+// time over DVR's, the strokes drawn and the stroke pass's time (the render with strokes less the
+// one without); then their coherence over a slow orbit (--orbit frames, a quarter of a degree
+// each): the mean change between consecutive frames beside the mean change between two seeds of
+// one view (issue 11 asks at most half).
+#include <cmath>
 #include <cstdio>
 #include <numeric>
 #include <optional>
@@ -30,6 +37,7 @@ int main(int argc, char** argv) try {
     const std::string configs = "," + flags.Get("configs", "dvr_shaded,iso_shaded") + ",";
     const std::string png_prefix = flags.Get("png", "");
     const bool packets = flags.Int("packets", 1) != 0;
+    const int orbit = flags.Int("orbit", 8);
     Context ctx(flags.Get("device", ""));
     flags.CheckAllUsed();
     bench::PrintHeader(ctx);
@@ -103,6 +111,9 @@ int main(int argc, char** argv) try {
                            illustration},
                           {"dvr_curved_plane", RenderMode::kDvr, true, Classification::kPost, {},
                            warp}};
+    const auto lights = std::vector<Light>{
+        Light{Light::Type::kDirectional, {0.5f, -0.8f, -0.4f}, {}, {1, 1, 1}, 0.9f},
+        Light{Light::Type::kDirectional, {-0.7f, -0.3f, 0.2f}, {}, {1, 1, 1}, 0.3f}};
     for (const Config& c : all) {
         if (configs.find("," + std::string(c.name) + ",") == std::string::npos) continue;
         if (c.classification == Classification::kPre && !head.HasChannel("opacity"))
@@ -121,8 +132,7 @@ int main(int argc, char** argv) try {
         s.ray_packets = packets;
         s.filters = c.filters;
         s.image_plane = c.plane;
-        s.lights = {Light{Light::Type::kDirectional, {0.5f, -0.8f, -0.4f}, {}, {1, 1, 1}, 0.9f},
-                    Light{Light::Type::kDirectional, {-0.7f, -0.3f, 0.2f}, {}, {1, 1, 1}, 0.3f}};
+        s.lights = lights;
         // One untimed render counts the samples every ray takes.
         RenderSettings counting = s;
         counting.buffers = {BufferKind::kSamples};
@@ -140,6 +150,84 @@ int main(int argc, char** argv) try {
             "cpu_ms=%.1f samples=%.0f msamples_per_s=%.1f iters=%d device=\"%s\"\n",
             c.name, width, height, t.median_ms, t.min_ms, t.cpu_median_ms, samples,
             samples / (t.median_ms * 1e3), iters, ctx.device().name.c_str());
+    }
+    if (configs.find(",npr,") != std::string::npos) {
+        RenderSettings dvr;
+        dvr.width = width;
+        dvr.height = height;
+        dvr.step = 0.5f;
+        dvr.ray_packets = packets;
+        dvr.lights = lights;
+        dvr.buffers = {BufferKind::kDepth};
+        RenderSettings iso = dvr;
+        iso.mode = RenderMode::kIso;
+        iso.iso = 1500.0f;
+        iso.material = Material{0.15f, 0.85f, 0.0f, 32.0f};
+        iso.lights = {lights[0]};
+        // The strokes of fig7a_pencil.json and fig7b_hatching.json.
+        NprShading pencil;
+        pencil.spacing = 3;
+        pencil.length = 16;
+        pencil.darkness = 0.6f;
+        pencil.light = 0.6f;
+        NprShading hatching;
+        hatching.style = NprShading::Style::kHatching;
+        hatching.spacing = 4;
+        hatching.length = 18;
+        hatching.width = 1.0f;
+        hatching.darkness = 0.7f;
+        hatching.wobble = 0.02f;
+        hatching.density = 0.9f;
+        const std::pair<const char*, NprShading> styles[] = {{"npr_pencil", pencil},
+                                                             {"npr_hatching", hatching}};
+        for (const auto& [name, npr] : styles) {
+            RenderSettings s = iso;
+            s.npr = npr;
+            std::optional<ImageBuffers> last;
+            const auto t = bench::MeasureInterleaved(
+                warmup, iters,
+                {[&] { Render(head, &tf, camera, dvr); ctx.Finish(); },
+                 [&] { Render(head, &tf, camera, iso); ctx.Finish(); },
+                 [&] { last.emplace(Render(head, &tf, camera, s)); ctx.Finish(); }});
+            if (!png_prefix.empty()) WritePng(png_prefix + name + ".png", *last);
+            std::printf(
+                "bench=render mode=%s size=%dx%d median_ms=%.2f min_ms=%.2f cpu_ms=%.1f "
+                "dvr_shaded_ms=%.2f over_dvr=%.2f iso_ms=%.2f stroke_pass_ms=%.2f strokes=%u "
+                "iters=%d device=\"%s\"\n",
+                name, width, height, t[2].median_ms, t[2].min_ms, t[2].cpu_median_ms,
+                t[0].median_ms, t[2].median_ms / t[0].median_ms, t[1].median_ms,
+                t[2].median_ms - t[1].median_ms, last->StrokeCount(), iters,
+                ctx.device().name.c_str());
+        }
+        // Coherence: strokes anchored on the object move with it.
+        const auto change = [](const std::vector<float>& a, const std::vector<float>& b) {
+            double sum = 0;
+            for (std::size_t i = 0; i < a.size(); i += 4)
+                for (int k = 0; k < 3; ++k) sum += std::abs(a[i + k] - b[i + k]);
+            return 255.0 * sum / (3.0 * double(a.size() / 4));
+        };
+        for (const auto& [name, npr] : styles) {
+            RenderSettings s = iso;
+            s.npr = npr;
+            s.buffers = {};
+            const auto frame = [&](float azimuth, std::uint32_t seed) {
+                s.seed = seed;
+                const Camera c = Camera::Framing(head.WorldBounds(), azimuth, 10.0f, 30.0f, 0.95f);
+                return Render(head, &tf, c, s).Download(BufferKind::kColor);
+            };
+            std::vector<float> previous = frame(210.0f, 1);
+            double frames = 0;
+            for (int k = 1; k <= orbit; ++k) {
+                std::vector<float> next = frame(210.0f + 0.25f * float(k), 1);
+                frames += change(previous, next);
+                previous = std::move(next);
+            }
+            const double seeds = change(frame(210.0f, 1), frame(210.0f, 2));
+            std::printf(
+                "bench=npr_coherence mode=%s size=%dx%d orbit_frames=%d degrees_per_frame=0.25 "
+                "frame_change=%.2f seed_change=%.2f ratio=%.2f (of 255, mean per channel)\n",
+                name, width, height, orbit, frames / orbit, seeds, frames / orbit / seeds);
+        }
     }
     return 0;
 } catch (const std::exception& e) {

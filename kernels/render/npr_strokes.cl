@@ -150,6 +150,30 @@ inline void splat_stroke(__constant const RenderParams* P, __constant const NprP
     }
 }
 
+// The unit normal and the tone (clamped to [0, 1]) at image point `at`, bilinear over the four
+// pixels around it whose depth lies within S->hide of `d` (the surface of the pixel it is in).
+inline float3 surface_at(__constant const RenderParams* P, __constant const NprParams* S,
+                         float2 at, float d, __global const float* depth,
+                         __global const float* normal, __global const float* shade, float* tone) {
+    const float2 f = at - 0.5f;
+    const int x0 = (int)floor(f.x), y0 = (int)floor(f.y);
+    const float fx = f.x - (float)x0, fy = f.y - (float)y0;
+    float3 n = (float3)(0.0f);
+    float t = 0.0f, w_sum = 0.0f;
+    for (int k = 0; k < 4; ++k) {
+        const int x = clamp(x0 + (k & 1), 0, P->width - 1), y = clamp(y0 + (k >> 1), 0, P->height - 1);
+        const size_t q = (size_t)y * (size_t)P->width + (size_t)x;
+        const float w = ((k & 1) ? fx : 1.0f - fx) * ((k >> 1) ? fy : 1.0f - fy);
+        if (!(fabs(depth[q] - d) <= S->hide) || !(w > 0.0f)) continue;
+        n += w * vload3(q, normal);
+        t += w * shade[q];
+        w_sum += w;
+    }
+    *tone = clamp(t / w_sum, 0.0f, 1.0f);  // the pixel `at` lies in always counts
+    const float len = length(n);
+    return len > 1e-12f ? n / len : (float3)(0.0f);
+}
+
 __kernel void npr_clear(__global uint* ink, int n) {
     const int i = get_global_id(0);
     if (i < n) ink[i] = 0u;
@@ -181,19 +205,24 @@ __kernel void npr_strokes(__constant const RenderParams* P, __constant const Npr
     const float3 n = vload3(pixel, normal);
     const Ray ray = generate_ray(P, plane, (float2)((float)px + 0.5f, (float)py + 0.5f), 0u);
     const float3 hit = ray.origin + d * ray.dir;
-    // On the visible surface: within half a cell of its tangent plane; then kept with probability
-    // |N . ray|, which evens out the foreshortening (strokes per pixel, not per unit area).
+    // On the visible surface: within half a cell of its tangent plane.
     if (!(fabs(dot(x - hit, n)) <= 0.5f * S->cell.w)) return;
-    if (random3(c, 4u, P->seed) >= fmax(fabs(dot(n, ray.dir)), 0.15f)) return;
+    // The stroke answers to the normal and tone at its very image point, interpolated from the
+    // pixels around it on the same surface: they then change smoothly as the view moves. It is
+    // kept with probability |N . ray|, which evens out the foreshortening (strokes per pixel, not
+    // per unit area).
+    float tone;
+    const float3 n_at = surface_at(P, S, at, d, depth, normal, shade, &tone);
+    if (random3(c, 4u, P->seed) >= fmax(fabs(dot(n_at, ray.dir)), 0.15f)) return;
     StrokeSite site;
     site.at = at;
-    const float2 along = first_direction(P, S, x, n);
+    const float2 along = first_direction(P, S, x, n_at);
     site.along = dot(along, along) > 0.0f
                      ? along
                      : (float2)(cos(6.2831853f * random3(c, 5u, P->seed)),
                                 sin(6.2831853f * random3(c, 5u, P->seed)));
-    site.slant = fmin(length(on_image(P, n)), 1.0f);
-    site.tone = clamp(shade[pixel], 0.0f, 1.0f);
+    site.slant = fmin(length(on_image(P, n_at)), 1.0f);
+    site.tone = tone;
     // Strokes stop at surfaces nearer than the candidate by more than a stroke's depth.
     const float t_hide = t - S->hide;
     for (int k = 0; k < S->layers; ++k) {
