@@ -73,9 +73,10 @@ void ValidateNpr(const RenderSettings& s) {
                               "diffuse intensity");
 }
 
-void PaintNpr(Context& context, const NprShading& npr, const RenderParams& params,
-              const Buffer& params_buffer, const std::string& options, float world_per_pixel,
-              ImageBuffers& out) {
+NprPlan PlanNpr(const NprShading& npr, const RenderParams& params, bool perspective) {
+    // A pixel's width where the camera's target lies.
+    const float world_per_pixel = 2.0f * params.half_extent.s[1] / float(params.height) *
+                                  (perspective ? params.eye.s[3] : 1.0f);
     NprParams S{};
     const float h = npr.spacing * world_per_pixel;
     glm::vec3 cell;
@@ -120,9 +121,14 @@ void PaintNpr(Context& context, const NprShading& npr, const RenderParams& param
         S.id_mask = 0;
         for (int id : npr.ids) S.id_mask |= 1u << unsigned(id);
     }
-    const std::string npr_options =
-        options + " -DSTROKE_STYLE=" + style.function +
-        " -DDIRECTION_WORLD=" + std::to_string(int(npr.direction == NprShading::Direction::kWorld));
+    return {S, std::string(" -DSTROKE_STYLE=") + style.function + " -DDIRECTION_WORLD=" +
+                   std::to_string(int(npr.direction == NprShading::Direction::kWorld))};
+}
+
+void PaintNpr(Context& context, const NprPlan& plan, const RenderParams& params,
+              const Buffer& params_buffer, const std::string& options, ImageBuffers& out) {
+    const NprParams& S = plan.params;
+    const std::string npr_options = options + plan.options;
     const Buffer s_buffer = context.Upload(&S, sizeof S);
     const cl_float4 flat{};
     const Buffer plane = context.Upload(&flat, sizeof flat);

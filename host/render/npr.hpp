@@ -19,11 +19,19 @@ void ValidateNpr(const RenderSettings& s);
 inline constexpr BufferKind kNprInputs[] = {BufferKind::kDepth, BufferKind::kNormal,
                                             BufferKind::kShade, BufferKind::kId};
 
+// The strokes' parameters and build options for a render whose parameter block is `params`;
+// throws InvalidArgument when the spacing puts too many candidates on the object (before any
+// device work).
+struct NprPlan {
+    NprParams params;
+    std::string options;  // besides the render's
+};
+NprPlan PlanNpr(const NprShading& npr, const RenderParams& params, bool perspective);
+
 // Paints the strokes into `out` (colour, ink, tone, stroke) from its depth, normal, shade and id
-// buffers. `params` is the render's parameter block (and `params_buffer` its upload), `options`
-// the render's build options, `world_per_pixel` a pixel's width at the camera's target.
-void PaintNpr(Context& context, const NprShading& npr, const RenderParams& params,
-              const Buffer& params_buffer, const std::string& options, float world_per_pixel,
-              ImageBuffers& out);
+// buffers. `params_buffer` is the render's parameter block uploaded, `options` the render's build
+// options.
+void PaintNpr(Context& context, const NprPlan& plan, const RenderParams& params,
+              const Buffer& params_buffer, const std::string& options, ImageBuffers& out);
 
 }  // namespace volart::detail

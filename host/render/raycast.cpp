@@ -330,7 +330,8 @@ struct MarchInputs {
 
 // Builds the program for `plan` and launches the march over the ray set into `out` (and, for
 // rays from random points, the splat passes), then NPR shading's strokes.
-void Launch(Context& context, const RenderSettings& s, const Plan& plan, const RenderParams& params,
+void Launch(Context& context, const RenderSettings& s, const detail::NprPlan* npr,
+            const Plan& plan, const RenderParams& params,
             const MarchInputs& in, ImageBuffers& out, const std::vector<BufferKind>& slots,
             const detail::FilterProgram& filters, const std::string& extra_code,
             const std::function<void(detail::Kernel&)>& bind_more, bool packets) {
@@ -362,10 +363,8 @@ void Launch(Context& context, const RenderSettings& s, const Plan& plan, const R
         kernel.Launch1D(count, 64);
     else
         kernel.Launch2D(std::size_t(params.width), std::size_t(params.height), 8, 8);
-    if (s.npr) {
-        const float world_per_pixel = 2.0f * params.half_extent.s[1] / float(params.height) *
-                                      (plan.perspective ? params.eye.s[3] : 1.0f);
-        detail::PaintNpr(context, *s.npr, params, p, options, world_per_pixel, out);
+    if (npr) {
+        detail::PaintNpr(context, *npr, params, p, options, out);
         // The buffers it read go unless they were asked for.
         for (BufferKind k : detail::kNprInputs)
             if (std::find(s.buffers.begin(), s.buffers.end(), k) == s.buffers.end()) out.Remove(k);
@@ -397,6 +396,9 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     ValidateSettings(camera, s);
     std::vector<cl_float4> plane_points;
     RenderParams p = MakeParams(camera, s, i2w, volume.geometry().size, voxel, &plane_points);
+    const bool perspective = camera.projection == Camera::Projection::kPerspective;
+    const std::optional<detail::NprPlan> npr =
+        s.npr ? std::optional(detail::PlanNpr(*s.npr, p, perspective)) : std::nullopt;
     detail::FilterContext filter_context = MakeFilterContext(context, s, p, camera, voxel, tf);
     filter_context.volume = &volume;
     detail::FilterProgram filters = detail::CompileFilters(s.filters, filter_context);
@@ -507,7 +509,7 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     const Buffer& green = pre ? volume.channel("green") : geo;
     const Buffer& blue = pre ? volume.channel("blue") : geo;
     const Buffer& table = !step_table.empty() ? step_table : tf ? tf->table() : geo;
-    Launch(context, s, plan, p,
+    Launch(context, s, npr ? &*npr : nullptr, plan, p,
            {&geo, &opacity, &red, &green, &blue, &table, skip.empty() ? &minmax : &skip,
             volume_skip.empty() ? &minmax : &volume_skip, &minmax,
             &gradients, &volume.channel(s.normal_channel), &geo, &plane_points},
@@ -529,6 +531,9 @@ ImageBuffers RenderCvg(const CvgTree& tree, const VolumeGeometry& grid, const Ca
                                   glm::length(glm::vec3(i2w[2]))});
     std::vector<cl_float4> plane_points;
     const RenderParams p = MakeParams(camera, s, i2w, grid.size, voxel, &plane_points);
+    const bool perspective = camera.projection == Camera::Projection::kPerspective;
+    const std::optional<detail::NprPlan> npr =
+        s.npr ? std::optional(detail::PlanNpr(*s.npr, p, perspective)) : std::nullopt;
     const detail::FilterProgram filters =
         detail::CompileFilters(s.filters, MakeFilterContext(context, s, p, camera, voxel, nullptr));
     Require(!filters.classifies, "deferred CVG is classified by its leaves, not by a tf2d filter");
@@ -550,7 +555,7 @@ ImageBuffers RenderCvg(const CvgTree& tree, const VolumeGeometry& grid, const Ca
     plan.filters = &filters;
     const Volume& leaf0 = *tree.objects()[0];
     const Buffer& unused = leaf0.channel("geo");
-    Launch(context, s, plan, p,
+    Launch(context, s, npr ? &*npr : nullptr, plan, p,
            {&leaf0.channel("geo"), &leaf0.channel("opacity"), &leaf0.channel("red"),
             &leaf0.channel("green"), &leaf0.channel("blue"), &unused, &unused, &unused, &unused,
             &unused, &unused, &table, &plane_points},
