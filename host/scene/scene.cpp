@@ -346,6 +346,8 @@ void ParseRender(const Node& n, Scene& scene) {
             } catch (const InvalidArgument& ex) {
                 e.Fail(ex.what());
             }
+            if (!MarchWrites(s.buffers.back()) && !s.npr)
+                e.Fail("'" + e.String() + "' comes from NPR shading: set render.npr");
         }
     }
 }

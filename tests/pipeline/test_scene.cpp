@@ -213,6 +213,18 @@ TEST_CASE("bad render filters image planes and ray sets name the key path", "[er
     ExpectError(with(R"("image_plane": { "shape": "patch", "points": [] })"),
                 "render.image_plane: missing key 'columns'");
     ExpectError(with(R"("rays": { "set": "random_points" })"), "render.rays: missing key 'count'");
+    ExpectError(with(R"("npr": { "spacing": 3 })"), "render.npr: missing key 'style'");
+    ExpectError(with(R"("npr": { "style": "charcoal" })"),
+                "render.npr.style: unknown value 'charcoal'");
+    ExpectError(with(R"("npr": { "style": "hatching", "layers": 9 })"),
+                "render.npr.layers: expected an integer in [1, 4]");
+    ExpectError(with(R"("npr": { "style": "pencil", "length": 0 })"),
+                "render.npr.length: expected a number in [0.5, 256]");
+    ExpectError(with(R"("npr": { "style": "pencil", "world_direction": [0, 0, 1] })"),
+                "render.npr.world_direction: needs \"direction\": \"world\"");
+    ExpectError(with(R"("npr": { "style": "pencil", "ids": [1, 99] })"),
+                "render.npr.ids[1]: expected an integer in [0, 31]");
+    ExpectError(with(R"("buffers": ["color", "ink"])"), "'ink' comes from NPR shading");
     ExpectError(with(R"("rays": { "set": "random_pixels", "fraction": 0 })"),
                 "render.rays.fraction: expected a number in");
 }
