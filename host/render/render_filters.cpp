@@ -217,13 +217,59 @@ struct Traits<ToneShading> {
     }
 };
 
+void RequireAttribute(const Packer& p, int slot, const char* what) {
+    p.Require(slot >= 0 && slot < kAttributes,
+              std::string(what) + " must be an attribute slot 0 to " +
+                  std::to_string(kAttributes - 1));
+}
+
 // ControlScale and ExpressionScale share the device side: sf_scale with the value.
-void PutScale(Packer& p, ScaleTarget target, float amount, int components) {
+void PutScale(Packer& p, ScaleTarget target, float amount, int components, int into) {
     p.Require(std::isfinite(amount) && amount >= 0.0f && amount <= 1.0f,
               "amount must be in [0, 1]");
-    p.Require(target == ScaleTarget::kColor || components == 1,
+    p.Require(target != ScaleTarget::kOpacity || components == 1,
               "opacity is scaled by one component, got " + std::to_string(components));
-    p.Put(target == ScaleTarget::kOpacity ? 0.0f : 1.0f, amount, float(components));
+    p.Require(target != ScaleTarget::kAttribute || components == 1,
+              "an attribute takes one component, got " + std::to_string(components));
+    if (target == ScaleTarget::kAttribute) RequireAttribute(p, into, "into");
+    const float code = target == ScaleTarget::kOpacity ? 0.0f
+                       : target == ScaleTarget::kColor ? 1.0f
+                                                       : 2.0f;
+    p.Put(code, amount, float(components), float(into));
+}
+
+// The statements that fill `float vars[]` for render expressions parsed with the sample
+// variables, then `parameters.size()` parameters (their values put in the block here, one row
+// each, from row `row` of the filter's), then the attributes of slots `attributes`; checks that
+// the expressions were parsed so.
+std::string RenderExpressionVariables(Packer& p, const std::vector<Expression>& expressions,
+                                      const std::vector<float>& parameters,
+                                      const std::vector<int>& attributes, int row) {
+    const auto& vars = SampleVariableNames();
+    const auto& names = expressions[0].parameters();
+    for (const Expression& e : expressions) {
+        p.Require(e.parameters() == names, "the expressions have different parameters");
+        p.Require(names.size() >= vars.size() && std::equal(vars.begin(), vars.end(), names.begin()),
+                  "'" + e.text() + "' was not parsed as a render expression " +
+                      "(ParseRenderExpression)");
+    }
+    const std::size_t own = names.size() - vars.size();
+    p.Require(parameters.size() + attributes.size() == own,
+              "the expressions take " + std::to_string(own) + " parameter values and attributes, got " +
+                  std::to_string(parameters.size() + attributes.size()));
+    for (int slot : attributes) RequireAttribute(p, slot, "an attribute input");
+    for (float v : parameters) p.Put(p.Finite(v, "a parameter"));
+    std::string code = "        float vars[" + std::to_string(names.size()) + "];\n" +
+                       "        sample_variables(P, s, dir, vars);\n";
+    for (std::size_t i = 0; i < parameters.size(); ++i) {
+        code += "        vars[" + std::to_string(vars.size() + i) + "] = (" + p.Block() + ")[" +
+                std::to_string(row + int(i)) + "].x;\n";
+    }
+    for (std::size_t i = 0; i < attributes.size(); ++i) {
+        code += "        vars[" + std::to_string(vars.size() + parameters.size() + i) +
+                "] = s->att[" + std::to_string(attributes[i]) + "];\n";
+    }
+    return code;
 }
 
 template <>
@@ -235,7 +281,8 @@ struct Traits<ControlScale> {
     static std::string Pack(const ControlScale& f, Packer& p) {
         const std::string slot = f.target == ScaleTarget::kOpacity ? p.Control(f.control, {1})
                                                                    : p.Control(f.control, {1, 3});
-        PutScale(p, f.target, f.amount, f.control.components());
+        PutScale(p, f.target, f.amount,
+                 f.target == ScaleTarget::kAttribute ? 1 : f.control.components(), f.into);
         return "sf_scale(s, " + p.Block() + ", RENDER_CONTROL(" + slot + ", s));";
     }
 };
@@ -250,28 +297,11 @@ struct Traits<ExpressionScale> {
         const int n = int(f.expressions.size());
         p.Require(n == 1 || (n == 3 && f.target == ScaleTarget::kColor),
                   "takes 1 expression (or 3 for colour), got " + std::to_string(n));
-        const auto& vars = SampleVariableNames();
-        const auto& names = f.expressions[0].parameters();
-        for (const Expression& e : f.expressions) {
-            p.Require(e.parameters() == names, "the expressions have different parameters");
-            p.Require(names.size() >= vars.size() &&
-                          std::equal(vars.begin(), vars.end(), names.begin()),
-                      "'" + e.text() + "' was not parsed as a render expression " +
-                          "(ParseRenderExpression)");
-        }
-        const std::size_t own = names.size() - vars.size();
-        p.Require(f.parameters.size() == own,
-                  "the expressions take " + std::to_string(own) + " parameter values, got " +
-                      std::to_string(f.parameters.size()));
-        PutScale(p, f.target, f.amount, n);
-        for (std::size_t i = 0; i < own; ++i) p.Put(p.Finite(f.parameters[i], "a parameter"));
-        // The expression functions, and a call with the sample's variables then the parameters.
-        std::string code = "{\n        float vars[" + std::to_string(names.size()) + "];\n" +
-                           "        sample_variables(P, s, dir, vars);\n";
-        for (std::size_t i = 0; i < own; ++i) {
-            code += "        vars[" + std::to_string(vars.size() + i) + "] = (" + p.Block() +
-                    ")[" + std::to_string(1 + i) + "].x;\n";
-        }
+        PutScale(p, f.target, f.amount, n, f.into);
+        // The expression functions, and a call with the sample's variables, the parameters and
+        // the attributes.
+        std::string code = "{\n" + RenderExpressionVariables(p, f.expressions, f.parameters,
+                                                              f.attribute_inputs, 1);
         std::string values;
         for (int k = 0; k < 4; ++k) {
             std::string v = "0.0f";
@@ -422,6 +452,73 @@ float Thickness(const Packer& p, float thickness) {
     NonNegative(p, thickness, "thickness");
     return thickness > 0.0f ? thickness : p.ctx().step;
 }
+
+template <>
+struct Traits<NprIntensity> {
+    static constexpr const char* kName = "npr_shade";
+    static constexpr Family kFamily = Family::kSample;
+    static constexpr bool kGradient = true;
+    static constexpr bool kLanes16 = false;
+    static std::string Pack(const NprIntensity& f, Packer& p) {
+        RequireAttribute(p, f.into, "into");
+        p.Put(float(f.into));
+        return "sf_npr_intensity(P, s, dir, " + p.Block() + ");";
+    }
+};
+
+template <>
+struct Traits<SolidTexture> {
+    static constexpr const char* kName = "texture";
+    static constexpr Family kFamily = Family::kSample;
+    static constexpr bool kGradient = true;  // an expression may read ndotl
+    static constexpr bool kLanes16 = false;
+    static std::string Pack(const SolidTexture& f, Packer& p) {
+        using Pattern = SolidTexture::Pattern;
+        p.Require(Finite(f.axis) && glm::length(f.axis) > 1e-12f, "axis must be a non-zero vector");
+        p.Require(Finite(f.center), "center is not finite");
+        p.Require(std::isfinite(f.period) && f.period > 0.0f, "period must be positive");
+        NonNegative(p, f.turbulence, "turbulence");
+        p.Require(f.octaves >= 1 && f.octaves <= 16, "octaves must be 1 to 16");
+        p.Require(Finite(f.color_a) && Finite(f.color_b), "colours must be finite");
+        p.Require(std::isfinite(f.density) && f.density >= 0.0f && f.density <= 4.0f,
+                  "density must be 0 to 4");
+        p.Require(f.density_attribute >= -1 && f.density_attribute < kAttributes,
+                  "density_attribute must be -1 (none) or an attribute slot 0 to " +
+                      std::to_string(kAttributes - 1));
+        p.Require(std::isfinite(f.softness) && f.softness >= 0.0f && f.softness <= 1.0f,
+                  "softness must be 0 to 1");
+        if (f.value_range) {
+            p.Require(std::isfinite(f.value_range->x) && std::isfinite(f.value_range->y) &&
+                          f.value_range->x <= f.value_range->y,
+                      "value_range must be finite, low to high");
+        }
+        p.Require((f.pattern == Pattern::kExpression) == f.expression.has_value(),
+                  "the expression pattern, and only it, takes an expression");
+        const float pattern = f.pattern == Pattern::kStripes   ? 0.0f
+                              : f.pattern == Pattern::kRings   ? 1.0f
+                              : f.pattern == Pattern::kChecker ? 2.0f
+                              : f.pattern == Pattern::kNoise   ? 3.0f
+                              : f.pattern == Pattern::kMarble  ? 4.0f
+                                                               : 5.0f;
+        const float target = f.target == SolidTexture::Target::kColor     ? 0.0f
+                             : f.target == SolidTexture::Target::kOpacity ? 1.0f
+                                                                          : 2.0f;
+        p.Put(glm::normalize(f.axis), 1.0f / f.period);
+        p.Put(f.center, f.turbulence);
+        p.Put(f.color_a, pattern);
+        p.Put(f.color_b, target);
+        p.Put(f.density, float(f.density_attribute), f.softness, float(f.octaves));
+        p.Put(f.value_range ? f.value_range->x : 0.0f, f.value_range ? f.value_range->y : 0.0f,
+              f.value_range ? 1.0f : 0.0f);
+        if (!f.expression) return "sf_texture(P, s, dir, " + p.Block() + ", 0.0f);";
+        const std::string fn = p.UniqueName("texture_expression", 0);
+        p.AddFunctions(RenderExpressionCode(*f.expression, fn));
+        return "{\n" +
+               RenderExpressionVariables(p, {*f.expression}, f.parameters, f.attribute_inputs, 6) +
+               "        sf_texture(P, s, dir, " + p.Block() + ", " + fn +
+               "(s->x, s->uvw, vars));\n    }";
+    }
+};
 
 template <>
 struct Traits<ClipPlane> {

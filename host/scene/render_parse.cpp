@@ -3,6 +3,7 @@
 // renders; the messages then name the filter's index.
 #include "host/scene/render_parse.hpp"
 
+#include <algorithm>
 #include <functional>
 #include <map>
 
@@ -11,28 +12,86 @@ namespace {
 
 using Resolve = std::function<ControlVolume(const std::string&)>;
 
+// The slot of attribute `name` that a filter writes ("into"), new or already written.
+int WrittenAttribute(const Node& n, RenderAttributes& a) {
+    const std::string name = n.String();
+    for (std::size_t i = 0; i < a.names.size(); ++i)
+        if (a.names[i] == name) return int(i);
+    if (a.names.size() >= std::size_t(kAttributes))
+        n.Fail("a render has at most " + std::to_string(kAttributes) + " attributes");
+    if (name.empty()) n.Fail("expected an attribute name");
+    a.names.push_back(name);
+    return int(a.names.size() - 1);
+}
+
+// The slot of attribute `name` that a filter reads: an earlier filter must write it.
+int ReadAttribute(const Node& n, const RenderAttributes& a) {
+    const std::string name = n.String();
+    for (std::size_t i = 0; i < a.names.size(); ++i)
+        if (a.names[i] == name) return int(i);
+    n.Fail("no attribute named '" + name + "' is written by an earlier filter (\"into\")");
+}
+
+// A render expression with parameters `parameters` (name: value) and the attributes written so
+// far, which it may read by name.
+struct ParsedExpression {
+    std::vector<std::string> names;
+    std::vector<float> values;
+    std::vector<int> attributes;
+};
+ParsedExpression ExpressionNames(const Node& n, const RenderAttributes& a) {
+    ParsedExpression e;
+    if (auto params = n.Get("parameters")) {
+        for (const auto& [name, v] : params->Items()) {
+            e.names.push_back(name);
+            e.values.push_back(v.Float());
+        }
+    }
+    for (std::size_t i = 0; i < a.names.size(); ++i) {
+        e.names.push_back(a.names[i]);
+        e.attributes.push_back(int(i));
+    }
+    return e;
+}
+Expression ParseExpressionNode(const Node& t, const ParsedExpression& e) {
+    try {
+        return ParseRenderExpression(t.String(), e.names);
+    } catch (const InvalidArgument& ex) {
+        t.Fail(ex.what());
+    }
+}
+
 std::optional<glm::vec3> OptionalVec(const Node& n, const char* key) {
     if (auto v = n.Get(key)) return v->Vec<3>();
     return std::nullopt;
 }
 
-ScaleTarget Target(const Node& n) {
+// The target of a control or expression filter, and the attribute it sets ("into") if that.
+ScaleTarget Target(const Node& n, RenderAttributes& a, int* into) {
+    ScaleTarget t = ScaleTarget::kOpacity;
     if (auto v = n.Get("target"))
-        return v->Choice<ScaleTarget>({{"opacity", ScaleTarget::kOpacity}, {"color", ScaleTarget::kColor}});
-    return ScaleTarget::kOpacity;
+        t = v->Choice<ScaleTarget>({{"opacity", ScaleTarget::kOpacity},
+                                    {"color", ScaleTarget::kColor},
+                                    {"attribute", ScaleTarget::kAttribute}});
+    if (t == ScaleTarget::kAttribute)
+        *into = WrittenAttribute(n.At("into"), a);
+    else if (n.Has("into"))
+        n.At("into").Fail("needs \"target\": \"attribute\"");
+    return t;
 }
 
-// A filter kind: its keys (besides "type") and how its filter is made from a node.
+// A filter kind: its keys (besides "type") and how its filter is made from a node, with the
+// render's attributes as the filters before it left them.
 struct Kind {
     const char* name;
     std::vector<std::string> keys;
-    std::function<RenderFilter(const Node&, const Resolve&)> make;
+    std::function<RenderFilter(const Node&, const Resolve&, RenderAttributes&)> make;
 };
 
 const std::vector<Kind>& Kinds() {
     static const std::vector<Kind> kKinds = {
         {"depth_cue", {"near", "far", "amount", "desaturation", "exponent", "color"},
-         [](const Node& n, const Resolve&) -> RenderFilter {
+         [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              DepthCue f;
              if (auto v = n.Get("near")) f.near = v->Float(0, 1e9);
              if (auto v = n.Get("far")) f.far = v->Float(0, 1e9);
@@ -43,7 +102,7 @@ const std::vector<Kind>& Kinds() {
              return f;
          }},
         {"boundary", {"constant", "scale", "exponent", "gradient_scale"},
-         [](const Node& n, const Resolve&) -> RenderFilter {
+         [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              BoundaryEnhance f;
              if (auto v = n.Get("constant")) f.constant = v->Float(0, 1e6);
              if (auto v = n.Get("scale")) f.scale = v->Float(0, 1e6);
@@ -52,7 +111,7 @@ const std::vector<Kind>& Kinds() {
              return f;
          }},
         {"silhouette", {"constant", "scale", "exponent"},
-         [](const Node& n, const Resolve&) -> RenderFilter {
+         [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              SilhouetteEnhance f;
              if (auto v = n.Get("constant")) f.constant = v->Float(0, 1e6);
              if (auto v = n.Get("scale")) f.scale = v->Float(0, 1e6);
@@ -60,7 +119,7 @@ const std::vector<Kind>& Kinds() {
              return f;
          }},
         {"oriented_fade", {"direction", "amount", "exponent"},
-         [](const Node& n, const Resolve&) -> RenderFilter {
+         [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              OrientedFade f;
              f.direction = OptionalVec(n, "direction");
              if (auto v = n.Get("amount")) f.amount = v->Float(0, 1);
@@ -68,7 +127,7 @@ const std::vector<Kind>& Kinds() {
              return f;
          }},
         {"distance_color", {"color", "near", "far", "scale", "exponent"},
-         [](const Node& n, const Resolve&) -> RenderFilter {
+         [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              DistanceColor f;
              if (auto v = n.Get("color")) f.color = v->Color();
              if (auto v = n.Get("near")) f.near = v->Float(0, 1e9);
@@ -78,7 +137,7 @@ const std::vector<Kind>& Kinds() {
              return f;
          }},
         {"tone", {"warm", "cool", "alpha", "beta"},
-         [](const Node& n, const Resolve&) -> RenderFilter {
+         [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              ToneShading f;
              if (auto v = n.Get("warm")) f.warm = v->Color();
              if (auto v = n.Get("cool")) f.cool = v->Color();
@@ -86,38 +145,86 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("beta")) f.beta = v->Float(0, 10);
              return f;
          }},
-        {"control", {"control", "target", "amount"},
-         [](const Node& n, const Resolve& resolve) -> RenderFilter {
+        {"control", {"control", "target", "amount", "into"},
+         [](const Node& n, const Resolve& resolve, RenderAttributes& a) -> RenderFilter {
              ControlScale f{resolve(n.At("control").String())};
-             f.target = Target(n);
+             f.target = Target(n, a, &f.into);
              if (auto v = n.Get("amount")) f.amount = v->Float(0, 1);
              return f;
          }},
-        {"expression", {"expression", "parameters", "target", "amount"},
-         [](const Node& n, const Resolve&) -> RenderFilter {
+        {"expression", {"expression", "parameters", "target", "amount", "into"},
+         [](const Node& n, const Resolve&, RenderAttributes& a) -> RenderFilter {
              ExpressionScale f;
-             std::vector<std::string> names;
-             if (auto params = n.Get("parameters")) {
-                 for (const auto& [name, v] : params->Items()) {
-                     names.push_back(name);
-                     f.parameters.push_back(v.Float());
-                 }
-             }
-             const Node e = n.At("expression");
-             std::vector<Node> texts = e.value().is_string() ? std::vector<Node>{e} : e.Array();
-             for (const Node& t : texts) {
-                 try {
-                     f.expressions.push_back(ParseRenderExpression(t.String(), names));
-                 } catch (const InvalidArgument& ex) {
-                     t.Fail(ex.what());
-                 }
-             }
-             f.target = Target(n);
+             const ParsedExpression e = ExpressionNames(n, a);
+             f.parameters = e.values;
+             f.attribute_inputs = e.attributes;
+             const Node x = n.At("expression");
+             for (const Node& t : x.value().is_string() ? std::vector<Node>{x} : x.Array())
+                 f.expressions.push_back(ParseExpressionNode(t, e));
+             f.target = Target(n, a, &f.into);
              if (auto v = n.Get("amount")) f.amount = v->Float(0, 1);
+             return f;
+         }},
+        {"npr_shade", {"into"},
+         [](const Node& n, const Resolve&, RenderAttributes& a) -> RenderFilter {
+             return NprIntensity{WrittenAttribute(n.At("into"), a)};
+         }},
+        {"texture",
+         {"pattern", "target", "axis", "center", "period", "turbulence", "octaves", "expression",
+          "parameters", "color_a", "color_b", "paper", "ink", "density", "density_from",
+          "softness", "value_range"},
+         [](const Node& n, const Resolve&, RenderAttributes& a) -> RenderFilter {
+             using Pattern = SolidTexture::Pattern;
+             using Target = SolidTexture::Target;
+             SolidTexture f;
+             f.pattern = n.At("pattern").Choice<Pattern>(
+                 {{"stripes", Pattern::kStripes}, {"rings", Pattern::kRings},
+                  {"checker", Pattern::kChecker}, {"noise", Pattern::kNoise},
+                  {"marble", Pattern::kMarble}, {"expression", Pattern::kExpression}});
+             if (auto v = n.Get("target"))
+                 f.target = v->Choice<Target>({{"color", Target::kColor},
+                                               {"opacity", Target::kOpacity},
+                                               {"ink", Target::kInk}});
+             if (auto v = n.Get("axis")) {
+                 f.axis = v->Vec<3>();
+                 if (glm::length(f.axis) == 0.0f) v->Fail("must be non-zero");
+             }
+             if (auto v = n.Get("center")) f.center = v->Vec<3>();
+             if (auto v = n.Get("period")) f.period = v->Float(1e-6, 1e9);
+             if (auto v = n.Get("turbulence")) f.turbulence = v->Float(0, 1e3);
+             if (auto v = n.Get("octaves")) f.octaves = v->Int(1, 16);
+             if (f.pattern == Pattern::kExpression) {
+                 const ParsedExpression e = ExpressionNames(n, a);
+                 f.expression = ParseExpressionNode(n.At("expression"), e);
+                 f.parameters = e.values;
+                 f.attribute_inputs = e.attributes;
+             } else if (n.Has("expression")) {
+                 n.At("expression").Fail("needs \"pattern\": \"expression\"");
+             }
+             const bool ink = f.target == Target::kInk;
+             if (ink) {
+                 f.color_a = glm::vec3(1.0f);  // paper
+                 f.color_b = glm::vec3(0.1f);  // ink
+             }
+             for (const char* k : {"paper", "ink", "density", "density_from", "softness"})
+                 if (!ink && n.Has(k)) n.At(k).Fail("needs \"target\": \"ink\"");
+             for (const char* k : {"color_a", "color_b"})
+                 if (f.target != Target::kColor && n.Has(k)) n.At(k).Fail("needs \"target\": \"color\"");
+             if (auto v = n.Get("color_a")) f.color_a = v->Color();
+             if (auto v = n.Get("color_b")) f.color_b = v->Color();
+             if (auto v = n.Get("paper")) f.color_a = v->Color();
+             if (auto v = n.Get("ink")) f.color_b = v->Color();
+             if (auto v = n.Get("density")) f.density = v->Float(0, 4);
+             if (auto v = n.Get("density_from")) f.density_attribute = ReadAttribute(*v, a);
+             if (auto v = n.Get("softness")) f.softness = v->Float(0, 1);
+             if (auto v = n.Get("value_range")) {
+                 f.value_range = v->Vec<2>();
+                 if (f.value_range->x > f.value_range->y) v->Fail("expected [low, high]");
+             }
              return f;
          }},
         {"tf2d", {"widgets", "value_range", "gradient_max", "value_bins", "gradient_bins"},
-         [](const Node& n, const Resolve&) -> RenderFilter {
+         [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              TransferFunction2D f;
              const glm::vec2 range = n.At("value_range").Vec<2>();
              f.value_min = range.x;
@@ -144,7 +251,7 @@ const std::vector<Kind>& Kinds() {
          {"kind", "distance", "reach", "frequency", "octaves", "lacunarity", "noise_gain",
           "amplitude", "bias", "gain", "density", "displacement", "up", "color_inner",
           "color_outer"},
-         [](const Node& n, const Resolve&) -> RenderFilter {
+         [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              Hypertexture h;
              h.kind = n.At("kind").Choice<Hypertexture::Kind>({{"shell", Hypertexture::Kind::kShell},
                                                                {"melt", Hypertexture::Kind::kMelt},
@@ -169,7 +276,7 @@ const std::vector<Kind>& Kinds() {
              return h;
          }},
         {"clip_plane", {"point", "normal", "thickness"},
-         [](const Node& n, const Resolve&) -> RenderFilter {
+         [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              ClipPlane f;
              f.point = n.At("point").Vec<3>();
              f.normal = n.At("normal").Vec<3>();
@@ -178,7 +285,7 @@ const std::vector<Kind>& Kinds() {
              return f;
          }},
         {"crop_box", {"min", "max", "thickness"},
-         [](const Node& n, const Resolve&) -> RenderFilter {
+         [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              CropBox f;
              f.min = n.At("min").Vec<3>();
              f.max = n.At("max").Vec<3>();
@@ -186,19 +293,19 @@ const std::vector<Kind>& Kinds() {
              return f;
          }},
         {"displace", {"control", "amount"},
-         [](const Node& n, const Resolve& resolve) -> RenderFilter {
+         [](const Node& n, const Resolve& resolve, RenderAttributes&) -> RenderFilter {
              Displace f{resolve(n.At("control").String())};
              if (auto v = n.Get("amount")) f.amount = v->Float(-1e6, 1e6);
              return f;
          }},
         {"normal_distort", {"control", "amount"},
-         [](const Node& n, const Resolve& resolve) -> RenderFilter {
+         [](const Node& n, const Resolve& resolve, RenderAttributes&) -> RenderFilter {
              NormalDistort f{resolve(n.At("control").String())};
              if (auto v = n.Get("amount")) f.amount = v->Float(-1e6, 1e6);
              return f;
          }},
         {"bump", {"control", "amount", "step"},
-         [](const Node& n, const Resolve& resolve) -> RenderFilter {
+         [](const Node& n, const Resolve& resolve, RenderAttributes&) -> RenderFilter {
              Bump f{resolve(n.At("control").String())};
              if (auto v = n.Get("amount")) f.amount = v->Float(-1e6, 1e6);
              if (auto v = n.Get("step")) f.step = v->Float(0, 1e9);
@@ -210,24 +317,69 @@ const std::vector<Kind>& Kinds() {
 
 }  // namespace
 
-RenderFilterSpec ParseRenderFilter(const Node& n) {
+RenderFilterSpec ParseRenderFilter(const Node& n, RenderAttributes& attributes) {
     const Kind* kind = &TypedEntry(n, Kinds(), "filter");
     RenderFilterSpec spec;
     spec.kind = kind->name;
     if (auto c = n.Get("control")) spec.controls.push_back(c->String());
     // Parse now (errors at load time, with key paths), make again when rendering: the node's
-    // JSON is kept by value, so the spec outlives the document.
+    // JSON is kept by value, so the spec outlives the document; so are the attributes the
+    // filters before it wrote.
     const json value = n.value();
     const std::string path = n.path(), origin = n.origin();
     const auto make = kind->make;
+    const RenderAttributes before = attributes;
     const Resolve check = [&](const std::string&) -> ControlVolume {
         throw std::logic_error("resolved later");
     };
-    if (spec.controls.empty()) make(n, check);
-    spec.make = [value, path, origin, make](const Resolve& resolve) {
-        return make(Node(value, path, origin), resolve);
+    if (spec.controls.empty()) {
+        make(n, check, attributes);
+    } else if (n.Has("into")) {
+        // the attribute is named without the control volume (resolved later)
+        if (n.Has("target") && n.At("target").String() == "attribute")
+            WrittenAttribute(n.At("into"), attributes);
+    }
+    spec.make = [value, path, origin, make, before](const Resolve& resolve) {
+        RenderAttributes a = before;
+        return make(Node(value, path, origin), resolve, a);
     };
     return spec;
+}
+
+bool IsRenderFilterKind(const std::string& name) {
+    for (const Kind& k : Kinds())
+        if (name == k.name) return true;
+    return false;
+}
+
+void ParseRenderFilters(const Node& list, const std::map<std::string, Node>& macros,
+                        const std::function<void(const Node&, const RenderFilterSpec&)>& check,
+                        std::vector<RenderFilterSpec>& out) {
+    RenderAttributes attributes;
+    std::vector<std::string> open;  // the macros being expanded, outermost first
+    const std::function<void(const Node&)> expand = [&](const Node& filters) {
+        for (const Node& f : filters.Array()) {
+            const auto macro = f.value().is_object() && f.Has("type")
+                                   ? macros.find(f.At("type").String())
+                                   : macros.end();
+            if (macro == macros.end()) {
+                out.push_back(ParseRenderFilter(f, attributes));
+                check(f, out.back());
+                continue;
+            }
+            f.Object({"type"});
+            const std::string& name = macro->first;
+            if (std::find(open.begin(), open.end(), name) != open.end()) {
+                std::string chain;
+                for (const auto& m : open) chain += m + " -> ";
+                f.At("type").Fail("macro-filter '" + name + "' uses itself (" + chain + name + ")");
+            }
+            open.push_back(name);
+            expand(macro->second);
+            open.pop_back();
+        }
+    };
+    expand(list);
 }
 
 ImagePlane ParseImagePlane(const Node& n) {

@@ -289,7 +289,7 @@ CvgTermSpec ParseCvgTerm(const Node& n) {
     return t;
 }
 
-void ParseRender(const Node& n, Scene& scene) {
+void ParseRender(const Node& n, const std::map<std::string, Node>& macros, Scene& scene) {
     n.Object({"object", "transfer_function", "mode", "classification", "width", "height", "step",
               "iso", "shading", "jitter", "seed", "background", "early_termination",
               "depth_threshold", "surface_color", "material", "buffers", "hypertexture",
@@ -328,12 +328,14 @@ void ParseRender(const Node& n, Scene& scene) {
     if (n.Get("hypertexture"))
         n.At("hypertexture").Fail("is a render filter now: {\"type\": \"hypertexture\", ...} in 'filters'");
     if (auto list = n.Get("filters")) {
-        for (const Node& f : list->Array()) {
-            scene.render_filters.push_back(detail::ParseRenderFilter(f));
-            for (const auto& c : scene.render_filters.back().controls)
-                if (!scene.controls.count(c))
-                    f.At("control").Fail("no control volume named '" + c + "' in 'controls'");
-        }
+        detail::ParseRenderFilters(
+            *list, macros,
+            [&](const Node& f, const RenderFilterSpec& spec) {
+                for (const auto& c : spec.controls)
+                    if (!scene.controls.count(c))
+                        f.At("control").Fail("no control volume named '" + c + "' in 'controls'");
+            },
+            scene.render_filters);
     }
     if (auto v = n.Get("image_plane")) s.image_plane = detail::ParseImagePlane(*v);
     if (auto v = n.Get("rays")) s.rays = detail::ParseRaySet(*v);
@@ -604,8 +606,8 @@ Scene ParseScene(const std::string& json_text, const std::filesystem::path& base
                  const std::string& origin) {
     const json doc = ParseJson(json_text, origin);
     const Node root(doc, "", origin);
-    root.Object({"volumes", "transfer_functions", "controls", "objects", "render", "image",
-                 "camera", "lights", "ambient", "output"});
+    root.Object({"volumes", "transfer_functions", "controls", "macros", "objects", "render",
+                 "image", "camera", "lights", "ambient", "output"});
     Scene scene;
     for (const auto& [name, n] : root.At("volumes").Items())
         scene.volumes.emplace(name, ParseSource(n, base_dir));
@@ -658,7 +660,17 @@ Scene ParseScene(const std::string& json_text, const std::filesystem::path& base
             for (const auto& e : f->Array()) obj.filters.push_back(detail::ParseModelFilter(e));
         scene.objects.emplace(name, std::move(obj));
     }
-    ParseRender(root.At("render"), scene);
+    // Macro-filters: named lists of render filters (render.filters may name them).
+    std::map<std::string, Node> macros;
+    if (auto m = root.Get("macros")) {
+        for (const auto& [name, list] : m->Items()) {
+            list.Array();  // a list, else an error naming it
+            if (detail::IsRenderFilterKind(name))
+                list.Fail("a macro-filter may not take the name of a filter kind");
+            macros.emplace(name, list);
+        }
+    }
+    ParseRender(root.At("render"), macros, scene);
     if (auto c = root.Get("camera")) scene.camera = ParseCamera(*c);
     if (auto l = root.Get("lights")) scene.settings.lights = ParseLights(*l);
     if (auto a = root.Get("ambient")) {

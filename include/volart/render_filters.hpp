@@ -8,8 +8,13 @@
 //             sample, in iso and MIP at the hit: DepthCue, the volume illustration enhancements of
 //             Ebert and Rheingans 2000 (BoundaryEnhance, SilhouetteEnhance, OrientedFade,
 //             DistanceColor, ToneShading), ControlScale, ExpressionScale, TransferFunction2D,
-//             Hypertexture
+//             Hypertexture, NprIntensity, SolidTexture
 //   normal    the normal before shading and the normal buffer: NormalDistort, Bump
+// Sample filters of one render can pass values on through the sample's attributes C_att (paper
+// 4.5: kAttributes slots, written by NprIntensity and by ControlScale and ExpressionScale with
+// ScaleTarget::kAttribute, read by ExpressionScale and SolidTexture): a chain of them is a
+// macro-filter, which scene files name and reuse ("macros", docs/scene-format.md). Attributes start
+// at 0 at every sample.
 // The rays themselves come from the ray set and the image plane (ImagePlane, f_ray, and RaySet in
 // render.hpp). Each filter's comment below gives its formula; docs/scene-format.md its scene keys;
 // tests/reference/render_filters_ref.hpp is the reference the kernels are tested against.
@@ -75,8 +80,12 @@ struct ToneShading {
     float alpha = 0.25f, beta = 0.6f;
 };
 
-// What ControlScale and ExpressionScale change.
-enum class ScaleTarget { kOpacity, kColor };
+// The sample's attributes C_att (above).
+constexpr int kAttributes = 4;
+
+// What ControlScale and ExpressionScale change: opacity and colour are multiplied; an attribute
+// (slot `into`) is set to the value.
+enum class ScaleTarget { kOpacity, kColor, kAttribute };
 
 // Opacity or colour times mix(1, C(x), amount) for a control volume C read at the sample's world
 // point (resolution-independent: a control finer than the grid shows its detail). Opacity takes a
@@ -85,18 +94,68 @@ struct ControlScale {
     ControlVolume control;
     ScaleTarget target = ScaleTarget::kOpacity;
     float amount = 1.0f;
+    int into = 0;  // kAttribute: the slot set to the control's first component
 };
 
 // The same with expressions (1 component, or 3 for colour) that may read, besides x y z u v w and
 // their own parameters, the sample's variables: t (distance along the ray), value, gradient
 // (its magnitude, world units), vx vy vz (unit vector towards the eye), lx ly lz (towards the
 // first light), ndotl and ndotv. ParseRenderExpression parses with those names. Values below 0 and
-// NaN (sqrt(-1)) count as 0. They run one ray a work-item (no 16-lane form).
+// NaN (sqrt(-1)) count as 0. They run one ray a work-item (no 16-lane form). The expressions'
+// own parameters are `parameters` values, then the attributes of slots `attribute_inputs`, in
+// the order ParseRenderExpression was given their names.
 struct ExpressionScale {
     std::vector<Expression> expressions;
     std::vector<float> parameters;  // values of the expressions' own parameters, in order
     ScaleTarget target = ScaleTarget::kOpacity;
     float amount = 1.0f;
+    int into = 0;                       // kAttribute: the slot set to the first expression
+    std::vector<int> attribute_inputs;  // slots read by the parameters after `parameters`
+};
+
+// f_npr-shade -> intensity (paper 4.5, the first step of Fig 9a's macro-filter): a simple shading
+// of the sample, ambient + diffuse of the lights as the shade buffer has it (material ambient times
+// the ambient light's mean, plus material diffuse times each light's mean colour times max(n.l, 0)
+// with the normal facing the viewer), set into attribute `into`; the colour is left as it is.
+struct NprIntensity {
+    int into = 0;
+};
+
+// f_texture(R, t, C_att) (paper 4.5): a solid texture v(x) in [0, 1] at the sample's world point
+// x, used as colour, opacity or ink paths. Patterns, with p = x - center, s = axis . p / period:
+//   kStripes     0.5 + 0.5 sin(2 pi s)
+//   kRings       0.5 + 0.5 sin(2 pi r / period), r the distance of x from the line through center
+//                along axis
+//   kChecker     (floor(x / period) summed over the axes) mod 2
+//   kNoise       clamp(0.5 + 0.5 fBm(p / period, octaves), 0, 1) (lacunarity 2, gain 0.5)
+//   kMarble      0.5 + 0.5 sin(2 pi (s + turbulence * turb(p / period, octaves)))
+//   kExpression  clamp(expression, 0, 1): a render expression (ParseRenderExpression), reading
+//                the sample's variables and the attributes `attribute_inputs` after its
+//                `parameters`, as ExpressionScale's
+// Targets: kColor sets the colour to mix(color_a, color_b, v); kOpacity multiplies the opacity
+// by v; kInk draws ink paths: where v < d (d the density: `density`, times attribute
+// `density_attribute` when it is >= 0) the colour is color_b (ink), elsewhere color_a (paper),
+// with an edge `softness` wide in v: for stripes the paths are lines whose width grows with d,
+// so that the ink is denser where d is higher. Only samples whose value lies in `value_range`
+// (when given: a transfer-function region) are textured.
+struct SolidTexture {
+    enum class Pattern { kStripes, kRings, kChecker, kNoise, kMarble, kExpression };
+    enum class Target { kColor, kOpacity, kInk };
+    Pattern pattern = Pattern::kStripes;
+    Target target = Target::kColor;
+    glm::vec3 axis{0.0f, 0.0f, 1.0f};
+    glm::vec3 center{0.0f};
+    float period = 4.0f;  // world units
+    float turbulence = 0.5f;
+    int octaves = 4;
+    std::optional<Expression> expression;
+    std::vector<float> parameters;
+    std::vector<int> attribute_inputs;
+    glm::vec3 color_a{1.0f}, color_b{0.0f};
+    float density = 0.5f;
+    int density_attribute = -1;
+    float softness = 0.05f;
+    std::optional<glm::vec2> value_range;
 };
 
 // The sample variables' names, in the order the device passes them.
@@ -203,7 +262,7 @@ struct Bump {
 using RenderFilter =
     std::variant<DepthCue, BoundaryEnhance, SilhouetteEnhance, OrientedFade, DistanceColor,
                  ToneShading, ControlScale, ExpressionScale, TransferFunction2D, Hypertexture,
-                 ClipPlane, CropBox, Displace, NormalDistort, Bump>;
+                 NprIntensity, SolidTexture, ClipPlane, CropBox, Displace, NormalDistort, Bump>;
 
 // The filter's name as scene files spell it ("depth_cue", "boundary", ...).
 const char* RenderFilterName(const RenderFilter& filter);

@@ -478,6 +478,7 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
             S.cut = 0;
             S.id = 1.0f;
             S.clear = INFINITY;
+            clear_attributes(&S);
 #if CUTAWAY_FILTERS
             cutaway_filters(&S, R.dir, HOOK_PASS);
 #endif

@@ -156,6 +156,34 @@ TEST_CASE("render filters image planes and ray sets in scene files", "[pipeline]
     CHECK(img.width() == 32);
 }
 
+TEST_CASE("macro-filters expand by name into their filters, passing attributes on",
+          "[pipeline]") {
+    const std::string text = Replace(
+        Replace(kGood, R"("render": { "object": "b", "transfer_function": "t", "width": 32, "height": 16 })",
+                R"("render": { "object": "b", "transfer_function": "t", "width": 32, "height": 16, )"
+                R"("filters": [ { "type": "depth_cue" }, { "type": "ink" }, { "type": "ink" } ] })"),
+        R"("lights": [)",
+        R"("macros": { "ink": [ { "type": "npr_shade", "into": "light" }, { "type": "shade2" } ], )"
+        R"("shade2": [ { "type": "expression", "expression": "1 - light", "target": "attribute", )"
+        R"("into": "dark" }, { "type": "texture", "pattern": "rings", "target": "ink", )"
+        R"("density_from": "dark" } ] }, "lights": [)");
+    const Scene scene = Parse(text);
+    std::vector<std::string> kinds;
+    for (const auto& f : scene.render_filters) kinds.push_back(f.kind);
+    CHECK(kinds == std::vector<std::string>{"depth_cue", "npr_shade", "expression", "texture",
+                                            "npr_shade", "expression", "texture"});
+    const auto none = [](const std::string&) -> ControlVolume { throw std::logic_error("none"); };
+    const RenderFilter intensity = scene.render_filters[1].make(none);
+    const RenderFilter dark = scene.render_filters[2].make(none);
+    const RenderFilter ink = scene.render_filters[3].make(none);
+    CHECK(std::get<NprIntensity>(intensity).into == 0);
+    CHECK(std::get<ExpressionScale>(dark).into == 1);
+    CHECK(std::get<ExpressionScale>(dark).attribute_inputs == std::vector<int>{0});
+    CHECK(std::get<SolidTexture>(ink).density_attribute == 1);
+    // The second use writes the same slots.
+    CHECK(std::get<NprIntensity>(scene.render_filters[4].make(none)).into == 0);
+}
+
 TEST_CASE("the image stage runs its passes over the rendered buffers", "[pipeline]") {
     const std::string with = Replace(
         kGood, R"("lights": [)",
@@ -213,6 +241,34 @@ TEST_CASE("bad render filters image planes and ray sets name the key path", "[er
     ExpectError(with(R"("image_plane": { "shape": "patch", "points": [] })"),
                 "render.image_plane: missing key 'columns'");
     ExpectError(with(R"("rays": { "set": "random_points" })"), "render.rays: missing key 'count'");
+    const auto macro = [&](const std::string& macros, const std::string& filters) {
+        return Replace(with(R"("filters": )" + filters), R"("lights": [)",
+                       R"("macros": )" + macros + R"(, "lights": [)");
+    };
+    ExpectError(macro(R"({ "ink": [ { "type": "inkk" } ] })", R"([ { "type": "ink" } ])"),
+                "macros.ink[0].type: unknown filter 'inkk'");
+    ExpectError(macro(R"({ "a": [ { "type": "b" } ], "b": [ { "type": "a" } ] })",
+                      R"([ { "type": "a" } ])"),
+                "macros.b[0].type: macro-filter 'a' uses itself (a -> b -> a)");
+    ExpectError(macro(R"({ "tone": [] })", R"([])"),
+                "macros.tone: a macro-filter may not take the name of a filter kind");
+    ExpectError(macro(R"({ "m": [ { "type": "npr_shade", "into": "i" } ] })",
+                      R"([ { "type": "m", "amount": 1 } ])"),
+                "render.filters[0].amount: unknown key");
+    ExpectError(with(R"("filters": [ { "type": "texture", "pattern": "stripes", "target": "ink", )"
+                     R"("density_from": "d" } ])"),
+                "render.filters[0].density_from: no attribute named 'd' is written by an earlier");
+    ExpectError(with(R"("filters": [ { "type": "texture", "pattern": "expression", )"
+                     R"("expression": "sin(x" } ])"),
+                "render.filters[0].expression: col 6");
+    ExpectError(with(R"("filters": [ { "type": "texture", "pattern": "stripes", "paper": [1, 1, 1] } ])"),
+                "render.filters[0].paper: needs \"target\": \"ink\"");
+    ExpectError(with(R"("filters": [ { "type": "npr_shade", "into": "a" }, )"
+                     R"({ "type": "npr_shade", "into": "b" }, { "type": "npr_shade", "into": "c" }, )"
+                     R"({ "type": "npr_shade", "into": "d" }, { "type": "npr_shade", "into": "e" } ])"),
+                "render.filters[4].into: a render has at most 4 attributes");
+    ExpectError(with(R"("filters": [ { "type": "expression", "expression": "1", "into": "a" } ])"),
+                "render.filters[0].into: needs \"target\": \"attribute\"");
     ExpectError(with(R"("npr": { "spacing": 3 })"), "render.npr: missing key 'style'");
     ExpectError(with(R"("npr": { "style": "charcoal" })"),
                 "render.npr.style: unknown value 'charcoal'");

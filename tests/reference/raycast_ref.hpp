@@ -208,6 +208,19 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
                 fc.value_range = in.value_range;
                 fc.control = in.control;
                 fc.opacity_exponent = s.step;
+                fc.intensity = [&](glm::dvec3 nn, glm::dvec3 x) {
+                    const Material& m = s.material;
+                    double i = m.ambient *
+                               (s.ambient_light.x + s.ambient_light.y + s.ambient_light.z) / 3.0;
+                    for (const Light& l : s.lights) {
+                        const glm::dvec3 lv = l.type == Light::Type::kDirectional
+                                                  ? -glm::normalize(glm::dvec3(l.direction))
+                                                  : glm::normalize(glm::dvec3(l.position) - x);
+                        const glm::dvec3 c = glm::dvec3(l.color) * double(l.intensity);
+                        i += m.diffuse * std::max(glm::dot(nn, lv), 0.0) * (c.x + c.y + c.z) / 3.0;
+                    }
+                    return i;
+                };
                 if (in.distance) {
                     fc.distance = [&](glm::dvec3 x) {
                         const glm::dvec3 qi = glm::dvec3(in.world_to_index * glm::dvec4(x, 1.0));

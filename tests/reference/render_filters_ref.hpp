@@ -29,6 +29,7 @@ struct RefSample {
     glm::dvec3 gradient{0.0};  // world
     glm::dvec4 rgba{0.0};      // opacity per voxel
     glm::dvec3 normal_override{0.0};  // a cut face's normal, or a hypertexture's blend
+    double att[kAttributes] = {};       // C_att
     bool cut = false;
     // A cutaway's test at this sample is decided by rounding (it lies within 1e-4 of a plane, of
     // the end of a cut face, or between two box faces), or a hypertexture's normal is nearly
@@ -48,7 +49,40 @@ struct RefFilterContext {
     // world-space gradient of its channel there.
     std::function<double(glm::dvec3)> distance;
     std::function<glm::dvec3(glm::dvec3)> distance_gradient;
+    // Ambient + diffuse light intensity at world point x with unit normal n (the shade buffer's).
+    std::function<double(glm::dvec3 n, glm::dvec3 x)> intensity;
 };
+
+// A solid texture's value (render_filters.hpp, SolidTexture) at world point x; `expression` is the
+// expression pattern's value.
+inline double SolidTextureValue(const SolidTexture& f, glm::dvec3 x, double expression) {
+    using Pattern = SolidTexture::Pattern;
+    const glm::dvec3 axis = glm::normalize(glm::dvec3(f.axis)), p = x - glm::dvec3(f.center);
+    const double s = glm::dot(axis, p) / f.period;
+    const glm::dvec3 q = p / double(f.period);
+    switch (f.pattern) {
+        case Pattern::kStripes:
+            return 0.5 + 0.5 * std::sin(2 * M_PI * s);
+        case Pattern::kRings:
+            return 0.5 + 0.5 * std::sin(2 * M_PI * glm::length(p - axis * glm::dot(axis, p)) /
+                                        f.period);
+        case Pattern::kChecker: {
+            const double sum = std::floor(q.x) + std::floor(q.y) + std::floor(q.z);
+            return std::abs(std::fmod(sum, 2.0));
+        }
+        case Pattern::kNoise:
+            return std::clamp(0.5 + 0.5 * Fbm(float(q.x), float(q.y), float(q.z), f.octaves, 2, 0.5f),
+                              0.0, 1.0);
+        case Pattern::kMarble:
+            return 0.5 + 0.5 * std::sin(2 * M_PI *
+                                        (s + f.turbulence * Turbulence(float(q.x), float(q.y),
+                                                                       float(q.z), f.octaves, 2,
+                                                                       0.5f)));
+        case Pattern::kExpression:
+            return std::clamp(std::isnan(expression) ? 0.0 : expression, 0.0, 1.0);
+    }
+    return 0;
+}
 
 inline double Pow(double x, double e) { return x > 0 ? std::pow(x, e) : (e == 0 ? 1.0 : 0.0); }
 
@@ -141,6 +175,15 @@ inline void SampleFilters(const std::vector<RenderFilter>& filters, RefSample& s
     }
     const glm::dvec3 n = FacingNormal(s.gradient, c.dir);
     const double gmag = glm::length(s.gradient);
+    // A render expression's variables: the sample's, its parameters, then attributes.
+    auto variables = [&](const std::vector<float>& parameters, const std::vector<int>& attributes) {
+        std::vector<double> vars = {s.t,     s.value, gmag,    -c.dir.x,
+                                    -c.dir.y, -c.dir.z, c.light.x, c.light.y,
+                                    c.light.z, glm::dot(n, c.light), -glm::dot(n, c.dir)};
+        for (float p : parameters) vars.push_back(p);
+        for (int k : attributes) vars.push_back(s.att[k]);
+        return vars;
+    };
     for (const auto& f : filters) {
         glm::dvec3 rgb(s.rgba);
         double& a = s.rgba.w;
@@ -169,21 +212,22 @@ inline void SampleFilters(const std::vector<RenderFilter>& filters, RefSample& s
                   (1 - w) * (glm::dvec3(t->cool) + double(t->alpha) * rgb);
         } else if (const auto* cs = std::get_if<ControlScale>(&f)) {
             const glm::dvec4 v = glm::max(c.control(cs->control, s.x, s.uvw), glm::dvec4(0.0));
-            if (cs->target == ScaleTarget::kOpacity) {
+            if (cs->target == ScaleTarget::kAttribute) {
+                s.att[cs->into] = v.x;
+            } else if (cs->target == ScaleTarget::kOpacity) {
                 a *= 1 + (v.x - 1) * cs->amount;
             } else {
                 const glm::dvec3 k = cs->control.components() == 3 ? glm::dvec3(v) : glm::dvec3(v.x);
                 rgb *= glm::dvec3(1.0) + (k - glm::dvec3(1.0)) * double(cs->amount);
             }
         } else if (const auto* es = std::get_if<ExpressionScale>(&f)) {
-            std::vector<double> vars = {s.t,     s.value, gmag,    -c.dir.x,
-                                        -c.dir.y, -c.dir.z, c.light.x, c.light.y,
-                                        c.light.z, glm::dot(n, c.light), -glm::dot(n, c.dir)};
-            for (float p : es->parameters) vars.push_back(p);
+            const std::vector<double> vars = variables(es->parameters, es->attribute_inputs);
             glm::dvec3 v(0.0);
             for (std::size_t k = 0; k < es->expressions.size(); ++k)
                 v[int(k)] = std::max(0.0, es->expressions[k].Evaluate(s.x, s.uvw, vars));
-            if (es->target == ScaleTarget::kOpacity) {
+            if (es->target == ScaleTarget::kAttribute) {
+                s.att[es->into] = v.x;
+            } else if (es->target == ScaleTarget::kOpacity) {
                 a *= 1 + (v.x - 1) * es->amount;
             } else {
                 const glm::dvec3 k = es->expressions.size() == 3 ? v : glm::dvec3(v.x);
@@ -212,6 +256,29 @@ inline void SampleFilters(const std::vector<RenderFilter>& filters, RefSample& s
                 if (glm::length(g) > 0 && std::abs(glm::dot(glm::normalize(g), c.dir)) < 1e-3)
                     s.ambiguous = true;
                 s.normal_override = own * (1 - k) + FacingNormal(g, c.dir) * k;
+            }
+        } else if (const auto* ni = std::get_if<NprIntensity>(&f)) {
+            s.att[ni->into] = c.intensity(n, s.x);
+        } else if (const auto* st = std::get_if<SolidTexture>(&f)) {
+            if (st->value_range && !(s.value >= st->value_range->x && s.value <= st->value_range->y))
+                continue;
+            const double e =
+                st->expression
+                    ? st->expression->Evaluate(s.x, s.uvw,
+                                               variables(st->parameters, st->attribute_inputs))
+                    : 0.0;
+            const double v = SolidTextureValue(*st, s.x, e);
+            if (st->target == SolidTexture::Target::kOpacity) {
+                a *= v;
+            } else {
+                double w = v;
+                if (st->target == SolidTexture::Target::kInk) {
+                    const double d =
+                        st->density * (st->density_attribute >= 0 ? s.att[st->density_attribute] : 1.0);
+                    w = st->softness > 0 ? std::clamp((d - v) / (2 * st->softness) + 0.5, 0.0, 1.0)
+                                         : (v < d ? 1.0 : 0.0);
+                }
+                rgb = glm::mix(glm::dvec3(st->color_a), glm::dvec3(st->color_b), w);
             }
         } else if (const auto* tf = std::get_if<TransferFunction2D>(&f)) {
             // The widgets evaluated directly (the kernel reads a rasterised table).

@@ -101,12 +101,66 @@ TransferFunction2D ExactTf2d() {
 
 }  // namespace
 
+// Solid textures of every pattern and target (render_filters.hpp, SolidTexture) around point c.
+struct Textures {
+    SolidTexture stripes, rings, checker, noise, marble, ink, expression;
+};
+Textures MakeTextures(glm::vec3 c) {
+    using Pattern = SolidTexture::Pattern;
+    using Target = SolidTexture::Target;
+    Textures t;
+    t.stripes.axis = {0.3f, 0.5f, 1.0f};
+    t.stripes.period = 5.0f;
+    t.stripes.color_a = {0.9f, 0.6f, 0.2f};
+    t.stripes.color_b = {0.2f, 0.4f, 0.9f};
+    t.rings.pattern = Pattern::kRings;
+    t.rings.target = Target::kOpacity;
+    t.rings.center = c;
+    t.rings.axis = {0.0f, 1.0f, 0.2f};
+    t.rings.period = 7.0f;
+    t.checker.pattern = Pattern::kChecker;
+    t.checker.center = c + glm::vec3(0.3f, 0.1f, 0.2f);
+    t.checker.period = 6.0f;
+    t.noise.pattern = Pattern::kNoise;
+    t.noise.target = Target::kOpacity;
+    t.noise.period = 6.0f;
+    t.noise.octaves = 3;
+    t.marble.pattern = Pattern::kMarble;
+    t.marble.period = 8.0f;
+    t.marble.turbulence = 0.4f;
+    t.marble.octaves = 2;
+    t.marble.color_a = {0.95f, 0.95f, 0.9f};
+    t.marble.color_b = {0.3f, 0.3f, 0.35f};
+    t.marble.value_range = glm::vec2(1000.0f, 3500.0f);
+    t.ink.pattern = Pattern::kMarble;
+    t.ink.target = Target::kInk;
+    t.ink.period = 4.0f;
+    t.ink.turbulence = 0.1f;
+    t.ink.octaves = 2;
+    t.ink.color_a = {0.97f, 0.96f, 0.93f};
+    t.ink.color_b = {0.1f, 0.1f, 0.1f};
+    t.ink.density_attribute = 1;
+    t.ink.density = 1.0f;
+    t.ink.softness = 0.1f;
+    t.expression.pattern = Pattern::kExpression;
+    t.expression.expression =
+        ParseRenderExpression("smoothstep(0.2, 0.8, g * 0.5 + 0.25 * sin(z * k))", {"k", "g"});
+    t.expression.parameters = {0.6f};
+    t.expression.attribute_inputs = {3};
+    t.expression.color_a = {0.1f, 0.8f, 0.3f};
+    t.expression.color_b = {0.9f, 0.1f, 0.5f};
+    return t;
+}
+
 TEST_CASE("sample cutaway geometry and normal filters match the CPU ray marcher", "[kernel]") {
     VOLART_SEEDED_RNG(seed_rng);
     Fixture f(seed_rng());
     const glm::vec3 c = f.v.WorldBounds().Center();
     ToneShading tone;
     const TransferFunction2D tf2d = ExactTf2d();
+    const Textures t = MakeTextures(c);
+    const SolidTexture &stripes = t.stripes, &rings = t.rings, &noise = t.noise,
+                       &marble = t.marble, &ink = t.ink, &expression_texture = t.expression;
     const std::vector<std::pair<const char*, std::vector<RenderFilter>>> cases = {
         {"depth cue", {DepthCue{0, 0, 0.7f, 0.6f, 1.5f, glm::vec3(0.9f, 0.9f, 1.0f)}}},
         {"Ebert-Rheingans set",
@@ -128,6 +182,20 @@ TEST_CASE("sample cutaway geometry and normal filters match the CPU ray marcher"
                           {},
                           ScaleTarget::kColor,
                           0.7f}}},
+        {"solid textures", {stripes, rings, noise, marble}},
+        {"a macro-filter: intensity, density from it, ink paths by it",
+         {NprIntensity{2},
+          ExpressionScale{{ParseRenderExpression("0.8 * (1 - light)", {"light"})},
+                          {},
+                          ScaleTarget::kAttribute,
+                          1.0f,
+                          1,
+                          {2}},
+          ink}},
+        {"attributes from a control volume and an expression texture",
+         {ControlScale{f.controls.Make({"0.5 + 0.5 * sin(x * 0.3)"}), ScaleTarget::kAttribute,
+                       1.0f, 3},
+          expression_texture}},
         {"clip plane", {ClipPlane{c, {0.4f, -0.3f, 0.8f}, 0.0f}}},
         {"crop box", {CropBox{c - glm::vec3(6.0f, 8.0f, 3.0f), c + glm::vec3(4.0f, 5.0f, 9.0f)}}},
         {"2D transfer function", {tf2d}},
@@ -170,6 +238,13 @@ TEST_CASE("sample and normal filters and 2D transfer functions at the hit of iso
                      ScaleTarget::kColor, 1.0f},
         NormalDistort{f.controls.Make({"0.4 * sin(z)", "0.4 * cos(x)", "0"}), 1.0f},
         Bump{f.controls.Make({"sin(x * 1.3) * sin(y * 1.1) * 0.8"}), 1.5f, 0.25f}};
+    // Textures at the hit (the checker's edges are steps: one sample a pixel rarely meets one).
+    const Textures t = MakeTextures(f.v.WorldBounds().Center());
+    const std::vector<RenderFilter> textures = {
+        NprIntensity{0},
+        ExpressionScale{{ParseRenderExpression("1 - i", {"i"})}, {}, ScaleTarget::kAttribute,
+                        1.0f, 1, {0}},
+        t.checker, t.ink, t.rings};
     // The iso-value halfway through the transfer function's range, where the field has surfaces.
     const float lo = f.table.lo(), hi = lo + 1.0f / f.table.inv_range();
     // Iso-surfaces take the table's colour whatever its opacity: here 0 (the filters still read
@@ -177,17 +252,21 @@ TEST_CASE("sample and normal filters and 2D transfer functions at the hit of iso
     const TransferFunction colour_only({{lo, {0.9f, 0.3f, 0.2f}}, {hi, {0.2f, 0.5f, 1.0f}}},
                                        {{lo, 0.0f}, {hi, 0.0f}});
     const DeviceTransferFunction colour_table(f.ctx, colour_only);
-    for (int variant = 0; variant < 4; ++variant) {
+    for (int variant = 0; variant < 6; ++variant) {
         const RenderMode mode = variant % 2 ? RenderMode::kMip : RenderMode::kIso;
         const bool iso = mode == RenderMode::kIso;
         RenderSettings s = SmallSettings();
         s.mode = mode;
         s.iso = 0.5f * (lo + hi);
         // The filters, or a 2D transfer function that classifies the hit.
-        s.filters = variant < 2 ? filters : std::vector<RenderFilter>{ExactTf2d()};
+        s.filters = variant < 2   ? filters
+                    : variant < 4 ? std::vector<RenderFilter>{ExactTf2d()}
+                                  : textures;
         s.jitter = false;
         const Camera cam = f.View();
-        INFO((iso ? "iso" : "MIP") << (variant < 2 ? " with filters" : " with a 2D transfer function"));
+        INFO((iso ? "iso" : "MIP") << (variant < 2   ? " with filters"
+                                       : variant < 4 ? " with a 2D transfer function"
+                                                     : " with textures"));
         ref::RayInputs in = f.in;
         if (iso) in.tf = [&](double x) { return glm::dvec4(colour_only.Evaluate(float(x))); };
         const ImageBuffers img = Render(f.v, iso ? &colour_table : &f.table, cam, s);
