@@ -49,7 +49,8 @@ catch_discover_tests(test_model TEST_SPEC "~[slow]~[error]" TEST_PREFIX "lanes1:
                                 ENVIRONMENT "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache"
                                 ENVIRONMENT_MODIFICATION "VOLART_FILTER_LANES=set:1")
 volart_add_test(NAME test_render LABEL kernel SOURCES
-    render/test_hypertexture.cpp render/test_image_buffers.cpp render/test_npr.cpp
+    render/test_curvature.cpp render/test_hypertexture.cpp render/test_image_buffers.cpp
+    render/test_npr.cpp
     render/test_occupancy.cpp
     render/test_raycast.cpp render/test_render_filters.cpp)
 target_link_libraries(test_render PRIVATE OpenImageIO::OpenImageIO)

@@ -30,6 +30,10 @@ std::span<const BufferInfo> BufferRegistry() {
         {BufferKind::kMask, "mask", {"mask"}, {"isinf(r->depth) ? 0.0f : 1.0f"}},
         {BufferKind::kSamples, "samples", {"samples"}, {"r->samples"}},
         {BufferKind::kId, "id", {"id"}, {"r->id"}},
+        {BufferKind::kCurvature,
+         "curvature",
+         {"K1", "K2", "T1.X", "T1.Y", "T1.Z"},
+         {"r->k1", "r->k2", "r->t1.x", "r->t1.y", "r->t1.z"}},
         // NPR shading's (host/render/npr.cpp): nothing of the march
         {BufferKind::kInk, "ink", {"ink"}, {}},
         {BufferKind::kTone, "tone", {"tone"}, {}},

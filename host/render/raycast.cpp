@@ -124,6 +124,7 @@ struct Plan {
     RaySet::Kind rays = RaySet::Kind::kPixels;
     bool pre = false, lut = false, table_corrected = false, shading = false;
     bool gradient_volume = false, writes_normal = false, deferred_cvg = false, opacity_normals = false;
+    bool writes_curvature = false, bspline = false;
     const detail::FilterProgram* filters = nullptr;
     bool packets = false;  // raycast_packets.cl, 16 rays a work-item
 };
@@ -159,6 +160,8 @@ const std::vector<BuildOption>& Options() {
         {"SHADING", [](const Plan& p) { return p.shading; }},
         {"GRADIENT_VOLUME", [](const Plan& p) { return p.gradient_volume; }},
         {"WRITES_NORMAL", [](const Plan& p) { return p.writes_normal; }},
+        {"WRITES_CURVATURE", [](const Plan& p) { return p.writes_curvature; }},
+        {"BSPLINE_GRADIENT", [](const Plan& p) { return p.bspline; }},
         {"DEFERRED_CVG", [](const Plan& p) { return p.deferred_cvg; }},
         {"NORMAL_FIELD", [](const Plan& p) { return p.opacity_normals; }},
         {"GROWN_BOX",
@@ -186,7 +189,7 @@ std::string BuildOptions(const Plan& plan) {
 
 // The output slots of the write stage: the march's buffers in registry order, colour first (those
 // requested, and those NPR shading reads).
-constexpr int kOutputSlots = 7;
+constexpr int kOutputSlots = 8;
 
 ImageBuffers MakeImage(Context& context, const RenderSettings& s, std::vector<BufferKind>* slots) {
     ImageBuffers out(context, s.width, s.height);
@@ -342,7 +345,7 @@ void Launch(Context& context, const RenderSettings& s, const detail::NprPlan* np
         context.Upload(filters.block.data(), filters.block.size() * sizeof(cl_float4));
     const bool points = plan.rays == RaySet::Kind::kRandomPoints;
     const std::size_t count = std::size_t(params.ray_count);
-    const Buffer record_store = points ? context.Allocate(count * 12 * sizeof(float)) : Buffer();
+    const Buffer record_store = points ? context.Allocate(count * 16 * sizeof(float)) : Buffer();
     const Buffer& records = points ? record_store : *in.geo;  // a stand-in when unused
     detail::Kernel kernel(context, packets ? "render/raycast_packets" : "render/raycast",
                           packets ? "raycast_packets" : "raycast", options,
@@ -480,8 +483,11 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
             .Args(tf->table(), cl_int(DeviceTransferFunction::kTableSize), s.step, step_table)
             .Launch1D(DeviceTransferFunction::kTableSize, 64);
     }
+    plan.writes_curvature = std::count(s.buffers.begin(), s.buffers.end(), BufferKind::kCurvature) > 0;
+    plan.bspline = s.gradients == Gradients::kBSpline;
     const bool wants_gradients = NeedsGradients(s) || filters.gradient || filters.normal;
-    plan.gradient_volume = wants_gradients && s.gradient_volume && detail::GradientVolumeFits(volume);
+    plan.gradient_volume = wants_gradients && s.gradient_volume && !plan.bspline &&
+                           detail::GradientVolumeFits(volume);
     const Buffer& gradients =
         plan.gradient_volume ? detail::GradientVolume(volume, s.normal_channel) : minmax;
 
@@ -494,7 +500,7 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
         s.ray_packets && context.device().type == "cpu" &&
         ((s.mode == RenderMode::kDvr && !pre && tf && filters.lanes16 && !filters.no_skip) ||
          (s.mode == RenderMode::kIso && s.filters.empty())) &&
-        s.rays.kind != RaySet::Kind::kRandomPoints &&
+        s.rays.kind != RaySet::Kind::kRandomPoints && !plan.writes_curvature && !plan.bspline &&
         (plan.gradient_volume || !wants_gradients) && n.x >= 2 &&
         4.0 * double(n.x) * double(n.y) * double(n.z) < 2147483647.0;
     plan.packets = packets;
@@ -521,6 +527,11 @@ ImageBuffers RenderCvg(const CvgTree& tree, const VolumeGeometry& grid, const Ca
                        const RenderSettings& s) {
     ValidateSettings(camera, s);
     Require(s.mode == RenderMode::kDvr, "deferred CVG renders mode DVR only");
+    Require(std::count(s.buffers.begin(), s.buffers.end(), BufferKind::kCurvature) == 0,
+            "deferred CVG has no curvature buffer (its Hessian would be the term's): materialise "
+            "the term first");
+    Require(s.gradients == Gradients::kCentral,
+            "deferred CVG takes its normals by central differences (gradients 'central')");
     Require(s.normal_channel == "geo" || s.normal_channel == "opacity",
             "deferred CVG takes normals from 'geo' or 'opacity', not '" + s.normal_channel + "'");
     Context& context = detail::CheckCvg(tree, grid);

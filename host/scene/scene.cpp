@@ -293,7 +293,7 @@ void ParseRender(const Node& n, const std::map<std::string, Node>& macros, Scene
     n.Object({"object", "transfer_function", "mode", "classification", "width", "height", "step",
               "iso", "shading", "jitter", "seed", "background", "early_termination",
               "depth_threshold", "surface_color", "material", "buffers", "hypertexture",
-              "normal_channel", "filters", "image_plane", "rays", "npr"});
+              "normal_channel", "gradients", "filters", "image_plane", "rays", "npr"});
     RenderSettings& s = scene.settings;
     scene.render_object = n.At("object").String();
     if (auto v = n.Get("transfer_function")) scene.render_transfer_function = v->String();
@@ -318,6 +318,9 @@ void ParseRender(const Node& n, const std::map<std::string, Node>& macros, Scene
     if (auto v = n.Get("depth_threshold")) s.depth_threshold = v->Float(1e-6, 1);
     if (auto v = n.Get("surface_color")) s.surface_color = v->Color();
     if (auto v = n.Get("normal_channel")) s.normal_channel = v->String();
+    if (auto v = n.Get("gradients"))
+        s.gradients = v->Choice<Gradients>(
+            {{"central", Gradients::kCentral}, {"bspline", Gradients::kBSpline}});
     if (auto m = n.Get("material")) {
         m->Object({"ambient", "diffuse", "specular", "shininess"});
         if (auto v = m->Get("ambient")) s.material.ambient = v->Float(0, 100);

@@ -14,6 +14,11 @@
 //   samples  volume samples taken along the march (the ray's cost; not requested by default)
 //   id       the object at the depth point: 1 for a volume, 1 + the leaf's index for a CVG term
 //            rendered deferred (the leaf whose fields the term took there); 0 where nothing was hit
+//   curvature K1, K2, T1.X, T1.Y, T1.Z: the principal curvatures at the depth point (K1 >= K2, 1 /
+//            world units, positive where the surface bends away from the viewer: a sphere of
+//            radius r seen from outside gives K1 = K2 = 1/r) and the unit world direction of K1,
+//            from the cubic B-spline Hessian of the normal channel (Kindlmann et al. 2003); 0
+//            where nothing was hit (not rendered by default)
 // Written by NPR shading (npr.hpp), with it only:
 //   ink      ink: the strokes' coverage alone, 0 (paper) .. 1
 //   tone     the diffuse intensity the strokes answered to, in [0, 1]; 0 where none were seeded
@@ -32,14 +37,15 @@
 namespace volart {
 
 enum class BufferKind {
-    kColor, kDepth, kNormal, kShade, kMask, kSamples, kId, kInk, kTone, kStroke
+    kColor, kDepth, kNormal, kShade, kMask, kSamples, kId, kCurvature, kInk, kTone, kStroke
 };
 
-// "color", "depth", "normal", "shade", "mask", "samples", "id", "ink", "tone", "stroke".
+// "color", "depth", "normal", "shade", "mask", "samples", "id", "curvature", "ink", "tone",
+// "stroke".
 const char* BufferName(BufferKind kind);
 // Whether the ray caster's march writes the buffer (the NPR buffers come from NPR shading).
 bool MarchWrites(BufferKind kind);
-// Channels per pixel of a buffer (4, 1, 3, 1, 1, 1, 1, 1, 1, 2).
+// Channels per pixel of a buffer (4, 1, 3, 1, 1, 1, 1, 5, 1, 1, 2).
 int BufferChannels(BufferKind kind);
 // The EXR channel names of a buffer ("R" "G" "B" "A", "Z", ...).
 const std::vector<std::string>& BufferChannelNames(BufferKind kind);
@@ -80,7 +86,7 @@ class ImageBuffers {
 // Writes the colour buffer as an 8-bit RGB PNG (values clamped to [0, 1]).
 void WritePng(const std::filesystem::path& path, const ImageBuffers& buffers);
 // Writes every buffer present as named float channels of one EXR:
-// R G B A Z N.X N.Y N.Z shade mask samples id ink tone stroke.X stroke.Y.
+// R G B A Z N.X N.Y N.Z shade mask samples id K1 K2 T1.X T1.Y T1.Z ink tone stroke.X stroke.Y.
 void WriteExr(const std::filesystem::path& path, const ImageBuffers& buffers);
 // Both write to a temporary name and rename; they throw IoError naming the file on failure.
 

@@ -95,6 +95,13 @@ struct RaySet {
     float footprint = 0.0f;
 };
 
+// How gradients (shading normals, the normal buffer, filters' gradients) are reconstructed:
+// central differences of the trilinear field (from the cached gradient volume where it fits), or
+// the exact gradient of the cubic B-spline of the channel (4 x 4 x 4 voxels a sample; smooth where
+// central differences show the grid's cells, such as the CT head's 2 mm slices, and a little
+// blurred). The curvature buffer always uses the B-spline.
+enum class Gradients { kCentral, kBSpline };
+
 // Where colour and opacity come from in DVR: post-classification looks the transfer function up
 // per sample from the interpolated "geo"; pre-classification interpolates the volume's "opacity",
 // "red", "green", "blue" channels written by Classify.
@@ -120,6 +127,7 @@ struct RenderSettings {
     // Interpolate gradients from a gradient volume computed once per volume (16 bytes a voxel,
     // cached with it) when it fits the device; else compute them per sample. Same result.
     bool gradient_volume = true;
+    Gradients gradients = Gradients::kCentral;
     // On CPU devices, march post-classified DVR and iso-surfaces in packets of 4 x 4 rays in SIMD
     // lanes (the kernel raycast_packets); false keeps the one-ray-per-work-item kernel. Same
     // images.

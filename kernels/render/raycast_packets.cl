@@ -346,7 +346,7 @@ VOLART_INLINE void pk_store(__constant const RenderParams* P, float16 acc_r, flo
     for (int l = 0; l < 16; ++l) {
         const int x = x0 + (l & 3), y = y0 + (l >> 2);
         if (x >= P->width || y >= P->height) continue;
-        RayResult r;
+        RayResult r = empty_result();
         r.color = (float4)(out[0][l], out[1][l], out[2][l], out[3][l]);
         r.depth = out[4][l];
         r.normal = (float3)(out[5][l], out[6][l], out[7][l]);
