@@ -39,6 +39,13 @@ bool In(float v, float lo, float hi) { return std::isfinite(v) && v >= lo && v <
 
 }  // namespace
 
+std::vector<BufferKind> NprInputs(const NprShading& npr) {
+    std::vector<BufferKind> kinds = {BufferKind::kDepth, BufferKind::kNormal, BufferKind::kShade,
+                                     BufferKind::kId};
+    if (npr.direction == NprShading::Direction::kCurvature) kinds.push_back(BufferKind::kCurvature);
+    return kinds;
+}
+
 void ValidateNpr(const RenderSettings& s) {
     const NprShading& n = *s.npr;
     Require(In(n.spacing, 1.0f, 64.0f), "spacing must be 1 to 64 pixels");
@@ -121,8 +128,11 @@ NprPlan PlanNpr(const NprShading& npr, const RenderParams& params, bool perspect
         S.id_mask = 0;
         for (int id : npr.ids) S.id_mask |= 1u << unsigned(id);
     }
-    return {S, std::string(" -DSTROKE_STYLE=") + style.function + " -DDIRECTION_WORLD=" +
-                   std::to_string(int(npr.direction == NprShading::Direction::kWorld))};
+    const int direction = npr.direction == NprShading::Direction::kWorld       ? 1
+                          : npr.direction == NprShading::Direction::kCurvature ? 2
+                                                                               : 0;
+    return {S, std::string(" -DSTROKE_STYLE=") + style.function +
+                   " -DDIRECTION=" + std::to_string(direction)};
 }
 
 void PaintNpr(Context& context, const NprPlan& plan, const RenderParams& params,
@@ -136,18 +146,22 @@ void PaintNpr(Context& context, const NprPlan& plan, const RenderParams& params,
     Buffer ink = context.Allocate(std::size_t(pixels) * sizeof(cl_uint));
     const cl_uint zero = 0;
     Buffer count = context.Upload(&zero, sizeof zero);
+    // T1 for the curvature direction, else a stand-in that the program does not read.
+    const Buffer& curvature = out.Get(out.Has(BufferKind::kCurvature) ? BufferKind::kCurvature
+                                                                      : BufferKind::kDepth);
     Kernel(context, "render/npr_strokes", "npr_clear", npr_options)
         .Args(ink, cl_int(pixels))
         .Launch1D(std::size_t(pixels), 64);
     Kernel(context, "render/npr_strokes", "npr_strokes", npr_options)
         .Args(params_buffer, s_buffer, plane, out.Get(BufferKind::kDepth),
               out.Get(BufferKind::kNormal), out.Get(BufferKind::kShade), out.Get(BufferKind::kId),
-              ink, count)
+              curvature, ink, count)
         .Launch1D(std::size_t(S.cells.s[3]), 64);
     Kernel(context, "render/npr_strokes", "npr_resolve", npr_options)
         .Args(params_buffer, s_buffer, plane, ink, out.Get(BufferKind::kDepth),
               out.Get(BufferKind::kNormal), out.Get(BufferKind::kShade), out.Get(BufferKind::kId),
-              out.Get(BufferKind::kColor), out.Add(BufferKind::kInk), out.Add(BufferKind::kTone),
+              curvature, out.Get(BufferKind::kColor), out.Add(BufferKind::kInk),
+              out.Add(BufferKind::kTone),
               out.Add(BufferKind::kStroke))
         .Launch2D(std::size_t(params.width), std::size_t(params.height), 8, 8);
     out.SetStrokeCount(std::move(count));

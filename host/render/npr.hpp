@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "kernels/render/render_layout.h"
 #include "volart/image.hpp"
@@ -16,8 +17,7 @@ namespace volart::detail {
 void ValidateNpr(const RenderSettings& s);
 
 // The buffers the strokes read, which the march must write for them.
-inline constexpr BufferKind kNprInputs[] = {BufferKind::kDepth, BufferKind::kNormal,
-                                            BufferKind::kShade, BufferKind::kId};
+std::vector<BufferKind> NprInputs(const NprShading& npr);
 
 // The strokes' parameters and build options for a render whose parameter block is `params`;
 // throws InvalidArgument when the spacing puts too many candidates on the object (before any

@@ -197,7 +197,7 @@ ImageBuffers MakeImage(Context& context, const RenderSettings& s, std::vector<Bu
     for (BufferKind k : s.buffers)
         if (MarchWrites(k)) out.Add(k);
     if (s.npr)
-        for (BufferKind k : detail::kNprInputs) out.Add(k);
+        for (BufferKind k : detail::NprInputs(*s.npr)) out.Add(k);
     *slots = out.Kinds();
     return out;
 }
@@ -369,7 +369,7 @@ void Launch(Context& context, const RenderSettings& s, const detail::NprPlan* np
     if (npr) {
         detail::PaintNpr(context, *npr, params, p, options, out);
         // The buffers it read go unless they were asked for.
-        for (BufferKind k : detail::kNprInputs)
+        for (BufferKind k : detail::NprInputs(*s.npr))
             if (std::find(s.buffers.begin(), s.buffers.end(), k) == s.buffers.end()) out.Remove(k);
     }
     if (!points) return;
@@ -483,7 +483,9 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
             .Args(tf->table(), cl_int(DeviceTransferFunction::kTableSize), s.step, step_table)
             .Launch1D(DeviceTransferFunction::kTableSize, 64);
     }
-    plan.writes_curvature = std::count(s.buffers.begin(), s.buffers.end(), BufferKind::kCurvature) > 0;
+    plan.writes_curvature =
+        std::count(s.buffers.begin(), s.buffers.end(), BufferKind::kCurvature) > 0 ||
+        (s.npr && s.npr->direction == NprShading::Direction::kCurvature);
     plan.bspline = s.gradients == Gradients::kBSpline;
     const bool wants_gradients = NeedsGradients(s) || filters.gradient || filters.normal;
     plan.gradient_volume = wants_gradients && s.gradient_volume && !plan.bspline &&
@@ -532,6 +534,8 @@ ImageBuffers RenderCvg(const CvgTree& tree, const VolumeGeometry& grid, const Ca
             "the term first");
     Require(s.gradients == Gradients::kCentral,
             "deferred CVG takes its normals by central differences (gradients 'central')");
+    Require(!s.npr || s.npr->direction != NprShading::Direction::kCurvature,
+            "deferred CVG has no curvature buffer for npr.direction 'curvature'");
     Require(s.normal_channel == "geo" || s.normal_channel == "opacity",
             "deferred CVG takes normals from 'geo' or 'opacity', not '" + s.normal_channel + "'");
     Context& context = detail::CheckCvg(tree, grid);

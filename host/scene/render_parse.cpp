@@ -422,7 +422,9 @@ NprShading ParseNpr(const Node& n) {
     if (auto v = n.Get("layers")) p.layers = v->Int(1, NprShading::kMaxLayers);
     if (auto v = n.Get("direction"))
         p.direction = v->Choice<NprShading::Direction>(
-            {{"normal", NprShading::Direction::kNormal}, {"world", NprShading::Direction::kWorld}});
+            {{"normal", NprShading::Direction::kNormal},
+             {"world", NprShading::Direction::kWorld},
+             {"curvature", NprShading::Direction::kCurvature}});
     if (auto v = n.Get("world_direction")) {
         p.world_direction = v->Vec<3>();
         if (glm::length(p.world_direction) == 0.0f) v->Fail("must be non-zero");

@@ -18,8 +18,9 @@
 //              D = density * (1 - tone) and draws the strokes with p < clamp(D * layers - k, 0, 1):
 //              light tones draw only the first layer's highest priorities, darker ones add
 //              cross-hatching.
-// The first layer's direction is the projected normal turned by `angle` (kNormal) or the
-// projection of `world_direction` at the candidate (kWorld).
+// The first layer's direction is the projected normal turned by `angle` (kNormal), the projection
+// of `world_direction` at the candidate (kWorld), or that of the first principal curvature
+// direction T1 of the curvature buffer (kCurvature; image.hpp), each turned by `angle`.
 // A stroke of length L and width W is a slightly bent line (its middle moved sideways by up to
 // wobble * L), box-filtered over the pixels (anti-aliased), with a pencil's pressure (darkest in its
 // middle) and the paper's grain; where strokes cross their ink multiplies like graphite's:
@@ -38,7 +39,7 @@ namespace volart {
 
 struct NprShading {
     enum class Style { kPencil, kHatching };
-    enum class Direction { kNormal, kWorld };
+    enum class Direction { kNormal, kWorld, kCurvature };
     static constexpr int kMaxLayers = 4;
 
     Style style = Style::kPencil;

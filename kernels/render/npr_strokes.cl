@@ -8,8 +8,8 @@
 //   npr_resolve  one pixel a work-item: ink = 1 - exp(-sum) on paper, and the buffers ink, tone and
 //                stroke
 // Build options: those of the render (the flat camera of render/ray.clh), STROKE_STYLE (the style's
-// function below, host/render/npr.cpp's table) and DIRECTION_WORLD (the first layer's direction
-// from NprParams::world_direction, else from the normal).
+// function below, host/render/npr.cpp's table) and DIRECTION (the first layer's direction: 0 from
+// the normal, 1 from NprParams::world_direction, 2 from the curvature buffer's T1).
 #include "render/ray.clh"
 
 #define INK_SCALE 1024.0f  // fixed-point units of -log(1 - ink)
@@ -86,17 +86,19 @@ inline float2 on_image(__constant const RenderParams* P, float3 v) {
     return (float2)(dot(v, P->right.xyz), -dot(v, P->up.xyz));
 }
 
-// The first layer's unit image direction at world point x with unit normal n (0 where it has
-// none: a world direction seen end-on).
+// The first layer's unit image direction at world point x with unit normal n, seen in pixel
+// `pixel` (whose curvature buffer gives T1), 0 where it has none (a direction seen end-on).
 inline float2 first_direction(__constant const RenderParams* P, __constant const NprParams* S,
-                              float3 x, float3 n) {
-#if DIRECTION_WORLD
+                              float3 x, float3 n, __global const float* curvature, size_t pixel) {
+#if DIRECTION == 1
     float2 a, b;
     float ta, tb;
     const float h = S->cell.w;
     if (!project(P, x, &a, &ta) || !project(P, x + h * S->world_direction.xyz, &b, &tb))
         return (float2)(0.0f);
     const float2 d = b - a;
+#elif DIRECTION == 2
+    const float2 d = on_image(P, vload3(0, curvature + pixel * 5 + 2));
 #else
     const float2 d = on_image(P, n);
 #endif
@@ -182,8 +184,8 @@ __kernel void npr_clear(__global uint* ink, int n) {
 __kernel void npr_strokes(__constant const RenderParams* P, __constant const NprParams* S,
                           __constant const float4* plane, __global const float* depth,
                           __global const float* normal, __global const float* shade,
-                          __global const float* id, __global uint* ink,
-                          __global uint* stroke_count) {
+                          __global const float* id, __global const float* curvature,
+                          __global uint* ink, __global uint* stroke_count) {
     const uint c = (uint)get_global_id(0);
     if (c >= (uint)S->cells.w) return;
     const int3 cell = (int3)((int)(c % (uint)S->cells.x),
@@ -216,7 +218,7 @@ __kernel void npr_strokes(__constant const RenderParams* P, __constant const Npr
     if (random3(c, 4u, P->seed) >= fmax(fabs(dot(n_at, ray.dir)), 0.15f)) return;
     StrokeSite site;
     site.at = at;
-    const float2 along = first_direction(P, S, x, n_at);
+    const float2 along = first_direction(P, S, x, n_at, curvature, pixel);
     site.along = dot(along, along) > 0.0f
                      ? along
                      : (float2)(cos(6.2831853f * random3(c, 5u, P->seed)),
@@ -241,7 +243,8 @@ __kernel void npr_resolve(__constant const RenderParams* P, __constant const Npr
                           __constant const float4* plane, __global const uint* ink_sum,
                           __global const float* depth, __global const float* normal,
                           __global const float* shade, __global const float* id,
-                          __global float* color, __global float* ink_out, __global float* tone_out,
+                          __global const float* curvature, __global float* color,
+                          __global float* ink_out, __global float* tone_out,
                           __global float* stroke_out) {
     const int px = get_global_id(0), py = get_global_id(1);
     if (px >= P->width || py >= P->height) return;
@@ -254,7 +257,7 @@ __kernel void npr_resolve(__constant const RenderParams* P, __constant const Npr
     if (hit && drawn) {
         const float3 n = vload3(pixel, normal);
         const Ray ray = generate_ray(P, plane, (float2)((float)px + 0.5f, (float)py + 0.5f), 0u);
-        along = first_direction(P, S, ray.origin + d * ray.dir, n);
+        along = first_direction(P, S, ray.origin + d * ray.dir, n, curvature, pixel);
     }
     if (drawn) {
         const float3 c = mix(S->paper.xyz, S->ink.xyz, ink);

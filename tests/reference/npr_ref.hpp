@@ -29,6 +29,7 @@ struct NprInputs {
     const std::vector<float>&depth, &normal, &shade, &id, &march_color;
     glm::dmat4 index_to_world;
     glm::ivec3 size;
+    const std::vector<float>* curvature = nullptr;  // for Direction::kCurvature
 };
 
 inline NprImage NprStrokes(const NprInputs& in, const Camera& cam, const NprShading& npr,
@@ -84,9 +85,13 @@ inline NprImage NprStrokes(const NprInputs& in, const Camera& cam, const NprShad
     auto normal_at = [&](std::size_t q) {
         return glm::dvec3(in.normal[q * 3], in.normal[q * 3 + 1], in.normal[q * 3 + 2]);
     };
-    auto first_direction = [&](glm::dvec3 x, glm::dvec3 n) {
+    auto first_direction = [&](glm::dvec3 x, glm::dvec3 n, std::size_t pixel) {
         glm::dvec2 d;
-        if (npr.direction == NprShading::Direction::kWorld) {
+        if (npr.direction == NprShading::Direction::kCurvature) {
+            const float* t1 = in.curvature->data() + pixel * 5 + 2;
+            const glm::dvec3 t(t1[0], t1[1], t1[2]);
+            d = {glm::dot(t, right), -glm::dot(t, up)};
+        } else if (npr.direction == NprShading::Direction::kWorld) {
             glm::dvec2 a, b;
             double ta, tb;
             if (!project(x, &a, &ta) ||
@@ -141,7 +146,7 @@ inline NprImage NprStrokes(const NprInputs& in, const Camera& cam, const NprShad
         tone = std::clamp(tone / w_sum, 0.0, 1.0);
         if (glm::length(n) > 1e-12) n = glm::normalize(n);
         if (Random3(c, 4, seed) >= std::max(std::abs(glm::dot(n, dir)), 0.15)) continue;
-        glm::dvec2 along = first_direction(x, n);
+        glm::dvec2 along = first_direction(x, n, pixel);
         if (glm::dot(along, along) == 0.0) {
             const double a = 6.2831853 * Random3(c, 5, seed);
             along = {std::cos(a), std::sin(a)};

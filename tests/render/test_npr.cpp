@@ -25,9 +25,12 @@ NprShading RandomNpr(std::mt19937& rng) {
     n.light = u(rng);
     n.layers = 1 + int(u(rng) * 3.99f);
     n.grain = u(rng);
-    if (u(rng) < 0.4f) {
+    const float d = u(rng);
+    if (d < 0.3f) {
         n.direction = NprShading::Direction::kWorld;
         n.world_direction = {u(rng) - 0.5f, u(rng) - 0.5f, u(rng) + 0.1f};
+    } else if (d < 0.6f) {
+        n.direction = NprShading::Direction::kCurvature;
     }
     return n;
 }
@@ -40,7 +43,8 @@ RenderSettings NprSettings(std::mt19937& rng) {
     s.iso = 700.0f;
     s.seed = rng();
     s.npr = RandomNpr(rng);
-    s.buffers = {BufferKind::kDepth, BufferKind::kNormal, BufferKind::kShade, BufferKind::kId};
+    s.buffers = {BufferKind::kDepth, BufferKind::kNormal, BufferKind::kShade, BufferKind::kId,
+                 BufferKind::kCurvature};
     return s;
 }
 
@@ -57,8 +61,9 @@ TEST_CASE("NPR strokes and their ink match the C++ reference", "[kernel]") {
         Camera cam = Camera::Framing(v.WorldBounds(), 360 * u(rng), 120 * u(rng) - 60, 30, 0.9f);
         if (round % 2) cam.projection = Camera::Projection::kOrthographic;
         const RenderSettings s = NprSettings(rng);
-        INFO("round " << round << ": " << (s.npr->style == NprShading::Style::kPencil ? "pencil"
-                                                                                    : "hatching")
+        INFO("round " << round << ": "
+                      << (s.npr->style == NprShading::Style::kPencil ? "pencil" : "hatching")
+                      << ", direction " << int(s.npr->direction)
                       << (round % 2 ? ", orthographic" : ", perspective"));
         const ImageBuffers img = Render(v, nullptr, cam, s);
         RenderSettings plain = s;
@@ -68,9 +73,10 @@ TEST_CASE("NPR strokes and their ink match the C++ reference", "[kernel]") {
         const auto normal = img.Download(BufferKind::kNormal);
         const auto shade = img.Download(BufferKind::kShade);
         const auto id = img.Download(BufferKind::kId);
+        const auto curvature = img.Download(BufferKind::kCurvature);
         const ref::NprImage want = ref::NprStrokes(
             {s.width, s.height, depth, normal, shade, id, march_color,
-             glm::dmat4(v.IndexToWorld()), v.geometry().size},
+             glm::dmat4(v.IndexToWorld()), v.geometry().size, &curvature},
             cam, *s.npr, s.seed);
         // A candidate whose test lands within rounding of its threshold may go either way in
         // float and double: a few strokes, and the pixels under them.
