@@ -60,6 +60,7 @@ add_library(volart
     host/model/probe.cpp
     host/model/procedural.cpp
     host/model/scale.cpp
+    host/model/smooth.cpp
     host/model/stroke.cpp
     host/model/transfer_function.cpp
     host/render/camera.cpp
@@ -78,7 +79,7 @@ add_library(volart
 volart_embed_kernels(TARGET volart
     KERNELS distance/edt image/blur image/composite image/outline image/posterize
             model/convert model/cvg model/distort model/lookup model/materialise model/procedural
-            model/probe model/scale model/stroke
+            model/probe model/scale model/smooth model/stroke
             render/gradient render/npr_strokes render/occupancy render/raycast render/raycast_packets
             render/splat
             render/step_table

@@ -40,7 +40,7 @@ volart_add_test(NAME test_core LABEL kernel SOURCES core/test_context.cpp)
 volart_add_test(NAME test_model LABEL kernel SOURCES
     model/test_control.cpp model/test_convert.cpp model/test_cvg.cpp model/test_expression.cpp
     model/test_filters.cpp model/test_lookup.cpp model/test_noise.cpp model/test_probe.cpp
-    model/test_procedural.cpp model/test_stroke.cpp)
+    model/test_procedural.cpp model/test_smooth.cpp model/test_stroke.cpp)
 # The model suite again with one-lane filter kernels (what GPUs run; kernels/common/lanes.clh),
 # which CPU devices with 16-float vectors do not pick themselves. (The spec is the kernel spec in
 # another order: Catch names the file of discovered tests after the spec, not the prefix.)

@@ -134,6 +134,12 @@ const std::vector<Kind>& Kinds() {
          [](Volume& volume, const FilterSpec& f, const FilterRuntime&) {
              DistanceVolume(volume, f.distance, f.source, f.output);
          }},
+        {K::kSmooth, "smooth", {"channel", "sigma", "output"}, "control",
+         [](const Node& n, FilterSpec& f) { f.sigma = n.At("sigma").Float(1e-6, 1e6); },
+         [](const FilterSpec&) { return 0; },
+         [](Volume& volume, const FilterSpec& f, const FilterRuntime&) {
+             Smooth(volume, f.channel, f.sigma, f.output);
+         }},
         {K::kScale, "scale", {"channel", "control"}, "control",
          [](const Node& n, FilterSpec& f) { f.control = n.At("control").String(); },
          [](const FilterSpec&) { return 1; },

@@ -16,6 +16,15 @@ namespace volart {
 // f_scale(X, C): X'(p) = X(p) * C(p); C has one component (Fig 4b: opacity times a control volume).
 void Scale(Volume& volume, const std::string& channel, const ControlVolume& factor);
 
+// f_smooth: a Gaussian blur of `channel` with standard deviation `sigma` world units (per axis
+// sigma / spacing voxels, weights exp(-k^2 / (2 s^2)) over |k| <= ceil(3 s), normalised),
+// separable along the grid's axes, the edge voxels repeating beyond the grid; written into
+// `output` (`channel` itself when empty; created if missing). For example, normals and curvatures
+// of a CT scan without the steps of its slices (RenderSettings::normal_channel). sigma is at most
+// 64 voxels along every axis.
+void Smooth(Volume& volume, const std::string& channel, float sigma,
+            const std::string& output = {});
+
 // f_distort(X, C): X'(p) = X(p + C(p)) with C's three components a world-space offset, X read
 // trilinearly; beyond X's box (voxel centres +- 0.5 voxel) kClamp repeats the edge voxels and
 // kZero reads 0. Written into `output` (`channel` itself when empty; created if missing).

@@ -54,7 +54,7 @@ struct ControlSpec {
 //   kStroke       f_stroke on `channel` into `output` (in place when empty), with `stroke`'s
 //                 settings and `control`, if named, as its density control.
 struct FilterSpec {
-    enum class Kind { kLookup, kDistance, kScale, kDistort, kMaterialise, kStroke };
+    enum class Kind { kLookup, kDistance, kScale, kDistort, kMaterialise, kStroke, kSmooth };
     Kind kind = Kind::kLookup;
     std::string transfer_function;
     std::string source = "geo";
@@ -66,6 +66,7 @@ struct FilterSpec {
     DistanceOptions distance;
     StrokeSettings stroke;  // its density_control comes from `control`
     std::string output;
+    float sigma = 1.0f;  // kSmooth
 };
 
 // A CVG term over the scene's objects: a leaf names an object (one with the five channels geo,
