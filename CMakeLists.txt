@@ -48,6 +48,7 @@ add_library(volart
     host/core/context.cpp
     host/core/volume.cpp
     host/distance/edt.cpp
+    host/image/depth_curvature.cpp
     host/image/image_filters.cpp
     host/image/outline.cpp
     host/model/control.cpp
@@ -77,7 +78,8 @@ add_library(volart
     host/scene/scene.cpp
 )
 volart_embed_kernels(TARGET volart
-    KERNELS distance/edt image/blur image/composite image/outline image/posterize
+    KERNELS distance/edt image/blur image/composite image/depth_curvature image/outline
+            image/posterize
             model/convert model/cvg model/distort model/lookup model/materialise model/procedural
             model/probe model/scale model/smooth model/stroke
             render/gradient render/npr_strokes render/occupancy render/raycast render/raycast_packets

@@ -16,7 +16,9 @@ struct BufferInfo {
     BufferKind kind;
     const char* name;
     std::vector<std::string> exr_channels;
-    std::vector<std::string> device_values;  // one per channel; none: not the march's
+    std::vector<std::string> device_values;  // one per channel (the march's only)
+    BufferSource source = BufferSource::kMarch;
+    const char* written_by = "the ray caster";
 };
 
 std::span<const BufferInfo> BufferRegistry();

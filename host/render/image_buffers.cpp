@@ -14,6 +14,7 @@ namespace volart {
 namespace detail {
 
 std::span<const BufferInfo> BufferRegistry() {
+    static constexpr const char* kNpr = "NPR shading (set render.npr)";
     static const std::vector<BufferInfo> kRegistry = {
         {BufferKind::kColor,
          "color",
@@ -34,10 +35,12 @@ std::span<const BufferInfo> BufferRegistry() {
          "curvature",
          {"K1", "K2", "T1.X", "T1.Y", "T1.Z"},
          {"r->k1", "r->k2", "r->t1.x", "r->t1.y", "r->t1.z"}},
-        // NPR shading's (host/render/npr.cpp): nothing of the march
-        {BufferKind::kInk, "ink", {"ink"}, {}},
-        {BufferKind::kTone, "tone", {"tone"}, {}},
-        {BufferKind::kStroke, "stroke", {"stroke.X", "stroke.Y"}, {}},
+        // not the march's: NPR shading's (host/render/npr.cpp) and an image pass's
+        {BufferKind::kInk, "ink", {"ink"}, {}, BufferSource::kNpr, kNpr},
+        {BufferKind::kTone, "tone", {"tone"}, {}, BufferSource::kNpr, kNpr},
+        {BufferKind::kStroke, "stroke", {"stroke.X", "stroke.Y"}, {}, BufferSource::kNpr, kNpr},
+        {BufferKind::kDepthCurvature, "curv", {"curv_h", "curv_v"}, {}, BufferSource::kImagePass,
+         "the image pass depth_curvature"},
     };
     return kRegistry;
 }
@@ -71,7 +74,9 @@ void WriteImage(const std::filesystem::path& path, const OIIO::ImageSpec& spec,
 
 const char* BufferName(BufferKind kind) { return detail::BufferInfoOf(kind).name; }
 
-bool MarchWrites(BufferKind kind) { return !detail::BufferInfoOf(kind).device_values.empty(); }
+BufferSource SourceOf(BufferKind kind) { return detail::BufferInfoOf(kind).source; }
+
+const char* WrittenBy(BufferKind kind) { return detail::BufferInfoOf(kind).written_by; }
 
 const std::vector<std::string>& BufferChannelNames(BufferKind kind) {
     return detail::BufferInfoOf(kind).exr_channels;
@@ -178,6 +183,11 @@ void WriteExr(const std::filesystem::path& path, const ImageBuffers& buffers) {
     // OpenImageIO stamps the time of writing (capDate) unless given one: left empty, the same
     // render gives the same bytes.
     spec.attribute("DateTime", "");
+    const ImageView& view = buffers.view();
+    spec.attribute("volart:perspective", view.perspective ? 1 : 0);
+    spec.attribute("volart:pixel", view.pixel);
+    spec.attribute("volart:right", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3), &view.right.x);
+    spec.attribute("volart:up", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3), &view.up.x);
     WriteImage(path, spec, OIIO::TypeDesc::FLOAT, interleaved.data());
 }
 

@@ -90,8 +90,8 @@ void ValidateSettings(const Camera& camera, const RenderSettings& s) {
     Require(std::abs(glm::determinant(glm::mat3(s.object_transform))) > 1e-12f,
             "object_transform is singular");
     for (BufferKind k : s.buffers)
-        Require(MarchWrites(k) || s.npr,
-                std::string("buffer '") + BufferName(k) + "' comes from NPR shading: set npr");
+        Require(MarchWrites(k) || (s.npr && SourceOf(k) == BufferSource::kNpr),
+                std::string("buffer '") + BufferName(k) + "' comes from " + WrittenBy(k));
     if (s.npr) detail::ValidateNpr(s);
 }
 
@@ -340,6 +340,12 @@ void Launch(Context& context, const RenderSettings& s, const detail::NprPlan* np
             const std::function<void(detail::Kernel&)>& bind_more, bool packets) {
     const std::string options = BuildOptions(plan);
     const std::string write = WriteCode(slots);
+    ImageView view;
+    view.perspective = plan.perspective;
+    view.pixel = 2.0f * params.half_extent.s[1] / float(params.height);
+    view.right = glm::vec3(params.right.s[0], params.right.s[1], params.right.s[2]);
+    view.up = glm::vec3(params.up.s[0], params.up.s[1], params.up.s[2]);
+    out.set_view(view);
     const Buffer p = context.Upload(&params, sizeof params);
     const Buffer block =
         context.Upload(filters.block.data(), filters.block.size() * sizeof(cl_float4));

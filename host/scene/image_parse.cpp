@@ -64,6 +64,13 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("amount")) c.amount = v->Float(0, 1);
              return c;
          }},
+        {"depth_curvature", {"max_jump", "spacing"},
+         [](const Node& n) -> ImagePass {
+             DepthCurvature c;
+             if (auto v = n.Get("max_jump")) c.max_jump = v->Float(1e-6, 1e6);
+             if (auto v = n.Get("spacing")) c.spacing = v->Int(1, 16);
+             return c;
+         }},
     };
     return kKinds;
 }
@@ -82,6 +89,7 @@ std::vector<BufferKind> ImagePassBuffers(const ImagePass& pass) {
         std::vector<BufferKind> operator()(const Blur& b) const { return {b.buffer}; }
         std::vector<BufferKind> operator()(const Posterize& p) const { return {p.buffer}; }
         std::vector<BufferKind> operator()(const Composite& c) const { return {c.source, c.target}; }
+        std::vector<BufferKind> operator()(const DepthCurvature&) const { return {BufferKind::kDepth}; }
     };
     return std::visit(Reads{}, pass);
 }

@@ -351,8 +351,9 @@ void ParseRender(const Node& n, const std::map<std::string, Node>& macros, Scene
             } catch (const InvalidArgument& ex) {
                 e.Fail(ex.what());
             }
-            if (!MarchWrites(s.buffers.back()) && !s.npr)
-                e.Fail("'" + e.String() + "' comes from NPR shading: set render.npr");
+            if (!MarchWrites(s.buffers.back()) &&
+                !(s.npr && SourceOf(s.buffers.back()) == BufferSource::kNpr))
+                e.Fail("'" + e.String() + "' comes from " + WrittenBy(s.buffers.back()));
         }
     }
 }
@@ -809,8 +810,8 @@ class SceneBuilder {
         // The buffers the image passes read are rendered too.
         for (const ImagePass& pass : scene.image)
             for (BufferKind k : detail::ImagePassBuffers(pass))
-                if (std::find(settings.buffers.begin(), settings.buffers.end(), k) ==
-                    settings.buffers.end())
+                if (MarchWrites(k) && std::find(settings.buffers.begin(), settings.buffers.end(),
+                                                k) == settings.buffers.end())
                     settings.buffers.push_back(k);
         const DeviceTransferFunction* tf = scene.render_transfer_function.empty()
                                                ? nullptr
@@ -826,6 +827,7 @@ class SceneBuilder {
     static void Apply(ImageBuffers& image, const Blur& b) { ApplyBlur(image, b); }
     static void Apply(ImageBuffers& image, const Posterize& p) { ApplyPosterize(image, p); }
     static void Apply(ImageBuffers& image, const Composite& c) { ApplyComposite(image, c); }
+    static void Apply(ImageBuffers& image, const DepthCurvature& c) { ApplyDepthCurvature(image, c); }
 
     Volume Take(const std::string& name) {
         Object(name);

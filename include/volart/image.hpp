@@ -24,6 +24,9 @@
 //   tone     the diffuse intensity the strokes answered to, in [0, 1]; 0 where none were seeded
 //   stroke   stroke.X, stroke.Y: the first stroke layer's unit direction on the image (x right, y
 //            down); 0 where nothing was hit
+// Written by the image pass depth_curvature (image_passes.hpp):
+//   curv     curv_h, curv_v: the curvature of the depth buffer along the image's rows and columns
+//            (1 / world units, positive where the surface bends away from the viewer)
 #pragma once
 
 #include <cstdint>
@@ -32,25 +35,42 @@
 #include <string>
 #include <vector>
 
+#include <glm/glm.hpp>
+
 #include "volart/context.hpp"
 
 namespace volart {
 
 enum class BufferKind {
-    kColor, kDepth, kNormal, kShade, kMask, kSamples, kId, kCurvature, kInk, kTone, kStroke
+    kColor, kDepth, kNormal, kShade, kMask, kSamples, kId, kCurvature, kInk, kTone, kStroke,
+    kDepthCurvature
 };
 
 // "color", "depth", "normal", "shade", "mask", "samples", "id", "curvature", "ink", "tone",
-// "stroke".
+// "stroke", "curv".
 const char* BufferName(BufferKind kind);
-// Whether the ray caster's march writes the buffer (the NPR buffers come from NPR shading).
-bool MarchWrites(BufferKind kind);
-// Channels per pixel of a buffer (4, 1, 3, 1, 1, 1, 1, 5, 1, 1, 2).
+// What writes a buffer: the ray caster's march, NPR shading (npr.hpp) or an image pass
+// (image_passes.hpp); and that in words ("NPR shading (set render.npr)", ...).
+enum class BufferSource { kMarch, kNpr, kImagePass };
+BufferSource SourceOf(BufferKind kind);
+const char* WrittenBy(BufferKind kind);
+inline bool MarchWrites(BufferKind kind) { return SourceOf(kind) == BufferSource::kMarch; }
+// Channels per pixel of a buffer (4, 1, 3, 1, 1, 1, 1, 5, 1, 1, 2, 2).
 int BufferChannels(BufferKind kind);
 // The EXR channel names of a buffer ("R" "G" "B" "A", "Z", ...).
 const std::vector<std::string>& BufferChannelNames(BufferKind kind);
 // Parses a buffer name; throws InvalidArgument listing the valid names.
 BufferKind ParseBufferKind(const std::string& name);
+
+// The view the buffers were rendered from, for passes that measure in world units (the image-space
+// curvatures of depth): a pixel's world width at distance 1 from the eye (perspective) or
+// everywhere (orthographic), and the camera's unit axes (x right, y up the image). Render sets it;
+// WriteExr stores it and ReadExr reads it back.
+struct ImageView {
+    bool perspective = true;
+    float pixel = 0.0f;  // 0: unknown
+    glm::vec3 right{1.0f, 0.0f, 0.0f}, up{0.0f, 1.0f, 0.0f};
+};
 
 class ImageBuffers {
   public:
@@ -59,6 +79,8 @@ class ImageBuffers {
     int width() const { return width_; }
     int height() const { return height_; }
     Context& context() const { return *context_; }
+    const ImageView& view() const { return view_; }
+    void set_view(const ImageView& view) { view_ = view; }
 
     bool Has(BufferKind kind) const { return buffers_.count(kind) != 0; }
     // Allocates buffer `kind` (uninitialised) if it is not there yet.
@@ -81,12 +103,14 @@ class ImageBuffers {
     int height_;
     std::map<BufferKind, Buffer> buffers_;
     Buffer stroke_count_;
+    ImageView view_;
 };
 
 // Writes the colour buffer as an 8-bit RGB PNG (values clamped to [0, 1]).
 void WritePng(const std::filesystem::path& path, const ImageBuffers& buffers);
 // Writes every buffer present as named float channels of one EXR:
-// R G B A Z N.X N.Y N.Z shade mask samples id K1 K2 T1.X T1.Y T1.Z ink tone stroke.X stroke.Y.
+// R G B A Z N.X N.Y N.Z shade mask samples id K1 K2 T1.X T1.Y T1.Z ink tone stroke.X stroke.Y
+// curv_h curv_v, and the view (ImageView).
 void WriteExr(const std::filesystem::path& path, const ImageBuffers& buffers);
 // Both write to a temporary name and rename; they throw IoError naming the file on failure.
 

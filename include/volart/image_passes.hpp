@@ -64,4 +64,20 @@ struct Composite {
 };
 void ApplyComposite(ImageBuffers& image, const Composite& composite);
 
+// Image-space curvatures of depth (paper 5, Treavett and Chen 2000): writes the buffer curv
+// (curv_h, curv_v): per pixel, the curvature of the depth profile along the row and the column,
+// kappa = z'' / (1 + z'^2)^(3/2) with central differences `spacing` pixels apart, a pixel being
+// `view().pixel` world units wide at distance 1 (perspective: times the depth) or everywhere
+// (orthographic); positive where the surface bends away from the viewer (a sphere of radius r
+// seen head-on gives 1/r at its centre in an orthographic view; in perspective, where depth runs
+// along diverging rays, D / (r (D - r)) from a distance D to its centre), 0 where the pixel or a
+// neighbour shows nothing, within `spacing` of the image's edge and across a depth jump of more
+// than `max_jump` times the depth. Wider spacings see past the sub-voxel ripples of an iso-surface.
+// Needs the depth buffer and the view the image was rendered from.
+struct DepthCurvature {
+    float max_jump = 0.05f;  // > 0
+    int spacing = 2;         // pixels, 1 to 16
+};
+void ApplyDepthCurvature(ImageBuffers& image, const DepthCurvature& curvature);
+
 }  // namespace volart

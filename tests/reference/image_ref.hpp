@@ -104,4 +104,27 @@ inline void Composited(std::vector<float>& target, int target_channels, int tone
         }
 }
 
+// The curvatures of a depth image along rows and columns (curv_h, curv_v per pixel), in double.
+inline std::vector<float> DepthCurvatures(int w, int h, const std::vector<float>& depth,
+                                          bool perspective, double pixel, int k, double max_jump) {
+    std::vector<float> out(std::size_t(w) * h * 2, 0.0f);
+    auto kappa = [&](double z, double lo, double hi) {
+        if (std::isinf(z) || std::isinf(lo) || std::isinf(hi) || std::abs(lo - z) > max_jump * z ||
+            std::abs(hi - z) > max_jump * z)
+            return 0.0;
+        const double width = k * (perspective ? pixel * z : pixel);
+        const double d1 = (hi - lo) / (2 * width), d2 = (hi - 2 * z + lo) / (width * width);
+        return d2 / std::pow(1 + d1 * d1, 1.5);
+    };
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const std::size_t i = std::size_t(y) * w + x;
+            if (x >= k && x + k < w)
+                out[i * 2] = float(kappa(depth[i], depth[i - std::size_t(k)], depth[i + std::size_t(k)]));
+            if (y >= k && y + k < h)
+                out[i * 2 + 1] = float(kappa(depth[i], depth[i - std::size_t(k) * w], depth[i + std::size_t(k) * w]));
+        }
+    return out;
+}
+
 }  // namespace volart::ref
