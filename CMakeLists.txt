@@ -51,6 +51,8 @@ add_library(volart
     host/image/depth_curvature.cpp
     host/image/image_filters.cpp
     host/image/outline.cpp
+    host/image/blue_noise.cpp
+    host/image/repaint.cpp
     host/model/control.cpp
     host/model/convert.cpp
     host/model/cvg.cpp
@@ -79,19 +81,22 @@ add_library(volart
 )
 volart_embed_kernels(TARGET volart
     KERNELS distance/edt image/blur image/composite image/depth_curvature image/outline
-            image/posterize
+            image/posterize image/repaint
             model/convert model/cvg model/distort model/lookup model/materialise model/procedural
             model/probe model/scale model/smooth model/stroke
             render/gradient render/npr_strokes render/occupancy render/raycast render/raycast_packets
             render/splat
             render/step_table
-    HEADERS common/bspline.clh common/control.clh common/cvg.clh common/lanes.clh common/noise.clh common/packet.clh
+    HEADERS image/repaint_layout.h common/bspline.clh common/control.clh common/cvg.clh common/lanes.clh common/noise.clh common/packet.clh
             common/procedure.clh common/random.clh common/shading.clh common/transfer.clh
             common/volume.clh render/hypertexture.clh render/march.clh render/march_dvr.clh
             render/march_iso.clh render/march_mip.clh render/ray.clh render/render_layout.h
             render/result.clh render/sample.clh render/sample_filters.clh
 )
-target_include_directories(volart PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR})
+# kernels/ too: the parameter layouts shared with OpenCL C include each other as the kernels do
+# ("render/render_layout.h").
+target_include_directories(volart PUBLIC ${PROJECT_SOURCE_DIR}/include
+                           PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/kernels)
 target_link_libraries(volart
     PUBLIC volart_io glm::glm
     PRIVATE OpenCL::OpenCL OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json volart_warnings)

@@ -6,11 +6,21 @@
 //        of_copy_cpu=... iters=... device="..."
 // gb_per_s counts the bytes the pass must move (its buffers read and written once); of_copy is its
 // bandwidth over the copy's (1: as fast as a copy per byte).
-// Usage: bench_image [--size N] [--iters N] [--warmup N] [--device SELECTOR]
+// Then f_repaint on the CT head (--volume, at --render_size, 512 by default; 0 skips it): the
+// buffers of examples/scenes/fig10_pen_and_ink.json rendered once, then interleaved, the shaded
+// DVR render of bench_render, that bone iso-surface render, and fig10's image stage (depth
+// curvature, pen-and-ink repaint, outline) and its repaint pass alone, as
+//   bench=image pass=repaint_pen_and_ink size=... median_ms=... dvr_shaded_ms=... over_dvr=...
+//        iso_render_ms=... stage_ms=... fig10_over_dvr=... device="..."
+// over_dvr is the repaint pass's time over DVR's (issue 12 asks under 2); fig10_over_dvr the whole
+// figure's, its iso render and image stage. The stipple style of ct_head_stipple.json likewise.
+// Usage: bench_image [--size N] [--iters N] [--warmup N] [--device SELECTOR] [--volume FILE]
+//                    [--render_size N]
 #include <cstdio>
 #include <random>
 
 #include "examples/bench_common.hpp"
+#include "examples/bench_ct_head.hpp"
 #include "host/core/cl.hpp"
 #include "volart/image_passes.hpp"
 
@@ -31,6 +41,8 @@ int main(int argc, char** argv) try {
     bench::Flags flags(argc, argv);
     const int size = flags.Int("size", 1024);
     const int iters = flags.Int("iters", 9), warmup = flags.Int("warmup", 2);
+    const std::string volume_path = flags.Get("volume", VOLART_DEFAULT_CT);
+    const int render_size = flags.Int("render_size", 512);
     Context ctx(flags.Get("device", ""));
     flags.CheckAllUsed();
     if (size < 2) throw std::invalid_argument("--size must be at least 2");
@@ -97,6 +109,58 @@ int main(int argc, char** argv) try {
             (bytes / t[1].median_ms) / (copy_bytes / t[0].median_ms),
             (bytes / t[1].cpu_median_ms) / (copy_bytes / t[0].cpu_median_ms), t[0].median_ms, iters,
             ctx.device().name.c_str());
+    }
+    if (render_size > 0) {
+        bench::CtHead ct = bench::LoadCtHead(ctx, volume_path);
+        const RenderSettings dvr = bench::ShadedDvr(ct, render_size, render_size);
+        // fig10_pen_and_ink.json's render and image stage.
+        RenderSettings iso = bench::BoneIso(ct, render_size, render_size);
+        iso.buffers = {BufferKind::kColor, BufferKind::kDepth, BufferKind::kNormal,
+                       BufferKind::kShade, BufferKind::kMask, BufferKind::kId};
+        Repaint pen;
+        pen.spacing = 3;
+        pen.length = 24;
+        pen.width = 0.9f;
+        pen.darkness = 0.7f;
+        pen.gamma = 1.3f;
+        pen.max_jump = 0.02f;
+        pen.seed = 10;
+        Repaint stipple;
+        stipple.style = Repaint::Style::kStipple;
+        stipple.spacing = 2.2f;
+        stipple.width = 1.6f;
+        stipple.darkness = 0.9f;
+        stipple.density = 2.2f;
+        stipple.gamma = 1.6f;
+        stipple.seed = 10;
+        Outline outline;
+        outline.depth_jump = 0.02f;
+        outline.crease_angle = 180.0f;
+        outline.ids = false;
+        outline.color = {0.08f, 0.08f, 0.1f};
+        ImageBuffers buffers = Render(ct.volume, nullptr, ct.camera, iso);
+        for (const auto& [name, repaint] : {std::pair{"repaint_pen_and_ink", pen},
+                                            std::pair{"repaint_stipple", stipple}}) {
+            const auto stage = [&, &repaint = repaint] {
+                ApplyDepthCurvature(buffers, DepthCurvature{0.02f, 3});
+                ApplyRepaint(buffers, repaint);
+                ApplyOutline(buffers, outline);
+            };
+            const auto t = bench::MeasureInterleaved(
+                warmup, iters,
+                {[&] { Render(ct.volume, &ct.tf, ct.camera, dvr); ctx.Finish(); },
+                 [&] { Render(ct.volume, nullptr, ct.camera, iso); ctx.Finish(); },
+                 [&] { stage(); ctx.Finish(); },
+                 [&, &repaint = repaint] { ApplyRepaint(buffers, repaint); ctx.Finish(); }});
+            std::printf(
+                "bench=image pass=%s size=%dx%d median_ms=%.2f min_ms=%.2f cpu_ms=%.1f "
+                "dvr_shaded_ms=%.2f over_dvr=%.2f iso_render_ms=%.2f stage_ms=%.2f "
+                "fig10_over_dvr=%.2f iters=%d device=\"%s\"\n",
+                name, render_size, render_size, t[3].median_ms, t[3].min_ms, t[3].cpu_median_ms,
+                t[0].median_ms, t[3].median_ms / t[0].median_ms, t[1].median_ms, t[2].median_ms,
+                (t[1].median_ms + t[2].median_ms) / t[0].median_ms, iters,
+                ctx.device().name.c_str());
+        }
     }
     return 0;
 } catch (const std::exception& e) {

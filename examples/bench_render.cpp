@@ -22,8 +22,8 @@
 #include <optional>
 
 #include "examples/bench_common.hpp"
+#include "examples/bench_ct_head.hpp"
 #include "volart/distance.hpp"
-#include "volart/io.hpp"
 #include "volart/model.hpp"
 #include "volart/render.hpp"
 
@@ -42,26 +42,11 @@ int main(int argc, char** argv) try {
     flags.CheckAllUsed();
     bench::PrintHeader(ctx);
 
-    Volume head = Volume::FromHost(ctx, ReadVolumeFile(volume_path));
-    head.set_transform(glm::mat4(1, 0, 0, 0, 0, -1, 0, 0, 0, 0, -1, 0, 0, 0, 0, 1));  // upright
-    // The transfer function of examples/scenes/ct_head_dvr.json: translucent skin, opaque bone.
-    DeviceTransferFunction tf(ctx, TransferFunction({{0, {0, 0, 0}},
-                                                     {700, {0.85f, 0.55f, 0.45f}},
-                                                     {1100, {0.9f, 0.65f, 0.55f}},
-                                                     {1400, {0.95f, 0.92f, 0.85f}},
-                                                     {3272, {1, 1, 1}}},
-                                                    {{0, 0},
-                                                     {650, 0},
-                                                     {800, 0.025f},
-                                                     {1150, 0.025f},
-                                                     {1300, 0},
-                                                     {1400, 0},
-                                                     {1600, 0.85f},
-                                                     {3272, 0.95f}}));
-    const Camera camera = Camera::Framing(head.WorldBounds(), 210.0f, 10.0f, 30.0f, 0.95f);
-    std::printf("# camera: eye=%.6g,%.6g,%.6g target=%.6g,%.6g,%.6g up=%.6g,%.6g,%.6g fov=%.6g\n",
-                camera.eye.x, camera.eye.y, camera.eye.z, camera.target.x, camera.target.y,
-                camera.target.z, camera.up.x, camera.up.y, camera.up.z, camera.fov_y);
+    bench::CtHead ct = bench::LoadCtHead(ctx, volume_path);
+    Volume& head = ct.volume;
+    const DeviceTransferFunction& tf = ct.tf;
+    const Camera& camera = ct.camera;
+    const std::vector<Light>& lights = ct.lights;
 
     struct Config {
         const char* name;
@@ -111,9 +96,6 @@ int main(int argc, char** argv) try {
                            illustration},
                           {"dvr_curved_plane", RenderMode::kDvr, true, Classification::kPost, {},
                            warp}};
-    const auto lights = std::vector<Light>{
-        Light{Light::Type::kDirectional, {0.5f, -0.8f, -0.4f}, {}, {1, 1, 1}, 0.9f},
-        Light{Light::Type::kDirectional, {-0.7f, -0.3f, 0.2f}, {}, {1, 1, 1}, 0.3f}};
     for (const Config& c : all) {
         if (configs.find("," + std::string(c.name) + ",") == std::string::npos) continue;
         if (c.classification == Classification::kPre && !head.HasChannel("opacity"))
@@ -152,18 +134,9 @@ int main(int argc, char** argv) try {
             samples / (t.median_ms * 1e3), iters, ctx.device().name.c_str());
     }
     if (configs.find(",npr,") != std::string::npos) {
-        RenderSettings dvr;
-        dvr.width = width;
-        dvr.height = height;
-        dvr.step = 0.5f;
+        RenderSettings dvr = bench::ShadedDvr(ct, width, height);
         dvr.ray_packets = packets;
-        dvr.lights = lights;
-        dvr.buffers = {BufferKind::kDepth};
-        RenderSettings iso = dvr;
-        iso.mode = RenderMode::kIso;
-        iso.iso = 1500.0f;
-        iso.material = Material{0.15f, 0.85f, 0.0f, 32.0f};
-        iso.lights = {lights[0]};
+        const RenderSettings iso = bench::BoneIso(ct, width, height);
         // The strokes of fig7a_pencil.json and fig7b_hatching.json.
         NprShading pencil;
         pencil.spacing = 3;

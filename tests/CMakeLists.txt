@@ -58,7 +58,7 @@ volart_add_test(NAME test_pipeline LABEL pipeline SLOW SOURCES
     pipeline/test_pipeline.cpp pipeline/test_scene.cpp pipeline/test_scene_model.cpp)
 
 volart_add_test(NAME test_image LABEL kernel SOURCES image/test_depth_curvature.cpp
-    image/test_image_filters.cpp image/test_outline.cpp)
+    image/test_image_filters.cpp image/test_outline.cpp image/test_repaint.cpp)
 
 add_subdirectory(io)
 volart_add_test(NAME test_distance LABEL kernel SOURCES distance/test_edt.cpp)

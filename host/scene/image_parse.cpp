@@ -71,6 +71,31 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("spacing")) c.spacing = v->Int(1, 16);
              return c;
          }},
+        {"repaint",
+         {"style", "direction", "angle", "spacing", "length", "width", "darkness", "density",
+          "gamma", "max_jump", "paper", "ink", "seed"},
+         [](const Node& n) -> ImagePass {
+             Repaint r;
+             r.style = n.At("style").Choice<Repaint::Style>(
+                 {{"pen_and_ink", Repaint::Style::kPenAndInk}, {"stipple", Repaint::Style::kStipple}});
+             if (auto v = n.Get("direction"))
+                 r.direction = v->Choice<Repaint::Direction>(
+                     {{"curvature", Repaint::Direction::kCurvature},
+                      {"depth_isolines", Repaint::Direction::kDepthIsolines},
+                      {"fixed", Repaint::Direction::kFixed}});
+             if (auto v = n.Get("angle")) r.angle = v->Float(-3600, 3600);
+             if (auto v = n.Get("spacing")) r.spacing = v->Float(1, 64);
+             if (auto v = n.Get("length")) r.length = v->Float(1, 256);
+             if (auto v = n.Get("width")) r.width = v->Float(0.25, 16);
+             if (auto v = n.Get("darkness")) r.darkness = v->Float(0, 1);
+             if (auto v = n.Get("density")) r.density = v->Float(0, 4);
+             if (auto v = n.Get("gamma")) r.gamma = v->Float(0.1, 10);
+             if (auto v = n.Get("max_jump")) r.max_jump = v->Float(1e-6, 1e6);
+             if (auto v = n.Get("paper")) r.paper = v->Color();
+             if (auto v = n.Get("ink")) r.ink = v->Color();
+             if (auto v = n.Get("seed")) r.seed = std::uint32_t(v->Int(0, 4294967295L));
+             return r;
+         }},
     };
     return kKinds;
 }
@@ -90,6 +115,11 @@ std::vector<BufferKind> ImagePassBuffers(const ImagePass& pass) {
         std::vector<BufferKind> operator()(const Posterize& p) const { return {p.buffer}; }
         std::vector<BufferKind> operator()(const Composite& c) const { return {c.source, c.target}; }
         std::vector<BufferKind> operator()(const DepthCurvature&) const { return {BufferKind::kDepth}; }
+        std::vector<BufferKind> operator()(const Repaint& r) const {
+            std::vector<BufferKind> kinds = {BufferKind::kDepth, BufferKind::kShade};
+            if (r.direction == Repaint::Direction::kCurvature) kinds.push_back(BufferKind::kCurvature);
+            return kinds;
+        }
     };
     return std::visit(Reads{}, pass);
 }

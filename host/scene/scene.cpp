@@ -828,6 +828,7 @@ class SceneBuilder {
     static void Apply(ImageBuffers& image, const Posterize& p) { ApplyPosterize(image, p); }
     static void Apply(ImageBuffers& image, const Composite& c) { ApplyComposite(image, c); }
     static void Apply(ImageBuffers& image, const DepthCurvature& c) { ApplyDepthCurvature(image, c); }
+    static void Apply(ImageBuffers& image, const Repaint& r) { ApplyRepaint(image, r); }
 
     Volume Take(const std::string& name) {
         Object(name);

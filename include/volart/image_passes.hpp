@@ -4,6 +4,7 @@
 // InvalidArgument naming them). tests/reference/image_ref.hpp is their reference.
 #pragma once
 
+#include <cstdint>
 #include <glm/glm.hpp>
 
 #include "volart/image.hpp"
@@ -79,5 +80,38 @@ struct DepthCurvature {
     int spacing = 2;         // pixels, 1 to 16
 };
 void ApplyDepthCurvature(ImageBuffers& image, const DepthCurvature& curvature);
+
+// f_repaint(IB_1 .. IB_k, C_att) -> IM (paper 5, Fig 10: "2+D" pen-and-ink): redraws the colour
+// buffer as ink on paper from the render's buffers, in image space. Candidates lie on a grid of
+// `spacing` pixels, each jittered within its cell (seeded by `seed`: stratified, so no two crowd
+// together); a candidate on a pixel that shows an object draws when its priority (uniform in
+// [0, 1)) is below density * (1 - tone)^gamma, tone the shade buffer's value clamped to [0, 1], so
+// dark areas get more ink. kPenAndInk draws a streamline of the direction field through the
+// candidate, `length` pixels long (half each way, a pixel a step, keeping the field's sign from
+// step to step), stopping where the pixel shows nothing or its depth differs from the candidate's
+// by more than `max_jump` times that depth; kStipple draws a dot. The field, turned by `angle`
+// degrees: kCurvature the curvature buffer's T1 on the image, kDepthIsolines along the iso-lines
+// of depth (across its gradient), kFixed the image's x axis. Lines and dots are `width` pixels wide,
+// box-filtered; ink where they cross multiplies, ink = 1 - prod(1 - darkness_i coverage_i), and
+// the colour becomes paper * (1 - ink) + ink_color * ink everywhere (alpha 1); the ink buffer takes
+// the ink alone. Deterministic (fixed-point sums). Outlines go on top with an Outline pass after
+// it. Needs depth and shade (and curvature for kCurvature).
+struct Repaint {
+    enum class Style { kPenAndInk, kStipple };
+    enum class Direction { kCurvature, kDepthIsolines, kFixed };
+    Style style = Style::kPenAndInk;
+    Direction direction = Direction::kDepthIsolines;
+    float angle = 0.0f;      // degrees
+    float spacing = 4.0f;    // pixels, 1 to 64
+    float length = 20.0f;    // pixels, 1 to 256 (pen)
+    float width = 1.0f;      // pixels, 0.25 to 16
+    float darkness = 0.8f;   // 0 to 1
+    float density = 1.0f;    // 0 to 4
+    float gamma = 1.0f;      // 0.1 to 10
+    float max_jump = 0.05f;  // > 0
+    glm::vec3 paper{0.97f, 0.96f, 0.92f}, ink{0.08f, 0.08f, 0.1f};
+    std::uint32_t seed = 1;
+};
+void ApplyRepaint(ImageBuffers& image, const Repaint& repaint);
 
 }  // namespace volart

@@ -115,7 +115,7 @@ struct OutputSpec {
 };
 
 // One pass of the image stage (include/volart/image_passes.hpp).
-using ImagePass = std::variant<Outline, Blur, Posterize, Composite, DepthCurvature>;
+using ImagePass = std::variant<Outline, Blur, Posterize, Composite, DepthCurvature, Repaint>;
 
 struct Scene {
     std::map<std::string, VolumeSource> volumes;

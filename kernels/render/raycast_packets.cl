@@ -14,6 +14,13 @@
 #include "common/packet.clh"
 #include "render/march.clh"
 
+// random3 (common/random.clh) at 16 pixels.
+VOLART_DEFINE_HASH_U32(hash_u32_16, uint16)
+inline float16 random3_16(uint16 a, uint16 b, uint seed) {
+    const uint16 h = hash_u32_16(a ^ hash_u32_16(b ^ hash_u32(seed)));
+    return convert_float16(h >> 8) * (1.0f / 16777216.0f);
+}
+
 // The filter hooks take the parameters in __constant memory (the kernel's params_out), not the
 // march's private copy.
 #define PACKET_FILTERS (CUTAWAY_FILTERS || SAMPLE_FILTERS || NORMAL_FILTERS)
