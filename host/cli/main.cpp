@@ -1,11 +1,12 @@
 // The volart command line: a thin layer over the library. Its commands: render (a scene, or the
-// default one), model (a scene's modelling part, written as a multi-channel NRRD), info (describe
+// default one), image (an image stage over an EXR written earlier), model (a scene's modelling part, written as a multi-channel NRRD), info (describe
 // a volume file, per channel for multi-channel files), generate (materialise an expression or a
 // procedure), distance (the distance volume of a file) and devices (list the OpenCL platforms and
 // devices); kUsage below gives their arguments.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -25,6 +26,12 @@ constexpr const char* kUsage = R"(usage:
       Render a scene file (paths in it are relative to the file), or the built-in default scene
       when no file is given. Writes OUTDIR/<name>.png and OUTDIR/<name>.exr (OUTDIR defaults to
       the current folder) and prints their paths and the device used.
+  volart image PASSES.json IN.exr [-o OUTDIR] [--device SELECTOR]
+      Run an image stage alone over the buffers of an EXR written earlier by volart render
+      (restyle without rendering again): PASSES.json holds the passes as a scene's "image" key
+      does, and optionally its "output" key (docs/scene-format.md). Writes OUTDIR/<name>.png and
+      OUTDIR/<name>.exr, <name> the output's or IN_PASSES (the two files' names without their
+      extensions).
   volart render --print-default
       Print the default scene's JSON (a starting point for your own scenes).
   volart model [SCENE.json] -o OUT.nrrd [--object NAME] [--raw] [--device SELECTOR]
@@ -146,6 +153,41 @@ int Render(const std::vector<std::string>& args) {
     std::cout << "device: " << context.device().name << " (" << context.device().platform << ")\n";
     const volart::ImageBuffers images = volart::RenderScene(context, scene);
     for (const auto& p : volart::WriteSceneOutputs(scene, images, out_dir))
+        std::cout << "wrote " << p.string() << "\n";
+    return 0;
+}
+
+int Image(const std::vector<std::string>& args) {
+    std::vector<std::string> inputs;
+    std::string out_dir = ".", device;
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        if (a == "-o" || a == "--output" || a == "--device") {
+            if (i + 1 >= args.size()) throw UsageError(a + " needs a value");
+            (a == "--device" ? device : out_dir) = args[++i];
+        } else if (!a.empty() && a[0] == '-') {
+            throw UsageError("unknown option '" + a + "'");
+        } else {
+            inputs.push_back(a);
+        }
+    }
+    if (inputs.size() != 2) throw UsageError("image takes a passes file and an EXR");
+    const std::filesystem::path passes_path = inputs[0], exr_path = inputs[1];
+    volart::ImageStage stage = volart::LoadImageStage(passes_path);
+    if (stage.output.name.empty())
+        stage.output.name = exr_path.stem().string() + "_" + passes_path.stem().string();
+    volart::Context context(device);
+    std::cout << "device: " << context.device().name << " (" << context.device().platform << ")\n";
+    volart::ImageBuffers image = volart::ReadExr(context, exr_path);
+    try {
+        volart::ApplyImagePasses(image, stage.passes);
+    } catch (const volart::InvalidArgument& e) {
+        std::string present;
+        for (volart::BufferKind k : image.Kinds()) present += std::string(" ") + volart::BufferName(k);
+        throw volart::InvalidArgument(exr_path.string() + ": " + e.what() + " (it has:" + present +
+                                      ")");
+    }
+    for (const auto& p : volart::WriteOutputs(stage.output, image, out_dir))
         std::cout << "wrote " << p.string() << "\n";
     return 0;
 }
@@ -430,6 +472,7 @@ int main(int argc, char** argv) {
         const std::string command = args[0];
         args.erase(args.begin());
         if (command == "render") return Render(args);
+        if (command == "image") return Image(args);
         if (command == "info") return Info(args);
         if (command == "devices") return Devices();
         if (command == "distance") return Distance(args);

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <glm/gtc/type_ptr.hpp>
+
 #include "host/io/atomic_file.hpp"
 #include "host/render/buffer_registry.hpp"
 #include "volart/error.hpp"
@@ -141,13 +143,17 @@ std::vector<float> ImageBuffers::Download(BufferKind kind) const {
     return out;
 }
 
-void WritePng(const std::filesystem::path& path, const ImageBuffers& buffers) {
-    const std::vector<float> rgba = buffers.Download(BufferKind::kColor);
+void WritePng(const std::filesystem::path& path, const ImageBuffers& buffers, BufferKind kind) {
+    const int channels = BufferChannels(kind);
+    if (kind != BufferKind::kColor && channels != 1)
+        throw InvalidArgument(std::string("a PNG shows the colour or a one-channel buffer, not '") +
+                              BufferName(kind) + "'");
+    const std::vector<float> values = buffers.Download(kind);
     const std::size_t pixels = std::size_t(buffers.width()) * buffers.height();
     std::vector<unsigned char> rgb(pixels * 3);
     for (std::size_t i = 0; i < pixels; ++i) {
         for (int c = 0; c < 3; ++c) {
-            const float v = rgba[i * 4 + c];
+            const float v = values[i * std::size_t(channels) + (channels == 1 ? 0 : std::size_t(c))];
             rgb[i * 3 + c] =
                 (unsigned char)std::lround(std::clamp(std::isnan(v) ? 0.0f : v, 0.0f, 1.0f) * 255);
         }
@@ -189,6 +195,73 @@ void WriteExr(const std::filesystem::path& path, const ImageBuffers& buffers) {
     spec.attribute("volart:right", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3), &view.right.x);
     spec.attribute("volart:up", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3), &view.up.x);
     WriteImage(path, spec, OIIO::TypeDesc::FLOAT, interleaved.data());
+}
+
+ImageBuffers ReadExr(Context& context, const std::filesystem::path& path) {
+    const std::string file = path.string();
+    auto in = OIIO::ImageInput::open(file);
+    if (!in) throw IoError(file + ": cannot read it as an image (" + OIIO::geterror() + ")");
+    const OIIO::ImageSpec spec = in->spec();
+    if (spec.deep) throw InvalidArgument(file + ": a deep image; want the flat EXR of volart render");
+    if (spec.x != spec.full_x || spec.y != spec.full_y || spec.width != spec.full_width ||
+        spec.height != spec.full_height || spec.depth != 1)
+        throw InvalidArgument(file + ": its data window (" + std::to_string(spec.width) + " x " +
+                              std::to_string(spec.height) + " at " + std::to_string(spec.x) + ", " +
+                              std::to_string(spec.y) + ") is not its display window (" +
+                              std::to_string(spec.full_width) + " x " +
+                              std::to_string(spec.full_height) + "): buffers must cover the image");
+    const int w = spec.width, h = spec.height, n = spec.nchannels;
+    std::vector<float> pixels(std::size_t(w) * std::size_t(h) * std::size_t(n));
+    if (!in->read_image(0, 0, 0, n, OIIO::TypeDesc::FLOAT, pixels.data()))
+        throw IoError(file + ": reading its pixels failed: " + in->geterror());
+    in->close();
+    auto channel = [&](const std::string& name) {
+        const auto it = std::find(spec.channelnames.begin(), spec.channelnames.end(), name);
+        return it == spec.channelnames.end() ? -1 : int(it - spec.channelnames.begin());
+    };
+    ImageBuffers image(context, w, h);
+    for (const detail::BufferInfo& b : detail::BufferRegistry()) {
+        std::vector<int> at;
+        std::string missing;
+        for (const std::string& name : b.exr_channels) {
+            at.push_back(channel(name));
+            if (at.back() < 0) missing += (missing.empty() ? "" : ", ") + name;
+        }
+        const std::size_t k = b.exr_channels.size();
+        if (std::count(at.begin(), at.end(), -1) == std::ptrdiff_t(k)) continue;  // not there
+        // Colour without alpha (an RGB image from elsewhere) is opaque.
+        const bool opaque = b.kind == BufferKind::kColor && missing == "A";
+        if (!missing.empty() && !opaque)
+            throw InvalidArgument(file + ": has part of the '" + b.name + "' buffer: no channel " +
+                                  missing);
+        std::vector<float> values(std::size_t(w) * std::size_t(h) * k);
+        for (std::size_t i = 0; i < std::size_t(w) * std::size_t(h); ++i)
+            for (std::size_t c = 0; c < k; ++c) {
+                const float v = at[c] < 0 ? 1.0f : pixels[i * std::size_t(n) + std::size_t(at[c])];
+                if (std::isnan(v))
+                    throw InvalidArgument(file + ": channel " + b.exr_channels[c] + " is NaN at pixel (" +
+                                          std::to_string(i % std::size_t(w)) + ", " +
+                                          std::to_string(i / std::size_t(w)) + ")");
+                values[i * k + c] = v;
+            }
+        context.Write(image.Add(b.kind), values.data(), values.size() * sizeof(float));
+    }
+    if (image.Kinds().empty())
+        throw InvalidArgument(file + ": holds none of volart's buffers (channels R G B A, Z, N.X "
+                              "N.Y N.Z, shade, ...)");
+    ImageView view;
+    view.perspective = spec.get_int_attribute("volart:perspective", 1) != 0;
+    view.pixel = spec.get_float_attribute("volart:pixel", 0.0f);
+    const auto vec3 = [&](const char* name, glm::vec3& v) {
+        // Written as float[3]; OpenEXR gives it back as a vector (v3f).
+        const OIIO::ParamValue* p = spec.find_attribute(name);
+        if (p && p->type().basetype == OIIO::TypeDesc::FLOAT && p->type().basevalues() == 3)
+            v = glm::make_vec3(static_cast<const float*>(p->data()));
+    };
+    vec3("volart:right", view.right);
+    vec3("volart:up", view.up);
+    image.set_view(view);
+    return image;
 }
 
 }  // namespace volart

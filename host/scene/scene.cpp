@@ -604,7 +604,61 @@ json ParseJson(const std::string& text, const std::string& origin) {
     }
 }
 
+std::vector<ImagePass> ParseImagePasses(const Node& passes) {
+    std::vector<ImagePass> out;
+    for (const Node& pass : passes.Array()) out.push_back(detail::ParseImagePass(pass));
+    return out;
+}
+
+OutputSpec ParseOutput(const Node& o) {
+    o.Object({"name", "png", "exr", "buffer"});
+    OutputSpec output;
+    if (auto v = o.Get("name")) {
+        output.name = v->String();
+        if (output.name.empty() || output.name.find_first_of("/\\") != std::string::npos)
+            v->Fail("expected a file name without folders");
+    }
+    if (auto v = o.Get("png")) output.png = v->Bool();
+    if (auto v = o.Get("exr")) output.exr = v->Bool();
+    if (!output.png && !output.exr) o.Fail("png and exr are both false: nothing to write");
+    if (auto v = o.Get("buffer")) {
+        try {
+            output.png_buffer = ParseBufferKind(v->String());
+        } catch (const InvalidArgument& e) {
+            v->Fail(e.what());
+        }
+        if (output.png_buffer != BufferKind::kColor && BufferChannels(output.png_buffer) != 1)
+            v->Fail("a PNG shows the colour or a one-channel buffer (shade, mask, id, ink, tone, ...)");
+    }
+    return output;
+}
+
+std::string ReadTextFile(const std::filesystem::path& path, const char* what) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw IoError(path.string() + ": cannot open the " + what);
+    std::stringstream text;
+    text << in.rdbuf();
+    if (in.bad()) throw IoError(path.string() + ": reading the " + what + " failed");
+    return text.str();
+}
+
 }  // namespace
+
+ImageStage ParseImageStage(const std::string& json_text, const std::string& origin) {
+    const json doc = ParseJson(json_text, origin);
+    const Node root(doc, "", origin);
+    root.Object({"image", "output"});
+    ImageStage stage;
+    stage.passes = ParseImagePasses(root.At("image"));
+    if (stage.passes.empty()) root.At("image").Fail("no passes: nothing to do");
+    if (auto o = root.Get("output")) stage.output = ParseOutput(*o);
+    if (!root.Has("output") || !root.At("output").Has("name")) stage.output.name.clear();
+    return stage;
+}
+
+ImageStage LoadImageStage(const std::filesystem::path& path) {
+    return ParseImageStage(ReadTextFile(path, "image stage file"), path.filename().string());
+}
 
 Scene ParseScene(const std::string& json_text, const std::filesystem::path& base_dir,
                  const std::string& origin) {
@@ -683,22 +737,8 @@ Scene ParseScene(const std::string& json_text, const std::filesystem::path& base
         else
             scene.settings.ambient_light = a->Color();
     }
-    if (auto passes = root.Get("image")) {
-        for (const Node& pass : passes->Array()) scene.image.push_back(detail::ParseImagePass(pass));
-    }
-    if (auto o = root.Get("output")) {
-        o->Object({"name", "png", "exr"});
-        if (auto v = o->Get("name")) {
-            scene.output.name = v->String();
-            if (scene.output.name.empty() ||
-                scene.output.name.find_first_of("/\\") != std::string::npos)
-                v->Fail("expected a file name without folders");
-        }
-        if (auto v = o->Get("png")) scene.output.png = v->Bool();
-        if (auto v = o->Get("exr")) scene.output.exr = v->Bool();
-        if (!scene.output.png && !scene.output.exr)
-            o->Fail("png and exr are both false: nothing to write");
-    }
+    if (auto passes = root.Get("image")) scene.image = ParseImagePasses(*passes);
+    if (auto o = root.Get("output")) scene.output = ParseOutput(*o);
     CheckReferences(root, scene);
     return scene;
 }
@@ -710,12 +750,7 @@ Procedure ParseProcedureJson(const std::string& text, const std::string& origin)
 }
 
 Scene LoadScene(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw IoError(path.string() + ": cannot open the scene file");
-    std::stringstream text;
-    text << in.rdbuf();
-    if (in.bad()) throw IoError(path.string() + ": reading the scene file failed");
-    return ParseScene(text.str(), path.parent_path(), path.filename().string());
+    return ParseScene(ReadTextFile(path, "scene file"), path.parent_path(), path.filename().string());
 }
 
 const std::string& DefaultSceneJson() {
@@ -807,28 +842,23 @@ class SceneBuilder {
             settings.filters.push_back(
                 f.make([&](const std::string& name) { return Control(name, "", nullptr); }));
         }
-        // The buffers the image passes read are rendered too.
+        // The buffers the image passes read, and the PNG's, are rendered too.
+        std::vector<BufferKind> needed = {scene.output.png_buffer};
         for (const ImagePass& pass : scene.image)
-            for (BufferKind k : detail::ImagePassBuffers(pass))
-                if (MarchWrites(k) && std::find(settings.buffers.begin(), settings.buffers.end(),
-                                                k) == settings.buffers.end())
-                    settings.buffers.push_back(k);
+            for (BufferKind k : detail::ImagePassBuffers(pass)) needed.push_back(k);
+        for (BufferKind k : needed)
+            if (MarchWrites(k) && std::find(settings.buffers.begin(), settings.buffers.end(), k) ==
+                                      settings.buffers.end())
+                settings.buffers.push_back(k);
         const DeviceTransferFunction* tf = scene.render_transfer_function.empty()
                                                ? nullptr
                                                : &Table(scene.render_transfer_function);
         ImageBuffers image = term ? RenderCvg(*term, Grid(obj, *term), camera, settings)
                                   : volart::Render(*volume, tf, camera, settings);
-        for (const ImagePass& pass : scene.image)
-            std::visit([&](const auto& p) { Apply(image, p); }, pass);
+        ApplyImagePasses(image, scene.image);
         return image;
     }
 
-    static void Apply(ImageBuffers& image, const Outline& o) { ApplyOutline(image, o); }
-    static void Apply(ImageBuffers& image, const Blur& b) { ApplyBlur(image, b); }
-    static void Apply(ImageBuffers& image, const Posterize& p) { ApplyPosterize(image, p); }
-    static void Apply(ImageBuffers& image, const Composite& c) { ApplyComposite(image, c); }
-    static void Apply(ImageBuffers& image, const DepthCurvature& c) { ApplyDepthCurvature(image, c); }
-    static void Apply(ImageBuffers& image, const Repaint& r) { ApplyRepaint(image, r); }
 
     Volume Take(const std::string& name) {
         Object(name);
@@ -907,22 +937,52 @@ ImageBuffers RenderScene(Context& context, const Scene& scene) {
     return builder.Render(scene.render_object, scene.camera.camera, scene);
 }
 
-std::vector<std::filesystem::path> WriteSceneOutputs(const Scene& scene, const ImageBuffers& images,
-                                                     const std::filesystem::path& directory) {
+void ApplyImagePasses(ImageBuffers& image, const std::vector<ImagePass>& passes) {
+    struct Apply {
+        ImageBuffers& image;
+        void operator()(const Outline& o) const { ApplyOutline(image, o); }
+        void operator()(const Blur& b) const { ApplyBlur(image, b); }
+        void operator()(const Posterize& p) const { ApplyPosterize(image, p); }
+        void operator()(const Composite& c) const { ApplyComposite(image, c); }
+        void operator()(const DepthCurvature& c) const { ApplyDepthCurvature(image, c); }
+        void operator()(const Repaint& r) const { ApplyRepaint(image, r); }
+    };
+    for (std::size_t i = 0; i < passes.size(); ++i) {
+        try {
+            std::visit(Apply{image}, passes[i]);
+        } catch (const InvalidArgument& e) {
+            throw InvalidArgument("image[" + std::to_string(i) + "]: " + e.what());
+        }
+    }
+}
+
+std::vector<std::filesystem::path> WriteOutputs(const OutputSpec& output, const ImageBuffers& images,
+                                                const std::filesystem::path& directory) {
+    if (output.name.empty() || output.name.find_first_of("/\\") != std::string::npos)
+        throw InvalidArgument("output.name: '" + output.name + "' is not a file name without folders");
+    if (output.png && !images.Has(output.png_buffer))
+        throw InvalidArgument(std::string("output.buffer: there is no '") +
+                              BufferName(output.png_buffer) + "' buffer (written by " +
+                              WrittenBy(output.png_buffer) + ")");
     std::error_code ec;
     std::filesystem::create_directories(directory, ec);
     if (ec)
         throw IoError(directory.string() + ": cannot create the output folder: " + ec.message());
     std::vector<std::filesystem::path> written;
-    if (scene.output.png) written.push_back(directory / (scene.output.name + ".png"));
-    if (scene.output.exr) written.push_back(directory / (scene.output.name + ".exr"));
+    if (output.png) written.push_back(directory / (output.name + ".png"));
+    if (output.exr) written.push_back(directory / (output.name + ".exr"));
     // One result: if the EXR fails (a full disk), the PNG of the failed run does not stay either.
     WriteFilesAtomically(written, [&](const std::vector<std::filesystem::path>& temps) {
         std::size_t i = 0;
-        if (scene.output.png) WritePng(temps[i++], images);
-        if (scene.output.exr) WriteExr(temps[i++], images);
+        if (output.png) WritePng(temps[i++], images, output.png_buffer);
+        if (output.exr) WriteExr(temps[i++], images);
     });
     return written;
+}
+
+std::vector<std::filesystem::path> WriteSceneOutputs(const Scene& scene, const ImageBuffers& images,
+                                                     const std::filesystem::path& directory) {
+    return WriteOutputs(scene.output, images, directory);
 }
 
 }  // namespace volart

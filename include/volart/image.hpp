@@ -106,12 +106,22 @@ class ImageBuffers {
     ImageView view_;
 };
 
-// Writes the colour buffer as an 8-bit RGB PNG (values clamped to [0, 1]).
-void WritePng(const std::filesystem::path& path, const ImageBuffers& buffers);
+// Writes the colour buffer, or a one-channel buffer as grey, as an 8-bit RGB PNG (values clamped
+// to [0, 1], NaN as 0).
+void WritePng(const std::filesystem::path& path, const ImageBuffers& buffers,
+              BufferKind kind = BufferKind::kColor);
 // Writes every buffer present as named float channels of one EXR:
 // R G B A Z N.X N.Y N.Z shade mask samples id K1 K2 T1.X T1.Y T1.Z ink tone stroke.X stroke.Y
 // curv_h curv_v, and the view (ImageView).
 void WriteExr(const std::filesystem::path& path, const ImageBuffers& buffers);
 // Both write to a temporary name and rename; they throw IoError naming the file on failure.
+
+// Reads an EXR that WriteExr wrote (or any whose channels carry the names above) back onto the
+// device: every buffer whose channels are all there (colour's A may be missing: opaque), and the
+// view. Other channels are left out.
+// Throws IoError naming the file when it cannot be read, and InvalidArgument when it holds part of
+// a buffer's channels (naming those missing), no buffer at all, NaN (naming the channel and the
+// first pixel), or a data window other than its display window.
+ImageBuffers ReadExr(Context& context, const std::filesystem::path& path);
 
 }  // namespace volart

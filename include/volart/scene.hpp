@@ -112,6 +112,7 @@ struct OutputSpec {
     std::string name = "volart";  // files are <name>.png and <name>.exr
     bool png = true;
     bool exr = true;
+    BufferKind png_buffer = BufferKind::kColor;  // what the PNG shows: colour, or one channel as grey
 };
 
 // One pass of the image stage (include/volart/image_passes.hpp).
@@ -160,5 +161,22 @@ ImageBuffers RenderScene(Context& context, const Scene& scene);
 // Writes the scene's outputs into `directory` (created if missing); returns the paths written.
 std::vector<std::filesystem::path> WriteSceneOutputs(const Scene& scene, const ImageBuffers& images,
                                                      const std::filesystem::path& directory);
+std::vector<std::filesystem::path> WriteOutputs(const OutputSpec& output, const ImageBuffers& images,
+                                                const std::filesystem::path& directory);
+
+// Runs image passes in order over `image` on the device. A pass's error is an InvalidArgument
+// that names it by its place, "image[1]: repaint: needs the 'shade' buffer".
+void ApplyImagePasses(ImageBuffers& image, const std::vector<ImagePass>& passes);
+
+// An image stage on its own, as `volart image` runs it over an EXR written earlier: a JSON object
+// with the scene's "image" (the passes, at least one) and, optionally, "output" keys
+// (docs/scene-format.md); output.name is empty unless the file names it. Errors start with
+// `origin` and the key path, as ParseScene's.
+struct ImageStage {
+    std::vector<ImagePass> passes;
+    OutputSpec output;
+};
+ImageStage ParseImageStage(const std::string& json_text, const std::string& origin);
+ImageStage LoadImageStage(const std::filesystem::path& path);
 
 }  // namespace volart

@@ -1,6 +1,7 @@
 // Scene files: what they mean, and bad ones rejected with the key path of the problem.
 #include "tests/support/fixtures.hpp"
 #include "volart/error.hpp"
+#include "volart/image.hpp"
 #include "volart/scene.hpp"
 
 using namespace volart;
@@ -199,6 +200,48 @@ TEST_CASE("the image stage runs its passes over the rendered buffers", "[pipelin
     for (std::size_t i = 0; i < a.size(); i += 4)
         red += a[i] != b[i] && b[i] == 1.0f && b[i + 1] == 0.0f && b[i + 2] == 0.0f;
     CHECK(red > 0);
+}
+
+TEST_CASE("an image stage over an EXR gives what the scene's own image stage gives", "[pipeline]") {
+    // 2+D restyling: the render's EXR read back and repainted equals rendering with the passes.
+    const std::string passes =
+        R"([ { "type": "depth_curvature", "spacing": 2 },
+             { "type": "repaint", "style": "pen_and_ink", "spacing": 2, "length": 8 },
+             { "type": "outline", "ids": false } ])";
+    const std::string with = Replace(kGood, R"("lights": [)", R"("image": )" + passes + R"(, "lights": [)");
+    Context& ctx = test::TestContext();
+    const ImageBuffers direct = RenderScene(ctx, Parse(with));
+    Scene plain = Parse(kGood);
+    plain.settings.buffers = {BufferKind::kColor, BufferKind::kDepth, BufferKind::kNormal,
+                              BufferKind::kShade};
+    test::TempDir dir;
+    WriteExr(dir / "plain.exr", RenderScene(ctx, plain));
+    ImageBuffers restyled = ReadExr(ctx, dir / "plain.exr");
+    ImageStage stage =
+        ParseImageStage(R"({ "image": )" + passes + R"(, "output": { "buffer": "ink" } })", "p.json");
+    CHECK(stage.output.png_buffer == BufferKind::kInk);
+    CHECK(ParseImageStage(R"({ "image": )" + passes + "}", "p.json").output.name.empty());
+    ApplyImagePasses(restyled, stage.passes);
+    CHECK(restyled.Download(BufferKind::kColor) == direct.Download(BufferKind::kColor));
+    CHECK(restyled.Download(BufferKind::kInk) == direct.Download(BufferKind::kInk));
+    CHECK_THROWS_WITH(WriteOutputs(stage.output, restyled, dir.path()), Contains("output.name"));
+    stage.output.name = "restyled";
+    CHECK(WriteOutputs(stage.output, restyled, dir.path()).size() == 2);
+    // A pass's error names the pass and what it needs.
+    ImageBuffers bare(ctx, 4, 4);
+    bare.Add(BufferKind::kColor);
+    CHECK_THROWS_WITH(ApplyImagePasses(bare, stage.passes),
+                      Contains("image[0]: depth_curvature: needs the 'depth' buffer"));
+    OutputSpec stroke_png;
+    stroke_png.png_buffer = BufferKind::kTone;
+    CHECK_THROWS_WITH(WriteOutputs(stroke_png, bare, dir.path()),
+                      Contains("output.buffer: there is no 'tone' buffer (written by NPR shading"));
+    CHECK_THROWS_WITH(ParseImageStage(R"({ "image": [] })", "p.json"),
+                      Contains("p.json: image: no passes"));
+    CHECK_THROWS_WITH(ParseImageStage(R"({ "image": [], "render": {} })", "p.json"),
+                      Contains("render"));
+    CHECK_THROWS_WITH(ParseImageStage(R"({ "image": )" + passes + R"(, "output": { "buffer": "normal" } })", "p.json"),
+                      Contains("output.buffer: a PNG shows the colour or a one-channel buffer"));
 }
 
 TEST_CASE("bad render filters image planes and ray sets name the key path", "[error]") {

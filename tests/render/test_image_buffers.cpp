@@ -97,3 +97,86 @@ TEST_CASE("a failed image write names the file and leaves nothing behind", "[err
     CHECK_THROWS_AS(ImageBuffers(test::TestContext(), 0, 5), InvalidArgument);
     CHECK_THROWS_AS(ParseBufferKind("colour"), InvalidArgument);
 }
+
+TEST_CASE("ReadExr gives back every buffer and the view WriteExr stored", "[kernel]") {
+    VOLART_SEEDED_RNG(rng);
+    test::TempDir dir;
+    Context& ctx = test::TestContext();
+    ImageBuffers img = RandomBuffers(rng, 17, 5);
+    std::vector<float> curvature(std::size_t(17) * 5 * 5);
+    for (auto& v : curvature) v = float(rng() % 1000) / 7.0f - 70.0f;
+    ctx.Write(img.Add(BufferKind::kCurvature), curvature.data(), curvature.size() * sizeof(float));
+    std::vector<float> depth = img.Download(BufferKind::kDepth);
+    depth[3] = INFINITY;  // nothing hit there
+    ctx.Write(img.Add(BufferKind::kDepth), depth.data(), depth.size() * sizeof(float));
+    ImageView view;
+    view.perspective = false;
+    view.pixel = 0.37f;
+    view.right = glm::normalize(glm::vec3(0.3f, 0.9f, -0.1f));
+    view.up = glm::normalize(glm::vec3(-0.2f, 0.1f, 1.0f));
+    img.set_view(view);
+    WriteExr(dir / "all.exr", img);
+    const ImageBuffers back = ReadExr(ctx, dir / "all.exr");
+    REQUIRE(back.width() == 17);
+    REQUIRE(back.height() == 5);
+    REQUIRE(back.Kinds() == img.Kinds());
+    for (BufferKind k : img.Kinds()) {
+        INFO("buffer " << BufferName(k));
+        CHECK(back.Download(k) == img.Download(k));
+    }
+    CHECK(!back.view().perspective);
+    CHECK(back.view().pixel == 0.37f);
+    CHECK(back.view().right == view.right);
+    CHECK(back.view().up == view.up);
+}
+
+TEST_CASE("ReadExr names what is wrong with a file", "[error]") {
+    test::TempDir dir;
+    Context& ctx = test::TestContext();
+    using Catch::Matchers::Contains;
+    auto write = [&](const std::string& name, std::vector<std::string> channels, float value) {
+        OIIO::ImageSpec spec(3, 2, int(channels.size()), OIIO::TypeDesc::FLOAT);
+        spec.channelnames = channels;
+        std::vector<float> pixels(6 * channels.size(), 0.5f);
+        pixels.back() = value;
+        auto out = OIIO::ImageOutput::create((dir / name).string());
+        REQUIRE(out);
+        REQUIRE(out->open((dir / name).string(), spec));
+        REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()));
+        REQUIRE(out->close());
+    };
+    write("part.exr", {"R", "G", "B", "A", "N.X", "N.Z"}, 0.5f);
+    CHECK_THROWS_WITH(ReadExr(ctx, dir / "part.exr"),
+                      Contains("part of the 'normal' buffer: no channel N.Y"));
+    write("nan.exr", {"Z", "shade"}, NAN);
+    CHECK_THROWS_WITH(ReadExr(ctx, dir / "nan.exr"), Contains("channel shade is NaN at pixel (2, 1)"));
+    write("other.exr", {"Y", "foo"}, 0.0f);
+    CHECK_THROWS_WITH(ReadExr(ctx, dir / "other.exr"), Contains("holds none of volart's buffers"));
+    {
+        std::ofstream(dir / "junk.exr") << "not an image";
+    }
+    CHECK_THROWS_AS(ReadExr(ctx, dir / "junk.exr"), IoError);
+    CHECK_THROWS_WITH(ReadExr(ctx, dir / "missing.exr"), Contains("missing.exr"));
+    // Colour without alpha is opaque.
+    write("rgb.exr", {"R", "G", "B"}, 0.25f);
+    const ImageBuffers rgb = ReadExr(ctx, dir / "rgb.exr");
+    const auto color = rgb.Download(BufferKind::kColor);
+    CHECK(color[3] == 1.0f);
+    CHECK(color[5 * 4 + 2] == 0.25f);
+}
+
+TEST_CASE("the PNG shows a one-channel buffer as grey", "[kernel]") {
+    VOLART_SEEDED_RNG(rng);
+    test::TempDir dir;
+    const ImageBuffers img = RandomBuffers(rng, 6, 4);
+    WritePng(dir / "shade.png", img, BufferKind::kShade);
+    OIIO::ImageSpec spec;
+    const auto pixels = ReadAll(dir / "shade.png", &spec);
+    const auto shade = img.Download(BufferKind::kShade);
+    std::vector<float> want;
+    for (float s : shade)
+        for (int c = 0; c < 3; ++c) want.push_back(s);
+    VOLART_CHECK_CLOSE(pixels, want, (test::Tolerance{0.5 / 255 + 1e-6}));
+    CHECK_THROWS_WITH(WritePng(dir / "n.png", img, BufferKind::kNormal),
+                      Catch::Matchers::Contains("not 'normal'"));
+}
