@@ -80,8 +80,8 @@ add_library(volart
     host/scene/scene.cpp
 )
 volart_embed_kernels(TARGET volart
-    KERNELS distance/edt image/blur image/composite image/depth_curvature image/outline
-            image/posterize image/repaint
+    KERNELS distance/edt image/adjust image/blur image/composite image/depth_curvature
+            image/outline image/posterize image/repaint image/sobel image/unsharp
             model/convert model/cvg model/distort model/lookup model/materialise model/procedural
             model/probe model/scale model/smooth model/stroke
             render/gradient render/npr_strokes render/occupancy render/raycast render/raycast_packets

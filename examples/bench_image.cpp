@@ -94,6 +94,12 @@ int main(int argc, char** argv) try {
         {"posterize", 4.0 * 4 * 2, [&] { ApplyPosterize(img, Posterize{BufferKind::kColor, 4}); }},
         {"composite", 4.0 * (4 * 2 + 1),
          [&] { ApplyComposite(img, Composite{}); }},
+        {"composite_over", 4.0 * (4 * 2 + 1),
+         [&] { ApplyComposite(img, Composite{Composite::Mode::kOver}); }},
+        {"sobel_color", 4.0 * (4 + 1), [&] { ApplySobel(img, Sobel{BufferKind::kColor}); }},
+        {"adjust", 4.0 * 4 * 2, [&] { ApplyAdjust(img, Adjust{BufferKind::kColor, 0.1f, 1.2f, 0.8f, 1.1f}); }},
+        {"unsharp_sigma1.5", 4.0 * 4 * (2 * 2 + 3),
+         [&] { ApplyUnsharp(img, Unsharp{}); }},
     };
     for (const Pass& p : passes) {
         const auto t = bench::MeasureInterleaved(warmup, iters, {run_copy, [&] {

@@ -1,5 +1,5 @@
-// The image filters of include/volart/image_passes.hpp (Blur, Posterize, Composite): each checks its
-// parameters and buffers, then runs its kernel (kernels/image/<name>.cl) in place.
+// The image filters of include/volart/image_passes.hpp (Blur, Posterize, Composite, Sobel, Unsharp,
+// Adjust): each checks its parameters and buffers, then runs its kernel (kernels/image/<name>.cl).
 #include <cmath>
 #include <vector>
 
@@ -22,32 +22,85 @@ void RequireBuffer(const ImageBuffers& image, BufferKind kind, const char* pass)
 // Colour's alpha is coverage, not a tone: the filters that change tones leave it.
 int ToneChannels(BufferKind kind) { return kind == BufferKind::kColor ? 3 : BufferChannels(kind); }
 
-}  // namespace
+std::string ChannelOptions(BufferKind kind) {
+    return " -DCHANNELS=" + std::to_string(BufferChannels(kind)) +
+           " -DTONES=" + std::to_string(ToneChannels(kind));
+}
 
-void ApplyBlur(ImageBuffers& image, const Blur& b) {
-    Require(std::isfinite(b.sigma) && b.sigma >= 0.3f && b.sigma <= 32.0f,
-            "blur: sigma must be 0.3 to 32 pixels");
-    RequireBuffer(image, b.buffer, "blur");
-    const int radius = int(std::ceil(3.0f * b.sigma));
+void RequireSigma(float sigma, const char* pass) {
+    Require(std::isfinite(sigma) && sigma >= 0.3f && sigma <= 32.0f,
+            std::string(pass) + ": sigma must be 0.3 to 32 pixels");
+}
+
+// The Gaussian blur of `kind` (Blur's definition) into `out`, which may be the buffer itself.
+void BlurInto(ImageBuffers& image, BufferKind kind, float sigma, const Buffer& out) {
+    const int radius = int(std::ceil(3.0f * sigma));
     std::vector<float> weights;
     double total = 0.0;
-    for (int k = -radius; k <= radius; ++k) total += std::exp(-double(k * k) / (2.0 * b.sigma * b.sigma));
+    for (int k = -radius; k <= radius; ++k) total += std::exp(-double(k * k) / (2.0 * sigma * sigma));
     for (int k = -radius; k <= radius; ++k)
-        weights.push_back(float(std::exp(-double(k * k) / (2.0 * b.sigma * b.sigma)) / total));
+        weights.push_back(float(std::exp(-double(k * k) / (2.0 * sigma * sigma)) / total));
     Context& ctx = image.context();
     const Buffer w = ctx.Upload(weights.data(), weights.size() * sizeof(float));
-    Buffer& data = image.Add(b.buffer);
+    const Buffer& data = image.Get(kind);
     const Buffer temp = ctx.Allocate(data.bytes());
-    const int channels = BufferChannels(b.buffer);
+    const int channels = BufferChannels(kind);
     for (int axis = 0; axis < 2; ++axis) {
         const std::string options = " -DAXIS=" + std::to_string(axis) + " -DRADIUS=" +
                                     std::to_string(radius) + " -DCHANNELS=" +
                                     std::to_string(channels);
         detail::Kernel(ctx, "image/blur", "blur_pass", options)
             .Args(axis == 0 ? data : temp, cl_int(image.width()), cl_int(image.height()), w,
-                  axis == 0 ? temp : data)
+                  axis == 0 ? temp : out)
             .Launch2D(std::size_t(image.width() * channels), std::size_t(image.height()), 64, 1);
     }
+}
+
+}  // namespace
+
+void ApplyBlur(ImageBuffers& image, const Blur& b) {
+    RequireSigma(b.sigma, "blur");
+    RequireBuffer(image, b.buffer, "blur");
+    BlurInto(image, b.buffer, b.sigma, image.Get(b.buffer));
+}
+
+void ApplySobel(ImageBuffers& image, const Sobel& s) {
+    RequireBuffer(image, s.buffer, "sobel");
+    Require(s.buffer != BufferKind::kEdge, "sobel: the edge buffer is what it writes");
+    image.Add(BufferKind::kEdge);
+    detail::Kernel(image.context(), "image/sobel", "sobel", ChannelOptions(s.buffer))
+        .Args(image.Get(s.buffer), cl_int(image.width()), cl_int(image.height()),
+              image.Get(BufferKind::kEdge))
+        .Launch2D(std::size_t(image.width()), std::size_t(image.height()), 8, 8);
+}
+
+void ApplyUnsharp(ImageBuffers& image, const Unsharp& u) {
+    RequireSigma(u.sigma, "unsharp");
+    Require(std::isfinite(u.amount) && u.amount >= 0.0f && u.amount <= 10.0f,
+            "unsharp: amount must be 0 to 10");
+    Require(std::isfinite(u.threshold) && u.threshold >= 0.0f,
+            "unsharp: threshold must be 0 or more");
+    RequireBuffer(image, u.buffer, "unsharp");
+    const Buffer blurred = image.context().Allocate(image.Get(u.buffer).bytes());
+    BlurInto(image, u.buffer, u.sigma, blurred);
+    const int count = image.width() * image.height() * BufferChannels(u.buffer);
+    detail::Kernel(image.context(), "image/unsharp", "unsharp", ChannelOptions(u.buffer))
+        .Args(image.Get(u.buffer), blurred, cl_int(count), u.amount, u.threshold)
+        .Launch1D(std::size_t(count), 64);
+}
+
+void ApplyAdjust(ImageBuffers& image, const Adjust& a) {
+    auto in = [](float v, float lo, float hi) { return std::isfinite(v) && v >= lo && v <= hi; };
+    Require(in(a.brightness, -1, 1), "adjust: brightness must be -1 to 1");
+    Require(in(a.contrast, 0, 10), "adjust: contrast must be 0 to 10");
+    Require(in(a.saturation, 0, 10), "adjust: saturation must be 0 to 10");
+    Require(in(a.gamma, 0.1f, 10), "adjust: gamma must be 0.1 to 10");
+    RequireBuffer(image, a.buffer, "adjust");
+    const int pixels = image.width() * image.height();
+    detail::Kernel(image.context(), "image/adjust", "adjust", ChannelOptions(a.buffer))
+        .Args(image.Get(a.buffer), cl_int(pixels), a.brightness, a.contrast, a.saturation,
+              1.0f / a.gamma)
+        .Launch1D(std::size_t(pixels), 64);
 }
 
 void ApplyPosterize(ImageBuffers& image, const Posterize& p) {
@@ -68,6 +121,12 @@ void ApplyComposite(ImageBuffers& image, const Composite& c) {
     RequireBuffer(image, c.target, "composite");
     const int source_channels = BufferChannels(c.source);
     Require(c.source != c.target, "composite: source and target are the same buffer");
+    Require(c.mode != Composite::Mode::kOver || source_channels == 1,
+            std::string("composite: over lays a one-channel coverage, and '") + BufferName(c.source) +
+                "' has " + std::to_string(source_channels) + " channels");
+    const auto colour = [](float v) { return std::isfinite(v) && v >= 0.0f && v <= 1.0f; };
+    Require(colour(c.color.x) && colour(c.color.y) && colour(c.color.z),
+            "composite: color must be a colour in [0, 1]");
     Require(source_channels == 1 || (c.source == BufferKind::kColor && ToneChannels(c.target) == 3),
             std::string("composite: the source '") + BufferName(c.source) +
                 "' has " + std::to_string(source_channels) +
@@ -76,7 +135,8 @@ void ApplyComposite(ImageBuffers& image, const Composite& c) {
     detail::Kernel(image.context(), "image/composite", "composite")
         .Args(image.Add(c.target), cl_int(BufferChannels(c.target)), cl_int(ToneChannels(c.target)),
               image.Get(c.source), cl_int(source_channels), cl_int(pixels),
-              cl_int(c.mode == Composite::Mode::kMultiply ? 0 : 1), c.amount)
+              cl_int(c.mode == Composite::Mode::kMultiply ? 0 : c.mode == Composite::Mode::kScreen ? 1 : 2),
+              c.amount, detail::Float4(c.color, 0.0f))
         .Launch1D(std::size_t(pixels), 64);
 }
 

@@ -43,6 +43,7 @@ std::span<const BufferInfo> BufferRegistry() {
         {BufferKind::kStroke, "stroke", {"stroke.X", "stroke.Y"}, {}, BufferSource::kNpr, kNpr},
         {BufferKind::kDepthCurvature, "curv", {"curv_h", "curv_v"}, {}, BufferSource::kImagePass,
          "the image pass depth_curvature"},
+        {BufferKind::kEdge, "edge", {"edge"}, {}, BufferSource::kImagePass, "the image pass sobel"},
     };
     return kRegistry;
 }

@@ -53,16 +53,39 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("levels")) p.levels = v->Int(2, 256);
              return p;
          }},
-        {"composite", {"mode", "source", "target", "amount"},
+        {"composite", {"mode", "source", "target", "amount", "color"},
          [](const Node& n) -> ImagePass {
              Composite c;
              if (auto v = n.Get("mode"))
-                 c.mode = v->Choice<Composite::Mode>(
-                     {{"multiply", Composite::Mode::kMultiply}, {"screen", Composite::Mode::kScreen}});
+                 c.mode = v->Choice<Composite::Mode>({{"multiply", Composite::Mode::kMultiply},
+                                                      {"screen", Composite::Mode::kScreen},
+                                                      {"over", Composite::Mode::kOver}});
              c.source = Buffer(n, "source", c.source);
              c.target = Buffer(n, "target", c.target);
              if (auto v = n.Get("amount")) c.amount = v->Float(0, 1);
+             if (auto v = n.Get("color")) c.color = v->Color();
              return c;
+         }},
+        {"sobel", {"buffer"},
+         [](const Node& n) -> ImagePass { return Sobel{Buffer(n, "buffer", Sobel{}.buffer)}; }},
+        {"unsharp", {"buffer", "sigma", "amount", "threshold"},
+         [](const Node& n) -> ImagePass {
+             Unsharp u;
+             u.buffer = Buffer(n, "buffer", u.buffer);
+             if (auto v = n.Get("sigma")) u.sigma = v->Float(0.3, 32);
+             if (auto v = n.Get("amount")) u.amount = v->Float(0, 10);
+             if (auto v = n.Get("threshold")) u.threshold = v->Float(0, 1e6);
+             return u;
+         }},
+        {"adjust", {"buffer", "brightness", "contrast", "saturation", "gamma"},
+         [](const Node& n) -> ImagePass {
+             Adjust a;
+             a.buffer = Buffer(n, "buffer", a.buffer);
+             if (auto v = n.Get("brightness")) a.brightness = v->Float(-1, 1);
+             if (auto v = n.Get("contrast")) a.contrast = v->Float(0, 10);
+             if (auto v = n.Get("saturation")) a.saturation = v->Float(0, 10);
+             if (auto v = n.Get("gamma")) a.gamma = v->Float(0.1, 10);
+             return a;
          }},
         {"depth_curvature", {"max_jump", "spacing"},
          [](const Node& n) -> ImagePass {
@@ -115,6 +138,9 @@ std::vector<BufferKind> ImagePassBuffers(const ImagePass& pass) {
         std::vector<BufferKind> operator()(const Posterize& p) const { return {p.buffer}; }
         std::vector<BufferKind> operator()(const Composite& c) const { return {c.source, c.target}; }
         std::vector<BufferKind> operator()(const DepthCurvature&) const { return {BufferKind::kDepth}; }
+        std::vector<BufferKind> operator()(const Sobel& s) const { return {s.buffer}; }
+        std::vector<BufferKind> operator()(const Unsharp& u) const { return {u.buffer}; }
+        std::vector<BufferKind> operator()(const Adjust& a) const { return {a.buffer}; }
         std::vector<BufferKind> operator()(const Repaint& r) const {
             std::vector<BufferKind> kinds = {BufferKind::kDepth, BufferKind::kShade};
             if (r.direction == Repaint::Direction::kCurvature) kinds.push_back(BufferKind::kCurvature);

@@ -946,6 +946,9 @@ void ApplyImagePasses(ImageBuffers& image, const std::vector<ImagePass>& passes)
         void operator()(const Composite& c) const { ApplyComposite(image, c); }
         void operator()(const DepthCurvature& c) const { ApplyDepthCurvature(image, c); }
         void operator()(const Repaint& r) const { ApplyRepaint(image, r); }
+        void operator()(const Sobel& s) const { ApplySobel(image, s); }
+        void operator()(const Unsharp& u) const { ApplyUnsharp(image, u); }
+        void operator()(const Adjust& a) const { ApplyAdjust(image, a); }
     };
     for (std::size_t i = 0; i < passes.size(); ++i) {
         try {

@@ -27,6 +27,8 @@
 // Written by the image pass depth_curvature (image_passes.hpp):
 //   curv     curv_h, curv_v: the curvature of the depth buffer along the image's rows and columns
 //            (1 / world units, positive where the surface bends away from the viewer)
+// Written by the image pass sobel:
+//   edge     edge: the Sobel gradient's length of a buffer
 #pragma once
 
 #include <cstdint>
@@ -43,11 +45,11 @@ namespace volart {
 
 enum class BufferKind {
     kColor, kDepth, kNormal, kShade, kMask, kSamples, kId, kCurvature, kInk, kTone, kStroke,
-    kDepthCurvature
+    kDepthCurvature, kEdge
 };
 
 // "color", "depth", "normal", "shade", "mask", "samples", "id", "curvature", "ink", "tone",
-// "stroke", "curv".
+// "stroke", "curv", "edge".
 const char* BufferName(BufferKind kind);
 // What writes a buffer: the ray caster's march, NPR shading (npr.hpp) or an image pass
 // (image_passes.hpp); and that in words ("NPR shading (set render.npr)", ...).
@@ -55,7 +57,7 @@ enum class BufferSource { kMarch, kNpr, kImagePass };
 BufferSource SourceOf(BufferKind kind);
 const char* WrittenBy(BufferKind kind);
 inline bool MarchWrites(BufferKind kind) { return SourceOf(kind) == BufferSource::kMarch; }
-// Channels per pixel of a buffer (4, 1, 3, 1, 1, 1, 1, 5, 1, 1, 2, 2).
+// Channels per pixel of a buffer (4, 1, 3, 1, 1, 1, 1, 5, 1, 1, 2, 2, 1).
 int BufferChannels(BufferKind kind);
 // The EXR channel names of a buffer ("R" "G" "B" "A", "Z", ...).
 const std::vector<std::string>& BufferChannelNames(BufferKind kind);

@@ -53,17 +53,56 @@ void ApplyPosterize(ImageBuffers& image, const Posterize& posterize);
 
 // Compositing `source` into `target` in place: each channel t of the target (of colour: R, G and B)
 // with the source's s there (its matching channel when both are colour, else its one channel)
-// becomes t + amount (f(t, s) - t), f = t s (multiply) or 1 - (1 - t)(1 - s) (screen). The source
-// has one channel or is the colour; amount 0 to 1. For example, the colour multiplied by a
-// posterised `shade` gives banded toon shading.
+// becomes t + amount (f(t, s) - t), f = t s (multiply), 1 - (1 - t)(1 - s) (screen) or, over,
+// t + s (color_k - t): the one-channel source is the coverage of `color` laid over the target
+// (channel k of color for the target's channel k, the first for a one-channel target). The source
+// has one channel or (not over) is the colour; amount 0 to 1. For example, the colour multiplied by
+// a posterised `shade` gives banded toon shading, and the `ink` of NPR shading or repaint laid
+// over a photoreal render's colour draws its strokes on it.
 struct Composite {
-    enum class Mode { kMultiply, kScreen };
+    enum class Mode { kMultiply, kScreen, kOver };
     Mode mode = Mode::kMultiply;
     BufferKind source = BufferKind::kShade;
     BufferKind target = BufferKind::kColor;
     float amount = 1.0f;
+    glm::vec3 color{0.0f};  // over's
 };
 void ApplyComposite(ImageBuffers& image, const Composite& composite);
+
+// Edge magnitude (Sobel): writes the one-channel buffer `edge`, at each pixel the length of the
+// Sobel gradient of `buffer` over its tone channels (of colour R, G and B: sqrt(sum_c gx_c^2 +
+// gy_c^2)), the weights [1 2 1] x [-1 0 1] over 8 so that a ramp of slope 1 per pixel gives 1;
+// pixels beyond the edge repeat the edge. Non-finite values (depth where nothing was hit) give
+// non-finite edges: take depth's lines from Outline.
+struct Sobel {
+    BufferKind buffer = BufferKind::kShade;
+};
+void ApplySobel(ImageBuffers& image, const Sobel& sobel);
+
+// Unsharp mask: each tone channel v of `buffer` (colour: R, G, B) becomes v + amount (v - b), b
+// the Gaussian blur of the buffer (as Blur, `sigma`), where |v - b| > threshold; elsewhere it
+// stays. sigma 0.3 to 32 pixels, amount 0 to 10, threshold >= 0.
+struct Unsharp {
+    BufferKind buffer = BufferKind::kColor;
+    float sigma = 1.5f;
+    float amount = 0.8f;
+    float threshold = 0.0f;
+};
+void ApplyUnsharp(ImageBuffers& image, const Unsharp& unsharp);
+
+// Colour adjustments of `buffer`'s tone channels (colour: R, G, B), in this order: contrast about
+// mid-grey and brightness, v = (v - 0.5) contrast + 0.5 + brightness; saturation (colour only),
+// v = L + saturation (v - L) with L = 0.2126 R + 0.7152 G + 0.0722 B; gamma, v = v^(1/gamma) where
+// v > 0. No clamping (the PNG clamps); NaN stays NaN. brightness -1 to 1, contrast 0 to 10,
+// saturation 0 to 10, gamma 0.1 to 10.
+struct Adjust {
+    BufferKind buffer = BufferKind::kColor;
+    float brightness = 0.0f;
+    float contrast = 1.0f;
+    float saturation = 1.0f;
+    float gamma = 1.0f;
+};
+void ApplyAdjust(ImageBuffers& image, const Adjust& adjust);
 
 // Image-space curvatures of depth (paper 5, Treavett and Chen 2000): writes the buffer curv
 // (curv_h, curv_v): per pixel, the curvature of the depth profile along the row and the column,

@@ -116,7 +116,8 @@ struct OutputSpec {
 };
 
 // One pass of the image stage (include/volart/image_passes.hpp).
-using ImagePass = std::variant<Outline, Blur, Posterize, Composite, DepthCurvature, Repaint>;
+using ImagePass = std::variant<Outline, Blur, Posterize, Composite, DepthCurvature, Repaint,
+                               Sobel, Unsharp, Adjust>;
 
 struct Scene {
     std::map<std::string, VolumeSource> volumes;

@@ -1,5 +1,6 @@
-// The image filters (include/volart/image_passes.hpp: Blur, Posterize, Composite) against the
-// reference on random images of odd sizes, and their bad parameters and missing buffers.
+// The image filters (include/volart/image_passes.hpp: Blur, Posterize, Composite, Sobel, Unsharp,
+// Adjust) against the reference on random images of odd sizes, and their bad parameters and
+// missing buffers.
 #include "tests/reference/image_ref.hpp"
 #include "tests/support/compare.hpp"
 #include "tests/support/fixtures.hpp"
@@ -62,6 +63,55 @@ TEST_CASE("image filters match the reference on random images", "[kernel]") {
                 VOLART_CHECK_CLOSE(img.Download(target), want, (test::Tolerance{1e-6, 1e-6}));
             }
         }
+        {
+            // over: shade's coverage of a colour laid over the colour and the normal
+            ImageBuffers img = RandomImage(ctx, rng, w, h);
+            const float amount = float(rng() % 1000) / 1000.0f;
+            const glm::vec3 color(float(rng() % 100) / 99.0f, 0.25f, 1.0f);
+            for (BufferKind target : {BufferKind::kColor, BufferKind::kNormal}) {
+                auto want = img.Download(target);
+                ref::Composited(want, BufferChannels(target), 3, img.Download(BufferKind::kShade), 1,
+                                Composite::Mode::kOver, amount, color);
+                ApplyComposite(img, Composite{Composite::Mode::kOver, BufferKind::kShade, target,
+                                              amount, color});
+                INFO("composite over into " << BufferName(target));
+                VOLART_CHECK_CLOSE(img.Download(target), want, (test::Tolerance{1e-6, 1e-6}));
+            }
+        }
+        for (BufferKind k : {BufferKind::kColor, BufferKind::kShade, BufferKind::kNormal}) {
+            const int tones = k == BufferKind::kColor ? 3 : BufferChannels(k);
+            ImageBuffers img = RandomImage(ctx, rng, w, h);
+            INFO("buffer " << BufferName(k));
+            {
+                auto edges = ref::SobelEdges(w, h, BufferChannels(k), tones, img.Download(k));
+                ApplySobel(img, Sobel{k});
+                VOLART_CHECK_CLOSE(img.Download(BufferKind::kEdge), edges, (test::Tolerance{1e-5, 1e-5}));
+            }
+            {
+                Unsharp u{k, 0.3f + 3.0f * float(rng() % 1000) / 1000.0f,
+                          5.0f * float(rng() % 1000) / 1000.0f, 0.2f * float(rng() % 1000) / 1000.0f};
+                INFO("unsharp sigma " << u.sigma << " amount " << u.amount << " threshold " << u.threshold);
+                auto want = img.Download(k);
+                ref::Unsharpened(w, h, BufferChannels(k), tones, want, u);
+                ApplyUnsharp(img, u);
+                // A value within the blur's float error of the threshold may go either way.
+                const auto got = img.Download(k);
+                std::size_t off = 0;
+                for (std::size_t i = 0; i < got.size(); ++i)
+                    off += !(std::abs(got[i] - want[i]) <= 1e-4f * (1.0f + std::abs(want[i]))) &&
+                           !(std::isnan(got[i]) && std::isnan(want[i]));
+                CHECK(off <= got.size() / 500);
+            }
+            {
+                Adjust a{k, float(rng() % 1000) / 1000.0f - 0.5f, 2.0f * float(rng() % 1000) / 1000.0f,
+                         2.0f * float(rng() % 1000) / 1000.0f, 0.3f + 2.0f * float(rng() % 1000) / 1000.0f};
+                INFO("adjust " << a.brightness << " " << a.contrast << " " << a.saturation << " " << a.gamma);
+                auto want = img.Download(k);
+                ref::Adjusted(want, BufferChannels(k), tones, a);
+                ApplyAdjust(img, a);
+                VOLART_CHECK_CLOSE(img.Download(k), want, (test::Tolerance{1e-5, 1e-5}));
+            }
+        }
     }
 }
 
@@ -90,4 +140,17 @@ TEST_CASE("bad image filters and missing buffers are named", "[error]") {
         ApplyComposite(img, Composite{Composite::Mode::kScreen, BufferKind::kColor,
                                       BufferKind::kNormal, 2.0f}),
         Contains("amount must be in [0, 1]"));
+    img.Add(BufferKind::kShade);
+    CHECK_THROWS_WITH(ApplyComposite(img, Composite{Composite::Mode::kOver, BufferKind::kNormal,
+                                                    BufferKind::kColor, 1.0f}),
+                      Contains("over lays a one-channel coverage, and 'normal' has 3 channels"));
+    CHECK_THROWS_WITH(ApplyComposite(img, Composite{Composite::Mode::kOver, BufferKind::kShade,
+                                                    BufferKind::kColor, 1.0f, {2.0f, 0.0f, 0.0f}}),
+                      Contains("color must be a colour"));
+    CHECK_THROWS_WITH(ApplySobel(img, Sobel{BufferKind::kDepth}), Contains("sobel: the image has no 'depth'"));
+    CHECK_THROWS_WITH(ApplyUnsharp(img, Unsharp{BufferKind::kColor, 40.0f}), Contains("unsharp: sigma"));
+    CHECK_THROWS_WITH(ApplyUnsharp(img, Unsharp{BufferKind::kColor, 1.0f, -1.0f}), Contains("amount"));
+    CHECK_THROWS_WITH(ApplyUnsharp(img, Unsharp{BufferKind::kColor, 1.0f, 1.0f, NAN}), Contains("threshold"));
+    CHECK_THROWS_WITH(ApplyAdjust(img, Adjust{BufferKind::kColor, 2.0f}), Contains("brightness"));
+    CHECK_THROWS_WITH(ApplyAdjust(img, Adjust{BufferKind::kColor, 0.0f, 1.0f, 1.0f, 0.0f}), Contains("gamma"));
 }
