@@ -89,10 +89,10 @@ set_tests_properties(cli_distance_needs_iso cli_distance_bad_mode PROPERTIES LAB
 # lacks the depth and shade buffers that the passes need, refused with their names.
 set(image_out "${PROJECT_BINARY_DIR}/cli-out/image")
 add_test(NAME cli_image_restyle
-         COMMAND sh -c "'$<TARGET_FILE:volart_cli>' render -o '${image_out}' && '$<TARGET_FILE:volart_cli>' image '${PROJECT_SOURCE_DIR}/examples/scenes/restyle_stipple.json' '${image_out}/default.exr' -o '${image_out}'")
+         COMMAND sh -c "'$<TARGET_FILE:volart_cli>' render -o '${image_out}' && '$<TARGET_FILE:volart_cli>' image '${PROJECT_SOURCE_DIR}/examples/image_stages/stipple.json' '${image_out}/default.exr' -o '${image_out}'")
 set_tests_properties(cli_image_restyle PROPERTIES LABELS pipeline ENVIRONMENT "${distance_env}"
-                     PASS_REGULAR_EXPRESSION "wrote .*default_restyle_stipple\\.png")
+                     PASS_REGULAR_EXPRESSION "wrote .*default_stipple\\.png")
 add_test(NAME cli_image_needs_buffers
-         COMMAND sh -c "'$<TARGET_FILE:volart_cli>' render -o '${image_out}' >/dev/null && '$<TARGET_FILE:volart_cli>' image '${PROJECT_SOURCE_DIR}/examples/scenes/restyle_stipple.json' '${image_out}/default.png' -o '${image_out}'")
+         COMMAND sh -c "'$<TARGET_FILE:volart_cli>' render -o '${image_out}' >/dev/null && '$<TARGET_FILE:volart_cli>' image '${PROJECT_SOURCE_DIR}/examples/image_stages/stipple.json' '${image_out}/default.png' -o '${image_out}'")
 set_tests_properties(cli_image_needs_buffers PROPERTIES LABELS error ENVIRONMENT "${distance_env}"
                      PASS_REGULAR_EXPRESSION "default\\.png: image\\[0\\]: repaint: needs the 'depth' buffer \\(it has: color\\)")

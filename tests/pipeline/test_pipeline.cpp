@@ -1,5 +1,6 @@
 // Whole pipelines on the device: the real CT head loaded, classified and rendered with no host
 // transfer between passes (shown by the context's counters), and every example scene rendered.
+#include <algorithm>
 #include <cmath>
 
 #include "tests/support/fixtures.hpp"
@@ -71,6 +72,9 @@ TEST_CASE("every example scene renders the volume it describes", "[slow]") {
         if (entry.path().extension() != ".json") continue;
         Scene scene = LoadScene(entry.path());
         scene.settings.width = scene.settings.height = 64;
+        if (std::find(scene.settings.buffers.begin(), scene.settings.buffers.end(),
+                      BufferKind::kMask) == scene.settings.buffers.end())
+            scene.settings.buffers.push_back(BufferKind::kMask);  // for the coverage
         const TransferStats before = ctx.stats();
         const ImageBuffers img = RenderScene(ctx, scene);
         INFO(entry.path().filename().string());
@@ -81,6 +85,17 @@ TEST_CASE("every example scene renders the volume it describes", "[slow]") {
         ++scenes;
     }
     CHECK(scenes >= 3);
+}
+
+TEST_CASE("every example image stage parses", "[pipeline]") {
+    const auto dir = std::filesystem::path(VOLART_SOURCE_DIR) / "examples/image_stages";
+    int stages = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+        INFO(entry.path().filename().string());
+        CHECK(!LoadImageStage(entry.path()).passes.empty());
+        ++stages;
+    }
+    CHECK(stages >= 1);
 }
 
 TEST_CASE("the default scene renders from the embedded description alone", "[pipeline]") {
