@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -64,6 +65,7 @@ constexpr const char* kUsage = R"(usage:
 
 Device choice: --device or the VOLART_DEVICE environment variable: "cpu", "gpu", or part of a
 device name. The default is the first GPU, else the CPU.
+--verbose (any command; or VOLART_VERBOSE=1) shows the OpenCL compiler's warnings.
 )";
 
 struct UsageError : std::runtime_error {
@@ -464,6 +466,10 @@ int Distance(const std::vector<std::string>& args) {
 
 int main(int argc, char** argv) {
     std::vector<std::string> args(argv + 1, argv + argc);
+    if (const auto v = std::find(args.begin(), args.end(), "--verbose"); v != args.end()) {
+        args.erase(v);
+        setenv("VOLART_VERBOSE", "1", 1);
+    }
     try {
         if (args.empty() || args[0] == "-h" || args[0] == "--help" || args[0] == "help") {
             std::cout << kUsage;

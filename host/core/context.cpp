@@ -286,7 +286,12 @@ const cl::Program& Context::Impl::Program(const std::string& name, const std::st
     if (auto it = programs.find(key); it != programs.end()) return it->second;
     const std::string_view source = detail::EmbeddedKernelSource(name);
     if (source.empty()) throw Error("no embedded OpenCL kernel named '" + name + "'");
-    const std::string all_options = "-cl-std=CL1.2 " + options;
+    // The compiler's warnings are for developers (VOLART_VERBOSE=1, volart --verbose); users saw
+    // "434 warnings generated." on stderr (PoCL on AVX2 warns of every float16 argument). A failed
+    // build still throws with its whole log.
+    const char* verbose = std::getenv("VOLART_VERBOSE");
+    const bool warnings = verbose != nullptr && *verbose != '\0' && std::string(verbose) != "0";
+    const std::string all_options = std::string("-cl-std=CL1.2 ") + (warnings ? "" : "-w ") + options;
     cl::Program program;
     try {
         program = cl::Program(
