@@ -52,7 +52,9 @@ void BlurInto(ImageBuffers& image, BufferKind kind, float sigma, const Buffer& o
         detail::Kernel(ctx, "image/blur", "blur_pass", options)
             .Args(axis == 0 ? data : temp, cl_int(image.width()), cl_int(image.height()), w,
                   axis == 0 ? temp : out)
-            .Launch2D(std::size_t(image.width() * channels), std::size_t(image.height()), 64, 1);
+            // four floats a work-item; work-groups of one row
+            .Launch2D((std::size_t(image.width() * channels) + 3) / 4, std::size_t(image.height()),
+                      64, 1);
     }
 }
 
@@ -67,6 +69,9 @@ void ApplyBlur(ImageBuffers& image, const Blur& b) {
 void ApplySobel(ImageBuffers& image, const Sobel& s) {
     RequireBuffer(image, s.buffer, "sobel");
     Require(s.buffer != BufferKind::kEdge, "sobel: the edge buffer is what it writes");
+    Require(BufferChannels(s.buffer) <= 4, std::string("sobel: '") + BufferName(s.buffer) +
+                                               "' has " + std::to_string(BufferChannels(s.buffer)) +
+                                               " channels; sobel takes buffers of 1 to 4");
     image.Add(BufferKind::kEdge);
     detail::Kernel(image.context(), "image/sobel", "sobel", ChannelOptions(s.buffer))
         .Args(image.Get(s.buffer), cl_int(image.width()), cl_int(image.height()),
@@ -111,7 +116,7 @@ void ApplyPosterize(ImageBuffers& image, const Posterize& p) {
                    " -DCHANNELS=" + std::to_string(BufferChannels(p.buffer)))
         .Args(image.Add(p.buffer), cl_int(count), cl_int(ToneChannels(p.buffer)),
               cl_int(p.levels))
-        .Launch1D(std::size_t(count), 64);
+        .Launch1D((std::size_t(count) + 3) / 4, 64);  // four floats a work-item
 }
 
 void ApplyComposite(ImageBuffers& image, const Composite& c) {

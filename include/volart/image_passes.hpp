@@ -72,8 +72,8 @@ void ApplyComposite(ImageBuffers& image, const Composite& composite);
 // Edge magnitude (Sobel): writes the one-channel buffer `edge`, at each pixel the length of the
 // Sobel gradient of `buffer` over its tone channels (of colour R, G and B: sqrt(sum_c gx_c^2 +
 // gy_c^2)), the weights [1 2 1] x [-1 0 1] over 8 so that a ramp of slope 1 per pixel gives 1;
-// pixels beyond the edge repeat the edge. Non-finite values (depth where nothing was hit) give
-// non-finite edges: take depth's lines from Outline.
+// pixels beyond the edge repeat the edge; buffers of 1 to 4 channels. Non-finite values (depth
+// where nothing was hit) give non-finite edges: take depth's lines from Outline.
 struct Sobel {
     BufferKind buffer = BufferKind::kShade;
 };

@@ -1,22 +1,34 @@
-// Edge magnitude: at each pixel the length of the Sobel gradient of the buffer's first TONES of
-// CHANNELS channels (build options), sqrt(sum_c gx_c^2 + gy_c^2), the weights [1 2 1] x [-1 0 1]
-// over 8; pixels beyond the edge repeat the edge. include/volart/image_passes.hpp (Sobel).
+// Edge magnitude: at each pixel the length of the Sobel gradient of the buffer's tones,
+// sqrt(sum_c gx_c^2 + gy_c^2), the weights [1 2 1] x [-1 0 1] over 8; pixels beyond the edge
+// repeat the edge. A pixel's tones are read as one vector (CHANNELS a build option, 1 to 4; of
+// colour, R G B): per-channel loads of clamped neighbours became gathers, 4x slower on AVX2.
+// include/volart/image_passes.hpp (Sobel).
+#if CHANNELS == 1
+typedef float tones;
+#define TONES_AT(p) in[p]
+#elif CHANNELS == 2
+typedef float2 tones;
+#define TONES_AT(p) vload2(p, in)
+#elif CHANNELS == 3
+typedef float3 tones;
+#define TONES_AT(p) vload3(p, in)
+#else
+typedef float3 tones;
+#define TONES_AT(p) vload4(p, in).xyz  // colour's alpha is coverage, not a tone
+#endif
+
 __kernel void sobel(__global const float* in, int width, int height, __global float* edge) {
     const int x = get_global_id(0), y = get_global_id(1);
     if (x >= width || y >= height) return;
-    const int xs[3] = {max(x - 1, 0), x, min(x + 1, width - 1)};
-    const int ys[3] = {max(y - 1, 0), y, min(y + 1, height - 1)};
-    const float smooth[3] = {1.0f, 2.0f, 1.0f};
-    float sum = 0.0f;
-    for (int c = 0; c < TONES; ++c) {
-        float gx = 0.0f, gy = 0.0f;
-        for (int k = 0; k < 3; ++k) {
-            const size_t row = (size_t)ys[k] * (size_t)width, col = (size_t)xs[k];
-            gx += smooth[k] * (in[(row + (size_t)xs[2]) * CHANNELS + c] - in[(row + (size_t)xs[0]) * CHANNELS + c]);
-            gy += smooth[k] * (in[((size_t)ys[2] * (size_t)width + col) * CHANNELS + c] -
-                               in[((size_t)ys[0] * (size_t)width + col) * CHANNELS + c]);
-        }
-        sum += gx * gx + gy * gy;
-    }
-    edge[(size_t)y * (size_t)width + (size_t)x] = sqrt(sum) * 0.125f;
+    const size_t up = (size_t)max(y - 1, 0) * (size_t)width, mid = (size_t)y * (size_t)width,
+                 down = (size_t)min(y + 1, height - 1) * (size_t)width;
+    const size_t left = (size_t)max(x - 1, 0), right = (size_t)min(x + 1, width - 1);
+    const size_t centre = (size_t)x;
+    const tones gx =
+        TONES_AT(up + right) + 2.0f * TONES_AT(mid + right) + TONES_AT(down + right) -
+        TONES_AT(up + left) - 2.0f * TONES_AT(mid + left) - TONES_AT(down + left);
+    const tones gy =
+        TONES_AT(down + left) + 2.0f * TONES_AT(down + centre) + TONES_AT(down + right) -
+        TONES_AT(up + left) - 2.0f * TONES_AT(up + centre) - TONES_AT(up + right);
+    edge[mid + centre] = sqrt(dot(gx, gx) + dot(gy, gy)) * 0.125f;
 }

@@ -29,7 +29,8 @@ ImageBuffers RandomImage(Context& ctx, std::mt19937& rng, int w, int h) {
 TEST_CASE("image filters match the reference on random images", "[kernel]") {
     VOLART_SEEDED_RNG(rng);
     Context& ctx = test::TestContext();
-    for (glm::ivec2 size : {glm::ivec2(1, 1), glm::ivec2(37, 23), glm::ivec2(5, 61)}) {
+    // 613 wide: the blur's work-groups away from the row's ends read their taps unclamped.
+    for (glm::ivec2 size : {glm::ivec2(1, 1), glm::ivec2(37, 23), glm::ivec2(5, 61), glm::ivec2(613, 9)}) {
         const int w = size.x, h = size.y;
         INFO("size " << w << "x" << h);
         for (BufferKind k : {BufferKind::kColor, BufferKind::kNormal}) {
@@ -148,6 +149,8 @@ TEST_CASE("bad image filters and missing buffers are named", "[error]") {
                                                     BufferKind::kColor, 1.0f, {2.0f, 0.0f, 0.0f}}),
                       Contains("color must be a colour"));
     CHECK_THROWS_WITH(ApplySobel(img, Sobel{BufferKind::kDepth}), Contains("sobel: the image has no 'depth'"));
+    img.Add(BufferKind::kCurvature);
+    CHECK_THROWS_WITH(ApplySobel(img, Sobel{BufferKind::kCurvature}), Contains("1 to 4"));
     CHECK_THROWS_WITH(ApplyUnsharp(img, Unsharp{BufferKind::kColor, 40.0f}), Contains("unsharp: sigma"));
     CHECK_THROWS_WITH(ApplyUnsharp(img, Unsharp{BufferKind::kColor, 1.0f, -1.0f}), Contains("amount"));
     CHECK_THROWS_WITH(ApplyUnsharp(img, Unsharp{BufferKind::kColor, 1.0f, 1.0f, NAN}), Contains("threshold"));
