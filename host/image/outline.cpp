@@ -18,6 +18,10 @@ void ApplyOutline(ImageBuffers& image, const Outline& o) {
     require(std::isfinite(o.color.x) && std::isfinite(o.color.y) && std::isfinite(o.color.z),
             "color must be finite");
     require(o.darkness >= 0.0f && o.darkness <= 1.0f, "darkness must be in [0, 1]");
+    require(std::isfinite(o.near) && std::isfinite(o.far) && o.near >= 0.0f && o.far >= 0.0f,
+            "near and far must be finite distances, 0 or more");
+    require(o.width_far >= 1 && o.width_far <= 8, "width_far must be 1 to 8 pixels");
+    require(o.darkness_far >= 0.0f && o.darkness_far <= 1.0f, "darkness_far must be in [0, 1]");
     for (BufferKind k : {BufferKind::kColor, BufferKind::kDepth, BufferKind::kNormal})
         require(image.Has(k), std::string("needs the '") + BufferName(k) + "' buffer");
     require(!o.ids || image.Has(BufferKind::kId),
@@ -29,7 +33,8 @@ void ApplyOutline(ImageBuffers& image, const Outline& o) {
         .Args(depth, image.Get(BufferKind::kNormal), id, cl_int(o.ids ? 1 : 0),
               cl_int(image.width()), cl_int(image.height()), o.depth_jump,
               o.crease_angle >= 180.0f ? -2.0f : cos_crease, cl_int(o.width),
-              detail::Float4(o.color, o.darkness), image.Add(BufferKind::kColor))
+              detail::Float4(o.color, o.darkness), o.near, o.far, cl_int(o.width_far),
+              o.darkness_far, image.Add(BufferKind::kColor))
         .Launch2D(std::size_t(image.width()), std::size_t(image.height()), 8, 8);
 }
 

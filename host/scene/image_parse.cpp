@@ -28,7 +28,8 @@ BufferKind Buffer(const Node& n, const char* key, BufferKind fallback) {
 
 const std::vector<Kind>& Kinds() {
     static const std::vector<Kind> kKinds = {
-        {"outline", {"depth_jump", "crease_angle", "ids", "width", "color", "darkness"},
+        {"outline", {"depth_jump", "crease_angle", "ids", "width", "color", "darkness", "near", "far",
+                     "width_far", "darkness_far"},
          [](const Node& n) -> ImagePass {
              Outline o;
              if (auto v = n.Get("depth_jump")) o.depth_jump = v->Float(1e-6, 1e6);
@@ -37,6 +38,11 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("width")) o.width = v->Int(1, 8);
              if (auto v = n.Get("color")) o.color = v->Color();
              if (auto v = n.Get("darkness")) o.darkness = v->Float(0, 1);
+             if (auto v = n.Get("near")) o.near = v->Float(0, 1e9);
+             if (auto v = n.Get("far")) o.far = v->Float(0, 1e9);
+             if (auto v = n.Get("width_far")) o.width_far = v->Int(1, 8);
+             if (auto v = n.Get("darkness_far")) o.darkness_far = v->Float(0, 1);
+             if (o.far > 0 && o.far <= o.near) n.At("far").Fail("must be beyond near");
              return o;
          }},
         {"blur", {"buffer", "sigma"},

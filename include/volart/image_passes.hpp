@@ -19,8 +19,11 @@ namespace volart {
 //   - is not in front of it and has a normal turned by more than `crease_angle` degrees (180: no
 //     creases), or (with `ids`) belongs to another object or CVG leaf.
 // Only the front side of a depth jump draws, so lines are `width` pixels wide. Line pixels move
-// `darkness` of the way to `color`, and their alpha as far to 1. Needs the depth and normal
-// buffers, and the id buffer with `ids`.
+// `darkness` of the way to `color`, and their alpha as far to 1. With far > near (world units of
+// depth, as the depth buffer's), width and darkness follow the distance, as an illustrator's lines
+// thin and fade: at depth z, t = clamp((z - near) / (far - near), 0, 1), the disc's radius is
+// round(width + t (width_far - width)) and the darkness darkness + t (darkness_far - darkness).
+// Needs the depth and normal buffers, and the id buffer with `ids`.
 struct Outline {
     float depth_jump = 0.05f;    // > 0
     float crease_angle = 60.0f;  // degrees, 0 to 180
@@ -28,6 +31,9 @@ struct Outline {
     int width = 1;               // pixels, 1 to 8
     glm::vec3 color{0.0f};
     float darkness = 1.0f;       // 0 to 1
+    float near = 0.0f, far = 0.0f;  // far <= near: lines the same at every distance
+    int width_far = 1;              // pixels, 1 to 8
+    float darkness_far = 1.0f;      // 0 to 1
 };
 
 // Draws the outlines onto `image`'s colour buffer.

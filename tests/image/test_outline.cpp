@@ -61,15 +61,22 @@ TEST_CASE("outlines match the reference on random buffers", "[kernel]") {
     VOLART_SEEDED_RNG(rng);
     Context& ctx = test::TestContext();
     for (glm::ivec2 size : {glm::ivec2(1, 1), glm::ivec2(37, 23), glm::ivec2(64, 9)}) {
-        for (int variant = 0; variant < 3; ++variant) {
+        for (int variant = 0; variant < 4; ++variant) {
             const Patches b = RandomPatches(rng, size.x, size.y);
             Outline o;
             o.depth_jump = 0.1f;
             o.crease_angle = variant == 2 ? 180.0f : 45.0f;
             o.ids = variant != 1;
-            o.width = 1 + variant;
+            o.width = 1 + variant % 3;
             o.color = {0.1f, 0.2f, 0.3f};
             o.darkness = variant == 0 ? 1.0f : 0.6f;
+            if (variant == 3) {  // thinner and fainter with distance (the patches lie 34 to 100 deep)
+                o.width = 3;
+                o.near = 40.0f;
+                o.far = 90.0f;
+                o.width_far = 1;
+                o.darkness_far = 0.25f;
+            }
             INFO("size " << size.x << "x" << size.y << " variant " << variant);
             ImageBuffers img = Upload(ctx, b);
             ApplyOutline(img, o);
@@ -144,4 +151,7 @@ TEST_CASE("bad outlines and missing buffers are named", "[error]") {
     bad([](Outline& o) { o.width = 0; }, "width must be 1 to 8");
     bad([](Outline& o) { o.width = 1000; }, "width must be 1 to 8");
     bad([](Outline& o) { o.darkness = 2.0f; }, "darkness must be in [0, 1]");
+    bad([](Outline& o) { o.far = NAN; }, "near and far must be finite");
+    bad([](Outline& o) { o.width_far = 9; }, "width_far must be 1 to 8");
+    bad([](Outline& o) { o.darkness_far = -1.0f; }, "darkness_far must be in [0, 1]");
 }

@@ -279,6 +279,9 @@ TEST_CASE("bad render filters image planes and ray sets name the key path", "[er
     ExpectError(Replace(kGood, R"("lights": [)",
                         R"("image": [ { "type": "outline", "width": 9 } ], "lights": [)"),
                 "image[0].width: expected an integer in [1, 8]");
+    ExpectError(Replace(kGood, R"("lights": [)",
+                        R"("image": [ { "type": "outline", "near": 50, "far": 20 } ], "lights": [)"),
+                "image[0].far: must be beyond near");
     ExpectError(with(R"("image_plane": { "shape": "sphere" })"),
                 "render.image_plane.shape: unknown value 'sphere'");
     ExpectError(with(R"("image_plane": { "shape": "patch", "points": [] })"),

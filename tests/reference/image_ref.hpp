@@ -19,12 +19,14 @@ inline void ApplyOutline(int w, int h, const std::vector<float>& depth,
     const float cos_crease = o.crease_angle >= 180.0f
                                  ? -2.0f
                                  : float(std::cos(double(o.crease_angle) * M_PI / 180.0));
-    const int r = o.width;
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const std::size_t p = std::size_t(y) * w + x;
             const float z = depth[p];
             if (!std::isfinite(z)) continue;
+            const float t = o.far > o.near ? std::clamp((z - o.near) / (o.far - o.near), 0.0f, 1.0f) : 0.0f;
+            const int r = int(std::round(float(o.width) + t * float(o.width_far - o.width)));
+            const float darkness = o.darkness + t * (o.darkness_far - o.darkness);
             bool line = false;
             for (int dy = -r; dy <= r; ++dy)
                 for (int dx = -r; dx <= r; ++dx) {
@@ -43,8 +45,8 @@ inline void ApplyOutline(int w, int h, const std::vector<float>& depth,
                 }
             if (!line) continue;
             for (int c = 0; c < 3; ++c)
-                color[p * 4 + c] = before[p * 4 + c] + (o.color[c] - before[p * 4 + c]) * o.darkness;
-            color[p * 4 + 3] = before[p * 4 + 3] + (1.0f - before[p * 4 + 3]) * o.darkness;
+                color[p * 4 + c] = before[p * 4 + c] + (o.color[c] - before[p * 4 + c]) * darkness;
+            color[p * 4 + 3] = before[p * 4 + 3] + (1.0f - before[p * 4 + 3]) * darkness;
         }
 }
 
