@@ -3,7 +3,10 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 
 #include <glm/gtc/type_ptr.hpp>
 
@@ -66,10 +69,19 @@ void WriteImage(const std::filesystem::path& path, const OIIO::ImageSpec& spec,
             throw IoError(path.string() + ": cannot write this image format (" + OIIO::geterror() +
                           ")");
         }
-        if (!out->open(temp.string(), spec) || !out->write_image(pixel_type, pixels) ||
-            !out->close()) {
-            throw IoError(path.string() + ": writing the image failed: " + out->geterror());
+        if (!out->open(temp.string(), spec)) {
+            // OpenImageIO says only that it could not open the file: ask the system why.
+            std::string reason = out->geterror();
+            errno = 0;
+            if (std::FILE* probe = std::fopen(temp.string().c_str(), "wb")) {
+                std::fclose(probe);
+            } else if (errno != 0) {
+                reason = std::strerror(errno);
+            }
+            throw IoError(path.string() + ": cannot create the file: " + reason);
         }
+        if (!out->write_image(pixel_type, pixels) || !out->close())
+            throw IoError(path.string() + ": writing the image failed: " + out->geterror());
     });
 }
 

@@ -91,6 +91,9 @@ TEST_CASE("a failed image write names the file and leaves nothing behind", "[err
     test::TempDir dir;
     const ImageBuffers img = RandomBuffers(rng, 4, 4);
     CHECK_THROWS_AS(WritePng(dir / "missing-folder" / "x.png", img), Error);
+    // The system's reason, not only OpenImageIO's "could not open".
+    CHECK_THROWS_WITH(WritePng(dir / "missing-folder" / "x.png", img),
+                      Catch::Matchers::Contains("x.png: cannot create the file: No such file or directory"));
     CHECK_THROWS_WITH(WriteExr(dir / "x.unknown-format", img),
                       Catch::Matchers::Contains("x.unknown-format"));
     CHECK(FilesIn(dir.path()) == 0);
