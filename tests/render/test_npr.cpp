@@ -54,6 +54,7 @@ TEST_CASE("NPR strokes and their ink match the C++ reference", "[kernel]") {
     Context& ctx = test::TestContext();
     VOLART_SEEDED_RNG(rng);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    double all_strokes = 0;  // some rounds draw few (a small object, wide spacing): not all
     for (int round = 0; round < 4; ++round) {
         const Scene scene = RandomScene(rng);
         Volume v = Volume::FromHost(ctx, HostVolume::FromFloat(scene.geometry, scene.values));
@@ -82,7 +83,7 @@ TEST_CASE("NPR strokes and their ink match the C++ reference", "[kernel]") {
         // float and double: a few strokes, and the pixels under them.
         const double strokes = double(want.strokes.size());
         INFO(img.StrokeCount() << " strokes drawn, the reference " << strokes);
-        CHECK(strokes > 20);
+        all_strokes += strokes;
         CHECK(std::abs(double(img.StrokeCount()) - strokes) <= 2 + 0.01 * strokes);
         const auto ink = img.Download(BufferKind::kInk);
         const auto color = img.Download(BufferKind::kColor);
@@ -111,6 +112,7 @@ TEST_CASE("NPR strokes and their ink match the C++ reference", "[kernel]") {
             if (hit && len != 0.0f) CHECK(std::abs(len - 1.0f) < 1e-4f);
         }
     }
+    CHECK(all_strokes > 80);  // the rounds together compared a good many strokes
 }
 
 TEST_CASE("NPR strokes are denser and darker in shadow, and the same for a seed", "[kernel]") {
