@@ -48,16 +48,30 @@ int main(int argc, char** argv) try {
     if (size < 2) throw std::invalid_argument("--size must be at least 2");
     bench::PrintHeader(ctx);
 
-    // A random image: colour, depth (a few depth layers), normals, shade and id.
+    // An image like a render's: random colour and shade; depth in layers 97 pixels wide, with
+    // normals turning slowly across the image and one id per layer, so that the outline finds
+    // lines only at the layers' edges (with random normals every pixel is a crease, and its
+    // search stops at the first neighbour: a flattering case).
     ImageBuffers img(ctx, size, size);
     std::mt19937 rng(5);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     const std::size_t pixels = std::size_t(size) * size;
     for (BufferKind k : {BufferKind::kColor, BufferKind::kDepth, BufferKind::kNormal,
                          BufferKind::kShade, BufferKind::kId}) {
-        std::vector<float> v(pixels * BufferChannels(k));
-        for (std::size_t i = 0; i < v.size(); ++i)
-            v[i] = k == BufferKind::kDepth ? 10.0f + float((i / 97) % 3) : u(rng);
+        const int channels = BufferChannels(k);
+        std::vector<float> v(pixels * std::size_t(channels));
+        for (std::size_t p = 0; p < pixels; ++p) {
+            const float x = float(p % std::size_t(size)) / float(size);
+            const float y = float(p / std::size_t(size)) / float(size);
+            const float layer = float((p % std::size_t(size)) / 97 % 3);
+            for (int c = 0; c < channels; ++c) {
+                float& out = v[p * std::size_t(channels) + std::size_t(c)];
+                if (k == BufferKind::kDepth) out = 10.0f + layer;
+                else if (k == BufferKind::kId) out = 1.0f + layer;
+                else if (k == BufferKind::kNormal) out = c == 0 ? 0.3f * (x - 0.5f) : c == 1 ? 0.3f * (y - 0.5f) : 0.95f;
+                else out = u(rng);
+            }
+        }
         ctx.Write(img.Add(k), v.data(), v.size() * sizeof(float));
     }
     Buffer copy_out = ctx.Allocate(img.Get(BufferKind::kColor).bytes());

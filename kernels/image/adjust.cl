@@ -1,16 +1,18 @@
-// Colour adjustments of a pixel's first TONES of CHANNELS channels (build options): contrast
-// about mid-grey and brightness, then (TONES 3) saturation about the luminance, then gamma on
-// positive values. include/volart/image_passes.hpp (Adjust) documents it.
+// Colour adjustments of a pixel's tones (image/tones.clh): contrast about mid-grey and brightness,
+// then (colour) saturation about the luminance, then gamma on positive values, as exp2(log2 v /
+// gamma) on the vector (PoCL's scalar pow took 50 ns a value on AVX2).
+// include/volart/image_passes.hpp (Adjust) documents it.
+#include "image/tones.clh"
+
 __kernel void adjust(__global float* buffer, int pixels, float brightness, float contrast,
                      float saturation, float inv_gamma) {
     const int i = get_global_id(0);
     if (i >= pixels) return;
-    __global float* p = buffer + (size_t)i * CHANNELS;
-    float v[TONES];
-    for (int c = 0; c < TONES; ++c) v[c] = (p[c] - 0.5f) * contrast + 0.5f + brightness;
-#if TONES == 3
-    const float l = 0.2126f * v[0] + 0.7152f * v[1] + 0.0722f * v[2];
-    for (int c = 0; c < 3; ++c) v[c] = l + saturation * (v[c] - l);
+    tones v = (TONES_AT(buffer, i) - 0.5f) * contrast + 0.5f + brightness;
+#if CHANNELS == 4
+    const float l = dot(v, (float3)(0.2126f, 0.7152f, 0.0722f));
+    v = l + saturation * (v - l);
 #endif
-    for (int c = 0; c < TONES; ++c) p[c] = v[c] > 0.0f ? pow(v[c], inv_gamma) : v[c];
+    const tones g = exp2(log2(v) * inv_gamma);
+    TONES_STORE(v > 0.0f ? g : v, buffer, i);
 }

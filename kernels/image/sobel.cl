@@ -1,21 +1,8 @@
 // Edge magnitude: at each pixel the length of the Sobel gradient of the buffer's tones,
 // sqrt(sum_c gx_c^2 + gy_c^2), the weights [1 2 1] x [-1 0 1] over 8; pixels beyond the edge
-// repeat the edge. A pixel's tones are read as one vector (CHANNELS a build option, 1 to 4; of
-// colour, R G B): per-channel loads of clamped neighbours became gathers, 4x slower on AVX2.
+// repeat the edge. A pixel's tones are read as one vector (image/tones.clh).
 // include/volart/image_passes.hpp (Sobel).
-#if CHANNELS == 1
-typedef float tones;
-#define TONES_AT(p) in[p]
-#elif CHANNELS == 2
-typedef float2 tones;
-#define TONES_AT(p) vload2(p, in)
-#elif CHANNELS == 3
-typedef float3 tones;
-#define TONES_AT(p) vload3(p, in)
-#else
-typedef float3 tones;
-#define TONES_AT(p) vload4(p, in).xyz  // colour's alpha is coverage, not a tone
-#endif
+#include "image/tones.clh"
 
 __kernel void sobel(__global const float* in, int width, int height, __global float* edge) {
     const int x = get_global_id(0), y = get_global_id(1);
@@ -25,10 +12,10 @@ __kernel void sobel(__global const float* in, int width, int height, __global fl
     const size_t left = (size_t)max(x - 1, 0), right = (size_t)min(x + 1, width - 1);
     const size_t centre = (size_t)x;
     const tones gx =
-        TONES_AT(up + right) + 2.0f * TONES_AT(mid + right) + TONES_AT(down + right) -
-        TONES_AT(up + left) - 2.0f * TONES_AT(mid + left) - TONES_AT(down + left);
+        TONES_AT(in, up + right) + 2.0f * TONES_AT(in, mid + right) + TONES_AT(in, down + right) -
+        TONES_AT(in, up + left) - 2.0f * TONES_AT(in, mid + left) - TONES_AT(in, down + left);
     const tones gy =
-        TONES_AT(down + left) + 2.0f * TONES_AT(down + centre) + TONES_AT(down + right) -
-        TONES_AT(up + left) - 2.0f * TONES_AT(up + centre) - TONES_AT(up + right);
+        TONES_AT(in, down + left) + 2.0f * TONES_AT(in, down + centre) + TONES_AT(in, down + right) -
+        TONES_AT(in, up + left) - 2.0f * TONES_AT(in, up + centre) - TONES_AT(in, up + right);
     edge[mid + centre] = sqrt(dot(gx, gx) + dot(gy, gy)) * 0.125f;
 }

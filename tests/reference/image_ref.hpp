@@ -138,12 +138,12 @@ inline void Unsharpened(int w, int h, int channels, int tones, std::vector<float
     }
 }
 
-// Contrast and brightness, saturation (3 tones), gamma on positives.
+// Contrast and brightness, saturation (colour), gamma on positives.
 inline void Adjusted(std::vector<float>& v, int channels, int tones, const Adjust& a) {
     for (std::size_t p = 0; p < v.size() / std::size_t(channels); ++p) {
         double t[3];
         for (int c = 0; c < tones; ++c) t[c] = (v[p * channels + c] - 0.5) * a.contrast + 0.5 + a.brightness;
-        if (tones == 3) {
+        if (channels == 4) {  // colour
             const double l = 0.2126 * t[0] + 0.7152 * t[1] + 0.0722 * t[2];
             for (int c = 0; c < 3; ++c) t[c] = l + a.saturation * (t[c] - l);
         }
