@@ -1,4 +1,5 @@
 // ApplyOutline: checks the parameters and buffers, then kernels/image/outline.cl over the image.
+#include <algorithm>
 #include <cmath>
 
 #include "host/core/cl.hpp"
@@ -29,13 +30,27 @@ void ApplyOutline(ImageBuffers& image, const Outline& o) {
     const Buffer& depth = image.Get(BufferKind::kDepth);
     const Buffer& id = o.ids ? image.Get(BufferKind::kId) : depth;
     const float cos_crease = float(std::cos(double(o.crease_angle) * 3.14159265358979323846 / 180.0));
-    detail::Kernel(image.context(), "image/outline", "outline")
+    // Tiles of the work-groups' size, so that skipping one is the same for its whole group.
+    constexpr int kTile = 8;
+    const std::string options = " -DTILE=" + std::to_string(kTile);
+    const int tiles_x = (image.width() + kTile - 1) / kTile;
+    const int tiles_y = (image.height() + kTile - 1) / kTile;
+    Context& ctx = image.context();
+    const Buffer maybe = ctx.Allocate(std::size_t(tiles_x) * std::size_t(tiles_y));
+    const float crease = o.crease_angle >= 180.0f ? -2.0f : cos_crease;
+    detail::Kernel(ctx, "image/outline", "outline_tiles", options)
         .Args(depth, image.Get(BufferKind::kNormal), id, cl_int(o.ids ? 1 : 0),
-              cl_int(image.width()), cl_int(image.height()), o.depth_jump,
-              o.crease_angle >= 180.0f ? -2.0f : cos_crease, cl_int(o.width),
-              detail::Float4(o.color, o.darkness), o.near, o.far, cl_int(o.width_far),
-              o.darkness_far, image.Add(BufferKind::kColor))
-        .Launch2D(std::size_t(image.width()), std::size_t(image.height()), 8, 8);
+              cl_int(image.width()), cl_int(image.height()), o.depth_jump, crease,
+              cl_int(std::max(o.width, o.far > o.near ? o.width_far : 1)), cl_int(tiles_x),
+              cl_int(tiles_y), maybe)
+        .Launch2D(std::size_t(tiles_x), std::size_t(tiles_y), 8, 8);
+    detail::Kernel(ctx, "image/outline", "outline", options)
+        .Args(depth, image.Get(BufferKind::kNormal), id, cl_int(o.ids ? 1 : 0),
+              cl_int(image.width()), cl_int(image.height()), o.depth_jump, crease,
+              cl_int(o.width), detail::Float4(o.color, o.darkness), o.near, o.far,
+              cl_int(o.width_far), o.darkness_far, maybe, cl_int(tiles_x),
+              image.Add(BufferKind::kColor))
+        .Launch2D(std::size_t(image.width()), std::size_t(image.height()), kTile, kTile);
 }
 
 }  // namespace volart

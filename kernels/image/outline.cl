@@ -5,13 +5,55 @@
 // side of a depth jump draws, so a line is `radius` pixels wide. The line colour goes over the
 // colour buffer in place (only depth, normal and id are read around the pixel). Include/volart/
 // image_passes.hpp documents the parameters; tests/reference/image_ref.hpp is the reference.
+// Which TILE x TILE tiles may hold a line (1) and which cannot (0): over the tile and the reach
+// of its discs (`reach`, the widest radius), every depth finite and within `depth_jump` of the
+// least (so no neighbour lies behind another by more), one id (with ids), and every normal within
+// an angle of the first that, doubled, stays under the crease angle (with the normals' least
+// length squared, a bound on any two normals' dot product). Margins of 1e-4 keep the test on the
+// safe side of float rounding: a tile it passes is tested pixel by pixel, exactly. Most of a
+// picture is smooth surface, whose tiles the outline then skips whole.
+__kernel void outline_tiles(__global const float* depth, __global const float* normal,
+                            __global const float* id, int use_ids, int width, int height,
+                            float depth_jump, float cos_crease, int reach, int tiles_x,
+                            int tiles_y, __global uchar* maybe) {
+    const int tx = get_global_id(0), ty = get_global_id(1);
+    if (tx >= tiles_x || ty >= tiles_y) return;
+    const int x0 = max(tx * TILE - reach, 0), x1 = min(tx * TILE + TILE - 1 + reach, width - 1);
+    const int y0 = max(ty * TILE - reach, 0), y1 = min(ty * TILE + TILE - 1 + reach, height - 1);
+    const size_t first = (size_t)y0 * (size_t)width + (size_t)x0;
+    const float3 n0 = normalize(vload3(first, normal));
+    const float id0 = id[first];
+    float z_lo = INFINITY, z_hi = -INFINITY, cos_lo = 1.0f, len2_lo = INFINITY;
+    bool finite = true, one_id = true;
+    for (int y = y0; y <= y1; ++y) {
+        for (int x = x0; x <= x1; ++x) {
+            const size_t q = (size_t)y * (size_t)width + (size_t)x;
+            const float z = depth[q];
+            const float3 n = vload3(q, normal);
+            const float len2 = dot(n, n);
+            finite = finite && isfinite(z) && len2 > 0.0f;
+            z_lo = fmin(z_lo, z);
+            z_hi = fmax(z_hi, z);
+            len2_lo = fmin(len2_lo, len2);
+            cos_lo = fmin(cos_lo, dot(n * rsqrt(len2), n0));
+            one_id = one_id && (!use_ids || id[q] == id0);
+        }
+    }
+    const bool flat = z_hi - z_lo < depth_jump * z_lo * (1.0f - 1e-4f);
+    const bool smooth = cos_crease < -1.0f ||
+                        (cos_lo > 0.0f && len2_lo * (1.0f - 1e-4f) * (2.0f * cos_lo * cos_lo - 1.0f) >
+                                              cos_crease + 1e-4f);
+    maybe[ty * tiles_x + tx] = !(finite && flat && one_id && smooth);
+}
+
 __kernel void outline(__global const float* depth, __global const float* normal,
                       __global const float* id, int use_ids, int width, int height,
                       float depth_jump, float cos_crease, int radius, float4 line,
                       float near, float far, int radius_far, float darkness_far,
-                      __global float* color) {
+                      __global const uchar* maybe, int tiles_x, __global float* color) {
     const int x = get_global_id(0), y = get_global_id(1);
     if (x >= width || y >= height) return;
+    if (!maybe[(y / TILE) * tiles_x + x / TILE]) return;  // the same for the work-group
     const size_t p = (size_t)y * (size_t)width + (size_t)x;
     const float z = depth[p];
     if (!isfinite(z)) return;  // lines lie on objects

@@ -88,6 +88,44 @@ TEST_CASE("outlines match the reference on random buffers", "[kernel]") {
     }
 }
 
+TEST_CASE("outlines on smooth surfaces match the reference near the thresholds", "[kernel]") {
+    // Smooth surfaces with one step of depth, one fold of the normals and (some rounds) one change
+    // of id, each a little under or over its threshold: the pass skips whole tiles it proves free
+    // of lines, and must skip none that holds one.
+    VOLART_SEEDED_RNG(rng);
+    Context& ctx = test::TestContext();
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (int round = 0; round < 12; ++round) {
+        const int w = 67, h = 45;
+        Patches b{w, h, {}, {}, {}, {}};
+        Outline o;
+        o.width = 1 + int(rng() % 3);
+        o.ids = round % 3 == 0;
+        o.depth_jump = 0.01f + 0.1f * u(rng);
+        o.crease_angle = 5.0f + 60.0f * u(rng);
+        const float step = o.depth_jump * (0.8f + 0.5f * u(rng));  // relative, under or over
+        const float fold = o.crease_angle * (0.8f + 0.5f * u(rng));  // degrees
+        const int step_x = 5 + int(rng() % 57), fold_y = 5 + int(rng() % 35), id_x = int(rng() % 67);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const float z = 100.0f + 0.001f * float(x + y);  // a slight slope
+                b.depth.push_back(x >= step_x ? z * (1.0f + step) : z);
+                const float a = glm::radians((y >= fold_y ? fold : 0.0f) + 0.01f * float(x));
+                b.normal.insert(b.normal.end(), {std::sin(a), 0.0f, std::cos(a)});
+                b.id.push_back(x < id_x ? 1.0f : 2.0f);
+                for (int c = 0; c < 4; ++c) b.color.push_back(u(rng));
+            }
+        INFO("round " << round << ": width " << o.width << ", jump " << o.depth_jump << " (step "
+                      << step << " at x " << step_x << "), crease " << o.crease_angle << " (fold "
+                      << fold << " at y " << fold_y << ")");
+        ImageBuffers img = Upload(ctx, b);
+        ApplyOutline(img, o);
+        std::vector<float> want = b.color;
+        ref::ApplyOutline(b.w, b.h, b.depth, b.normal, b.id, o, want);
+        VOLART_CHECK_CLOSE(img.Download(BufferKind::kColor), want, (test::Tolerance{1e-6}));
+    }
+}
+
 TEST_CASE("a sphere's outline is the ring of pixels on its silhouette", "[kernel]") {
     Context& ctx = test::TestContext();
     Procedure sphere;
