@@ -66,10 +66,14 @@ int main(int argc, char** argv) try {
             const float layer = float((p % std::size_t(size)) / 97 % 3);
             for (int c = 0; c < channels; ++c) {
                 float& out = v[p * std::size_t(channels) + std::size_t(c)];
-                if (k == BufferKind::kDepth) out = 10.0f + layer;
-                else if (k == BufferKind::kId) out = 1.0f + layer;
-                else if (k == BufferKind::kNormal) out = c == 0 ? 0.3f * (x - 0.5f) : c == 1 ? 0.3f * (y - 0.5f) : 0.95f;
-                else out = u(rng);
+                if (k == BufferKind::kDepth)
+                    out = 10.0f + layer;
+                else if (k == BufferKind::kId)
+                    out = 1.0f + layer;
+                else if (k == BufferKind::kNormal)
+                    out = c == 0 ? 0.3f * (x - 0.5f) : c == 1 ? 0.3f * (y - 0.5f) : 0.95f;
+                else
+                    out = u(rng);
             }
         }
         ctx.Write(img.Add(k), v.data(), v.size() * sizeof(float));
@@ -104,16 +108,23 @@ int main(int argc, char** argv) try {
              wide.width = 3;
              ApplyOutline(img, wide);
          }},
-        {"blur_sigma2", 4.0 * 4 * 2 * 2, [&] { ApplyBlur(img, Blur{BufferKind::kColor, 2.0f}); }},
-        {"posterize", 4.0 * 4 * 2, [&] { ApplyPosterize(img, Posterize{BufferKind::kColor, 4}); }},
-        {"composite", 4.0 * (4 * 2 + 1),
-         [&] { ApplyComposite(img, Composite{}); }},
+        {"blur_sigma2", 4.0 * 4 * 2 * 2,
+         [&] {
+             ApplyBlur(img, Blur{BufferKind::kColor, 2.0f});
+         }},
+        {"posterize", 4.0 * 4 * 2,
+         [&] {
+             ApplyPosterize(img, Posterize{BufferKind::kColor, 4});
+         }},
+        {"composite", 4.0 * (4 * 2 + 1), [&] { ApplyComposite(img, Composite{}); }},
         {"composite_over", 4.0 * (4 * 2 + 1),
          [&] { ApplyComposite(img, Composite{Composite::Mode::kOver}); }},
         {"sobel_color", 4.0 * (4 + 1), [&] { ApplySobel(img, Sobel{BufferKind::kColor}); }},
-        {"adjust", 4.0 * 4 * 2, [&] { ApplyAdjust(img, Adjust{BufferKind::kColor, 0.1f, 1.2f, 0.8f, 1.1f}); }},
-        {"unsharp_sigma1.5", 4.0 * 4 * (2 * 2 + 3),
-         [&] { ApplyUnsharp(img, Unsharp{}); }},
+        {"adjust", 4.0 * 4 * 2,
+         [&] {
+             ApplyAdjust(img, Adjust{BufferKind::kColor, 0.1f, 1.2f, 0.8f, 1.1f});
+         }},
+        {"unsharp_sigma1.5", 4.0 * 4 * (2 * 2 + 3), [&] { ApplyUnsharp(img, Unsharp{}); }},
     };
     for (const Pass& p : passes) {
         const auto t = bench::MeasureInterleaved(warmup, iters, {run_copy, [&] {
@@ -136,7 +147,7 @@ int main(int argc, char** argv) try {
         // fig10_pen_and_ink.json's render and image stage.
         RenderSettings iso = bench::BoneIso(ct, render_size, render_size);
         iso.buffers = {BufferKind::kColor, BufferKind::kDepth, BufferKind::kNormal,
-                       BufferKind::kShade, BufferKind::kMask, BufferKind::kId};
+                       BufferKind::kShade, BufferKind::kMask,  BufferKind::kId};
         Repaint pen;
         pen.spacing = 3;
         pen.length = 24;
@@ -159,19 +170,31 @@ int main(int argc, char** argv) try {
         outline.ids = false;
         outline.color = {0.08f, 0.08f, 0.1f};
         ImageBuffers buffers = Render(ct.volume, nullptr, ct.camera, iso);
-        for (const auto& [name, repaint] : {std::pair{"repaint_pen_and_ink", pen},
-                                            std::pair{"repaint_stipple", stipple}}) {
+        for (const auto& [name, repaint] :
+             {std::pair{"repaint_pen_and_ink", pen}, std::pair{"repaint_stipple", stipple}}) {
             const auto stage = [&, &repaint = repaint] {
                 ApplyDepthCurvature(buffers, DepthCurvature{0.02f, 3});
                 ApplyRepaint(buffers, repaint);
                 ApplyOutline(buffers, outline);
             };
-            const auto t = bench::MeasureInterleaved(
-                warmup, iters,
-                {[&] { Render(ct.volume, &ct.tf, ct.camera, dvr); ctx.Finish(); },
-                 [&] { Render(ct.volume, nullptr, ct.camera, iso); ctx.Finish(); },
-                 [&] { stage(); ctx.Finish(); },
-                 [&, &repaint = repaint] { ApplyRepaint(buffers, repaint); ctx.Finish(); }});
+            const auto t =
+                bench::MeasureInterleaved(warmup, iters,
+                                          {[&] {
+                                               Render(ct.volume, &ct.tf, ct.camera, dvr);
+                                               ctx.Finish();
+                                           },
+                                           [&] {
+                                               Render(ct.volume, nullptr, ct.camera, iso);
+                                               ctx.Finish();
+                                           },
+                                           [&] {
+                                               stage();
+                                               ctx.Finish();
+                                           },
+                                           [&, &repaint = repaint] {
+                                               ApplyRepaint(buffers, repaint);
+                                               ctx.Finish();
+                                           }});
             std::printf(
                 "bench=image pass=%s size=%dx%d median_ms=%.2f min_ms=%.2f cpu_ms=%.1f "
                 "dvr_shaded_ms=%.2f over_dvr=%.2f iso_render_ms=%.2f stage_ms=%.2f "

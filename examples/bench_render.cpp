@@ -83,19 +83,16 @@ int main(int argc, char** argv) try {
                           {{-0.28f, 0.28f, 1.15f}, {0, 0.3f, 0.95f}, {0.28f, 0.28f, 1.15f},
                            {-0.3f, 0, 0.95f}, {0, 0, 0.75f}, {0.3f, 0, 0.95f},
                            {-0.28f, -0.28f, 1.15f}, {0, -0.3f, 0.95f}, {0.28f, -0.28f, 1.15f}}};
-    const Config all[] = {{"dvr_shaded", RenderMode::kDvr, true, Classification::kPost},
-                          {"iso_shaded", RenderMode::kIso, true, Classification::kPost},
-                          {"dvr_unshaded", RenderMode::kDvr, false, Classification::kPost},
-                          {"dvr_pre_shaded", RenderMode::kDvr, true, Classification::kPre},
-                          {"mip", RenderMode::kMip, false, Classification::kPost},
-                          {"hypertexture_shell", RenderMode::kDvr, true, Classification::kPost,
-                           {shell}},
-                          {"hypertexture_melt", RenderMode::kDvr, true, Classification::kPost,
-                           {melt}},
-                          {"dvr_illustration", RenderMode::kDvr, true, Classification::kPost,
-                           illustration},
-                          {"dvr_curved_plane", RenderMode::kDvr, true, Classification::kPost, {},
-                           warp}};
+    const Config all[] = {
+        {"dvr_shaded", RenderMode::kDvr, true, Classification::kPost},
+        {"iso_shaded", RenderMode::kIso, true, Classification::kPost},
+        {"dvr_unshaded", RenderMode::kDvr, false, Classification::kPost},
+        {"dvr_pre_shaded", RenderMode::kDvr, true, Classification::kPre},
+        {"mip", RenderMode::kMip, false, Classification::kPost},
+        {"hypertexture_shell", RenderMode::kDvr, true, Classification::kPost, {shell}},
+        {"hypertexture_melt", RenderMode::kDvr, true, Classification::kPost, {melt}},
+        {"dvr_illustration", RenderMode::kDvr, true, Classification::kPost, illustration},
+        {"dvr_curved_plane", RenderMode::kDvr, true, Classification::kPost, {}, warp}};
     for (const Config& c : all) {
         if (configs.find("," + std::string(c.name) + ",") == std::string::npos) continue;
         if (c.classification == Classification::kPre && !head.HasChannel("opacity"))

@@ -1,8 +1,9 @@
 // The volart command line: a thin layer over the library. Its commands: render (a scene, or the
-// default one), image (an image stage over an EXR written earlier), model (a scene's modelling part, written as a multi-channel NRRD), info (describe
-// a volume file, per channel for multi-channel files), generate (materialise an expression or a
-// procedure), distance (the distance volume of a file) and devices (list the OpenCL platforms and
-// devices); kUsage below gives their arguments.
+// default one), image (an image stage over an EXR written earlier), model (a scene's modelling
+// part, written as a multi-channel NRRD), info (describe a volume file, per channel for
+// multi-channel files), generate (materialise an expression or a procedure), distance (the
+// distance volume of a file) and devices (list the OpenCL platforms and devices); kUsage below
+// gives their arguments.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -185,7 +186,8 @@ int Image(const std::vector<std::string>& args) {
         volart::ApplyImagePasses(image, stage.passes);
     } catch (const volart::InvalidArgument& e) {
         std::string present;
-        for (volart::BufferKind k : image.Kinds()) present += std::string(" ") + volart::BufferName(k);
+        for (volart::BufferKind k : image.Kinds())
+            present += std::string(" ") + volart::BufferName(k);
         throw volart::InvalidArgument(exr_path.string() + ": " + e.what() + " (it has:" + present +
                                       ")");
     }

@@ -291,7 +291,8 @@ const cl::Program& Context::Impl::Program(const std::string& name, const std::st
     // build still throws with its whole log.
     const char* verbose = std::getenv("VOLART_VERBOSE");
     const bool warnings = verbose != nullptr && *verbose != '\0' && std::string(verbose) != "0";
-    const std::string all_options = std::string("-cl-std=CL1.2 ") + (warnings ? "" : "-w ") + options;
+    const std::string all_options =
+        std::string("-cl-std=CL1.2 ") + (warnings ? "" : "-w ") + options;
     cl::Program program;
     try {
         program = cl::Program(

@@ -33,7 +33,8 @@ std::vector<float> VoidAndCluster(int m, double sigma) {
     };
     // The tightest cluster: the point on with the most energy; the largest void: the point off
     // with the least. Ties go to the lower index.
-    auto extreme = [&](const std::vector<char>& points, const std::vector<double>& e, bool cluster) {
+    auto extreme = [&](const std::vector<char>& points, const std::vector<double>& e,
+                       bool cluster) {
         int best = -1;
         for (int i = 0; i < n; ++i) {
             if (bool(points[std::size_t(i)]) != cluster) continue;

@@ -37,7 +37,8 @@ void BlurInto(ImageBuffers& image, BufferKind kind, float sigma, const Buffer& o
     const int radius = int(std::ceil(3.0f * sigma));
     std::vector<float> weights;
     double total = 0.0;
-    for (int k = -radius; k <= radius; ++k) total += std::exp(-double(k * k) / (2.0 * sigma * sigma));
+    for (int k = -radius; k <= radius; ++k)
+        total += std::exp(-double(k * k) / (2.0 * sigma * sigma));
     for (int k = -radius; k <= radius; ++k)
         weights.push_back(float(std::exp(-double(k * k) / (2.0 * sigma * sigma)) / total));
     Context& ctx = image.context();
@@ -114,8 +115,7 @@ void ApplyPosterize(ImageBuffers& image, const Posterize& p) {
     const int count = image.width() * image.height() * BufferChannels(p.buffer);
     detail::Kernel(image.context(), "image/posterize", "posterize",
                    " -DCHANNELS=" + std::to_string(BufferChannels(p.buffer)))
-        .Args(image.Add(p.buffer), cl_int(count), cl_int(ToneChannels(p.buffer)),
-              cl_int(p.levels))
+        .Args(image.Add(p.buffer), cl_int(count), cl_int(ToneChannels(p.buffer)), cl_int(p.levels))
         .Launch1D((std::size_t(count) + 3) / 4, 64);  // four floats a work-item
 }
 
@@ -127,8 +127,8 @@ void ApplyComposite(ImageBuffers& image, const Composite& c) {
     const int source_channels = BufferChannels(c.source);
     Require(c.source != c.target, "composite: source and target are the same buffer");
     Require(c.mode != Composite::Mode::kOver || source_channels == 1,
-            std::string("composite: over lays a one-channel coverage, and '") + BufferName(c.source) +
-                "' has " + std::to_string(source_channels) + " channels");
+            std::string("composite: over lays a one-channel coverage, and '") +
+                BufferName(c.source) + "' has " + std::to_string(source_channels) + " channels");
     const auto colour = [](float v) { return std::isfinite(v) && v >= 0.0f && v <= 1.0f; };
     Require(colour(c.color.x) && colour(c.color.y) && colour(c.color.z),
             "composite: color must be a colour in [0, 1]");
@@ -140,7 +140,9 @@ void ApplyComposite(ImageBuffers& image, const Composite& c) {
     detail::Kernel(image.context(), "image/composite", "composite")
         .Args(image.Add(c.target), cl_int(BufferChannels(c.target)), cl_int(ToneChannels(c.target)),
               image.Get(c.source), cl_int(source_channels), cl_int(pixels),
-              cl_int(c.mode == Composite::Mode::kMultiply ? 0 : c.mode == Composite::Mode::kScreen ? 1 : 2),
+              cl_int(c.mode == Composite::Mode::kMultiply ? 0
+                     : c.mode == Composite::Mode::kScreen ? 1
+                                                          : 2),
               c.amount, detail::Float4(c.color, 0.0f))
         .Launch1D(std::size_t(pixels), 64);
 }

@@ -46,10 +46,9 @@ void ApplyOutline(ImageBuffers& image, const Outline& o) {
         .Launch2D(std::size_t(tiles_x), std::size_t(tiles_y), 8, 8);
     detail::Kernel(ctx, "image/outline", "outline", options)
         .Args(depth, image.Get(BufferKind::kNormal), id, cl_int(o.ids ? 1 : 0),
-              cl_int(image.width()), cl_int(image.height()), o.depth_jump, crease,
-              cl_int(o.width), detail::Float4(o.color, o.darkness), o.near, o.far,
-              cl_int(o.width_far), o.darkness_far, maybe, cl_int(tiles_x),
-              image.Add(BufferKind::kColor))
+              cl_int(image.width()), cl_int(image.height()), o.depth_jump, crease, cl_int(o.width),
+              detail::Float4(o.color, o.darkness), o.near, o.far, cl_int(o.width_far),
+              o.darkness_far, maybe, cl_int(tiles_x), image.Add(BufferKind::kColor))
         .Launch2D(std::size_t(image.width()), std::size_t(image.height()), kTile, kTile);
 }
 

@@ -24,10 +24,12 @@ void ApplyRepaint(ImageBuffers& image, const Repaint& r) {
     require(in(r.gamma, 0.1f, 10), "gamma must be 0.1 to 10");
     require(std::isfinite(r.max_jump) && r.max_jump > 0, "max_jump must be positive");
     require(in(r.angle, -3600, 3600), "angle must be finite degrees");
-    const auto colour = [&](glm::vec3 c) { return in(c.x, 0, 1) && in(c.y, 0, 1) && in(c.z, 0, 1); };
+    const auto colour = [&](glm::vec3 c) {
+        return in(c.x, 0, 1) && in(c.y, 0, 1) && in(c.z, 0, 1);
+    };
     require(colour(r.paper) && colour(r.ink), "paper and ink must be colours in [0, 1]");
-    const bool curvature = r.style == Repaint::Style::kPenAndInk &&
-                           r.direction == Repaint::Direction::kCurvature;
+    const bool curvature =
+        r.style == Repaint::Style::kPenAndInk && r.direction == Repaint::Direction::kCurvature;
     for (BufferKind k : {BufferKind::kDepth, BufferKind::kShade})
         require(image.Has(k), std::string("needs the '") + BufferName(k) + "' buffer");
     require(!curvature || image.Has(BufferKind::kCurvature),

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-
 #include <glm/gtc/type_ptr.hpp>
 
 #include "host/io/atomic_file.hpp"
@@ -44,7 +43,11 @@ std::span<const BufferInfo> BufferRegistry() {
         {BufferKind::kInk, "ink", {"ink"}, {}, BufferSource::kNpr, kNpr},
         {BufferKind::kTone, "tone", {"tone"}, {}, BufferSource::kNpr, kNpr},
         {BufferKind::kStroke, "stroke", {"stroke.X", "stroke.Y"}, {}, BufferSource::kNpr, kNpr},
-        {BufferKind::kDepthCurvature, "curv", {"curv_h", "curv_v"}, {}, BufferSource::kImagePass,
+        {BufferKind::kDepthCurvature,
+         "curv",
+         {"curv_h", "curv_v"},
+         {},
+         BufferSource::kImagePass,
          "the image pass depth_curvature"},
         {BufferKind::kEdge, "edge", {"edge"}, {}, BufferSource::kImagePass, "the image pass sobel"},
     };
@@ -166,7 +169,8 @@ void WritePng(const std::filesystem::path& path, const ImageBuffers& buffers, Bu
     std::vector<unsigned char> rgb(pixels * 3);
     for (std::size_t i = 0; i < pixels; ++i) {
         for (int c = 0; c < 3; ++c) {
-            const float v = values[i * std::size_t(channels) + (channels == 1 ? 0 : std::size_t(c))];
+            const float v =
+                values[i * std::size_t(channels) + (channels == 1 ? 0 : std::size_t(c))];
             rgb[i * 3 + c] =
                 (unsigned char)std::lround(std::clamp(std::isnan(v) ? 0.0f : v, 0.0f, 1.0f) * 255);
         }
@@ -215,7 +219,8 @@ ImageBuffers ReadExr(Context& context, const std::filesystem::path& path) {
     auto in = OIIO::ImageInput::open(file);
     if (!in) throw IoError(file + ": cannot read it as an image (" + OIIO::geterror() + ")");
     const OIIO::ImageSpec spec = in->spec();
-    if (spec.deep) throw InvalidArgument(file + ": a deep image; want the flat EXR of volart render");
+    if (spec.deep)
+        throw InvalidArgument(file + ": a deep image; want the flat EXR of volart render");
     if (spec.x != spec.full_x || spec.y != spec.full_y || spec.width != spec.full_width ||
         spec.height != spec.full_height || spec.depth != 1)
         throw InvalidArgument(file + ": its data window (" + std::to_string(spec.width) + " x " +
@@ -252,7 +257,8 @@ ImageBuffers ReadExr(Context& context, const std::filesystem::path& path) {
             for (std::size_t c = 0; c < k; ++c) {
                 const float v = at[c] < 0 ? 1.0f : pixels[i * std::size_t(n) + std::size_t(at[c])];
                 if (std::isnan(v))
-                    throw InvalidArgument(file + ": channel " + b.exr_channels[c] + " is NaN at pixel (" +
+                    throw InvalidArgument(file + ": channel " + b.exr_channels[c] +
+                                          " is NaN at pixel (" +
                                           std::to_string(i % std::size_t(w)) + ", " +
                                           std::to_string(i / std::size_t(w)) + ")");
                 values[i * k + c] = v;
@@ -260,7 +266,8 @@ ImageBuffers ReadExr(Context& context, const std::filesystem::path& path) {
         context.Write(image.Add(b.kind), values.data(), values.size() * sizeof(float));
     }
     if (image.Kinds().empty())
-        throw InvalidArgument(file + ": holds none of volart's buffers (channels R G B A, Z, N.X "
+        throw InvalidArgument(file +
+                              ": holds none of volart's buffers (channels R G B A, Z, N.X "
                               "N.Y N.Z, shade, ...)");
     ImageView view;
     view.perspective = spec.get_int_attribute("volart:perspective", 1) != 0;

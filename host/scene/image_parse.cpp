@@ -28,8 +28,9 @@ BufferKind Buffer(const Node& n, const char* key, BufferKind fallback) {
 
 const std::vector<Kind>& Kinds() {
     static const std::vector<Kind> kKinds = {
-        {"outline", {"depth_jump", "crease_angle", "ids", "width", "color", "darkness", "near", "far",
-                     "width_far", "darkness_far"},
+        {"outline",
+         {"depth_jump", "crease_angle", "ids", "width", "color", "darkness", "near", "far",
+          "width_far", "darkness_far"},
          [](const Node& n) -> ImagePass {
              Outline o;
              if (auto v = n.Get("depth_jump")) o.depth_jump = v->Float(1e-6, 1e6);
@@ -45,21 +46,24 @@ const std::vector<Kind>& Kinds() {
              if (o.far > 0 && o.far <= o.near) n.At("far").Fail("must be beyond near");
              return o;
          }},
-        {"blur", {"buffer", "sigma"},
+        {"blur",
+         {"buffer", "sigma"},
          [](const Node& n) -> ImagePass {
              Blur b;
              b.buffer = Buffer(n, "buffer", b.buffer);
              if (auto v = n.Get("sigma")) b.sigma = v->Float(0.3, 32);
              return b;
          }},
-        {"posterize", {"buffer", "levels"},
+        {"posterize",
+         {"buffer", "levels"},
          [](const Node& n) -> ImagePass {
              Posterize p;
              p.buffer = Buffer(n, "buffer", p.buffer);
              if (auto v = n.Get("levels")) p.levels = v->Int(2, 256);
              return p;
          }},
-        {"composite", {"mode", "source", "target", "amount", "color"},
+        {"composite",
+         {"mode", "source", "target", "amount", "color"},
          [](const Node& n) -> ImagePass {
              Composite c;
              if (auto v = n.Get("mode"))
@@ -72,9 +76,11 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("color")) c.color = v->Color();
              return c;
          }},
-        {"sobel", {"buffer"},
+        {"sobel",
+         {"buffer"},
          [](const Node& n) -> ImagePass { return Sobel{Buffer(n, "buffer", Sobel{}.buffer)}; }},
-        {"unsharp", {"buffer", "sigma", "amount", "threshold"},
+        {"unsharp",
+         {"buffer", "sigma", "amount", "threshold"},
          [](const Node& n) -> ImagePass {
              Unsharp u;
              u.buffer = Buffer(n, "buffer", u.buffer);
@@ -83,7 +89,8 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("threshold")) u.threshold = v->Float(0, 1e6);
              return u;
          }},
-        {"adjust", {"buffer", "brightness", "contrast", "saturation", "gamma"},
+        {"adjust",
+         {"buffer", "brightness", "contrast", "saturation", "gamma"},
          [](const Node& n) -> ImagePass {
              Adjust a;
              a.buffer = Buffer(n, "buffer", a.buffer);
@@ -93,7 +100,8 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("gamma")) a.gamma = v->Float(0.1, 10);
              return a;
          }},
-        {"depth_curvature", {"max_jump", "spacing"},
+        {"depth_curvature",
+         {"max_jump", "spacing"},
          [](const Node& n) -> ImagePass {
              DepthCurvature c;
              if (auto v = n.Get("max_jump")) c.max_jump = v->Float(1e-6, 1e6);
@@ -105,8 +113,9 @@ const std::vector<Kind>& Kinds() {
           "gamma", "max_jump", "paper", "ink", "seed"},
          [](const Node& n) -> ImagePass {
              Repaint r;
-             r.style = n.At("style").Choice<Repaint::Style>(
-                 {{"pen_and_ink", Repaint::Style::kPenAndInk}, {"stipple", Repaint::Style::kStipple}});
+             r.style =
+                 n.At("style").Choice<Repaint::Style>({{"pen_and_ink", Repaint::Style::kPenAndInk},
+                                                       {"stipple", Repaint::Style::kStipple}});
              if (auto v = n.Get("direction"))
                  r.direction = v->Choice<Repaint::Direction>(
                      {{"curvature", Repaint::Direction::kCurvature},
@@ -149,7 +158,8 @@ std::vector<BufferKind> ImagePassBuffers(const ImagePass& pass) {
         std::vector<BufferKind> operator()(const Adjust& a) const { return {a.buffer}; }
         std::vector<BufferKind> operator()(const Repaint& r) const {
             std::vector<BufferKind> kinds = {BufferKind::kDepth, BufferKind::kShade};
-            if (r.direction == Repaint::Direction::kCurvature) kinds.push_back(BufferKind::kCurvature);
+            if (r.direction == Repaint::Direction::kCurvature)
+                kinds.push_back(BufferKind::kCurvature);
             return kinds;
         }
     };

@@ -628,7 +628,8 @@ OutputSpec ParseOutput(const Node& o) {
             v->Fail(e.what());
         }
         if (output.png_buffer != BufferKind::kColor && BufferChannels(output.png_buffer) != 1)
-            v->Fail("a PNG shows the colour or a one-channel buffer (shade, mask, id, ink, tone, ...)");
+            v->Fail(
+                "a PNG shows the colour or a one-channel buffer (shade, mask, id, ink, tone, ...)");
     }
     return output;
 }
@@ -750,7 +751,8 @@ Procedure ParseProcedureJson(const std::string& text, const std::string& origin)
 }
 
 Scene LoadScene(const std::filesystem::path& path) {
-    return ParseScene(ReadTextFile(path, "scene file"), path.parent_path(), path.filename().string());
+    return ParseScene(ReadTextFile(path, "scene file"), path.parent_path(),
+                      path.filename().string());
 }
 
 const std::string& DefaultSceneJson() {
@@ -859,7 +861,6 @@ class SceneBuilder {
         return image;
     }
 
-
     Volume Take(const std::string& name) {
         Object(name);
         auto node = built_.extract(name);
@@ -959,10 +960,12 @@ void ApplyImagePasses(ImageBuffers& image, const std::vector<ImagePass>& passes)
     }
 }
 
-std::vector<std::filesystem::path> WriteOutputs(const OutputSpec& output, const ImageBuffers& images,
+std::vector<std::filesystem::path> WriteOutputs(const OutputSpec& output,
+                                                const ImageBuffers& images,
                                                 const std::filesystem::path& directory) {
     if (output.name.empty() || output.name.find_first_of("/\\") != std::string::npos)
-        throw InvalidArgument("output.name: '" + output.name + "' is not a file name without folders");
+        throw InvalidArgument("output.name: '" + output.name +
+                              "' is not a file name without folders");
     if (output.png && !images.Has(output.png_buffer))
         throw InvalidArgument(std::string("output.buffer: there is no '") +
                               BufferName(output.png_buffer) + "' buffer (written by " +

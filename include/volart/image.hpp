@@ -44,8 +44,19 @@
 namespace volart {
 
 enum class BufferKind {
-    kColor, kDepth, kNormal, kShade, kMask, kSamples, kId, kCurvature, kInk, kTone, kStroke,
-    kDepthCurvature, kEdge
+    kColor,
+    kDepth,
+    kNormal,
+    kShade,
+    kMask,
+    kSamples,
+    kId,
+    kCurvature,
+    kInk,
+    kTone,
+    kStroke,
+    kDepthCurvature,
+    kEdge
 };
 
 // "color", "depth", "normal", "shade", "mask", "samples", "id", "curvature", "ink", "tone",

@@ -136,11 +136,11 @@ void ApplyDepthCurvature(ImageBuffers& image, const DepthCurvature& curvature);
 // step to step), stopping where the pixel shows nothing or its depth differs from the candidate's
 // by more than `max_jump` times that depth; kStipple draws a dot. The field, turned by `angle`
 // degrees: kCurvature the curvature buffer's T1 on the image, kDepthIsolines along the iso-lines
-// of depth (across its gradient), kFixed the image's x axis. Lines and dots are `width` pixels wide,
-// box-filtered; ink where they cross multiplies, ink = 1 - prod(1 - darkness_i coverage_i), and
-// the colour becomes paper * (1 - ink) + ink_color * ink everywhere (alpha 1); the ink buffer takes
-// the ink alone. Deterministic (fixed-point sums). Outlines go on top with an Outline pass after
-// it. Needs depth and shade (and curvature for kCurvature).
+// of depth (across its gradient), kFixed the image's x axis. Lines and dots are `width` pixels
+// wide, box-filtered; ink where they cross multiplies, ink = 1 - prod(1 - darkness_i coverage_i),
+// and the colour becomes paper * (1 - ink) + ink_color * ink everywhere (alpha 1); the ink buffer
+// takes the ink alone. Deterministic (fixed-point sums). Outlines go on top with an Outline pass
+// after it. Needs depth and shade (and curvature for kCurvature).
 struct Repaint {
     enum class Style { kPenAndInk, kStipple };
     enum class Direction { kCurvature, kDepthIsolines, kFixed };

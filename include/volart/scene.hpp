@@ -112,12 +112,13 @@ struct OutputSpec {
     std::string name = "volart";  // files are <name>.png and <name>.exr
     bool png = true;
     bool exr = true;
-    BufferKind png_buffer = BufferKind::kColor;  // what the PNG shows: colour, or one channel as grey
+    BufferKind png_buffer =
+        BufferKind::kColor;  // what the PNG shows: colour, or one channel as grey
 };
 
 // One pass of the image stage (include/volart/image_passes.hpp).
-using ImagePass = std::variant<Outline, Blur, Posterize, Composite, DepthCurvature, Repaint,
-                               Sobel, Unsharp, Adjust>;
+using ImagePass = std::variant<Outline, Blur, Posterize, Composite, DepthCurvature, Repaint, Sobel,
+                               Unsharp, Adjust>;
 
 struct Scene {
     std::map<std::string, VolumeSource> volumes;
@@ -162,7 +163,8 @@ ImageBuffers RenderScene(Context& context, const Scene& scene);
 // Writes the scene's outputs into `directory` (created if missing); returns the paths written.
 std::vector<std::filesystem::path> WriteSceneOutputs(const Scene& scene, const ImageBuffers& images,
                                                      const std::filesystem::path& directory);
-std::vector<std::filesystem::path> WriteOutputs(const OutputSpec& output, const ImageBuffers& images,
+std::vector<std::filesystem::path> WriteOutputs(const OutputSpec& output,
+                                                const ImageBuffers& images,
                                                 const std::filesystem::path& directory);
 
 // Runs image passes in order over `image` on the device. A pass's error is an InvalidArgument

@@ -26,10 +26,12 @@ __kernel void blur_pass(__global const float* in, int width, int height,
         return;
     }
     for (int j = f; j < min(f + 4, row_floats); ++j) {
-        const int c = j % CHANNELS;  // the float's channel: the edge pixel's is at c, (width-1)C + c
+        const int c =
+            j % CHANNELS;  // the float's channel: the edge pixel's is at c, (width-1)C + c
         float sum = 0.0f;
         for (int k = -RADIUS; k <= RADIUS; ++k)
-            sum += weights[k + RADIUS] * in[row + (size_t)clamp(j + k * CHANNELS, c, row_floats - CHANNELS + c)];
+            sum += weights[k + RADIUS] *
+                   in[row + (size_t)clamp(j + k * CHANNELS, c, row_floats - CHANNELS + c)];
         out[row + (size_t)j] = sum;
     }
 #else
@@ -37,14 +39,16 @@ __kernel void blur_pass(__global const float* in, int width, int height,
         float4 sum = 0.0f;
         for (int k = -RADIUS; k <= RADIUS; ++k)
             sum += weights[k + RADIUS] *
-                   vload4(0, in + (size_t)clamp(y + k, 0, height - 1) * (size_t)row_floats + (size_t)f);
+                   vload4(0, in + (size_t)clamp(y + k, 0, height - 1) * (size_t)row_floats +
+                                 (size_t)f);
         vstore4(sum, 0, out + row + (size_t)f);
         return;
     }
     for (int j = f; j < row_floats; ++j) {
         float sum = 0.0f;
         for (int k = -RADIUS; k <= RADIUS; ++k)
-            sum += weights[k + RADIUS] * in[(size_t)clamp(y + k, 0, height - 1) * (size_t)row_floats + (size_t)j];
+            sum += weights[k + RADIUS] *
+                   in[(size_t)clamp(y + k, 0, height - 1) * (size_t)row_floats + (size_t)j];
         out[row + (size_t)j] = sum;
     }
 #endif

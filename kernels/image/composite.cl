@@ -13,7 +13,9 @@ __kernel void composite(__global float* target, int target_channels, int mixed,
         const size_t at = (size_t)i * (size_t)target_channels + (size_t)c;
         const float t = target[at];
         const float s = source[(size_t)i * (size_t)source_channels + (size_t)(source_channels == 1 ? 0 : c)];
-        const float f = mode == 0 ? t * s : mode == 1 ? 1.0f - (1.0f - t) * (1.0f - s) : t + s * (over[c] - t);
+        const float f = mode == 0   ? t * s
+                        : mode == 1 ? 1.0f - (1.0f - t) * (1.0f - s)
+                                    : t + s * (over[c] - t);
         target[at] = t + amount * (f - t);
     }
 }

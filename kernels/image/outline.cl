@@ -14,8 +14,8 @@
 // picture is smooth surface, whose tiles the outline then skips whole.
 __kernel void outline_tiles(__global const float* depth, __global const float* normal,
                             __global const float* id, int use_ids, int width, int height,
-                            float depth_jump, float cos_crease, int reach, int tiles_x,
-                            int tiles_y, __global uchar* maybe) {
+                            float depth_jump, float cos_crease, int reach, int tiles_x, int tiles_y,
+                            __global uchar* maybe) {
     const int tx = get_global_id(0), ty = get_global_id(1);
     if (tx >= tiles_x || ty >= tiles_y) return;
     const int x0 = max(tx * TILE - reach, 0), x1 = min(tx * TILE + TILE - 1 + reach, width - 1);
@@ -40,17 +40,18 @@ __kernel void outline_tiles(__global const float* depth, __global const float* n
         }
     }
     const bool flat = z_hi - z_lo < depth_jump * z_lo * (1.0f - 1e-4f);
-    const bool smooth = cos_crease < -1.0f ||
-                        (cos_lo > 0.0f && len2_lo * (1.0f - 1e-4f) * (2.0f * cos_lo * cos_lo - 1.0f) >
-                                              cos_crease + 1e-4f);
+    const bool smooth =
+        cos_crease < -1.0f ||
+        (cos_lo > 0.0f &&
+         len2_lo * (1.0f - 1e-4f) * (2.0f * cos_lo * cos_lo - 1.0f) > cos_crease + 1e-4f);
     maybe[ty * tiles_x + tx] = !(finite && flat && one_id && smooth);
 }
 
 __kernel void outline(__global const float* depth, __global const float* normal,
                       __global const float* id, int use_ids, int width, int height,
-                      float depth_jump, float cos_crease, int radius, float4 line,
-                      float near, float far, int radius_far, float darkness_far,
-                      __global const uchar* maybe, int tiles_x, __global float* color) {
+                      float depth_jump, float cos_crease, int radius, float4 line, float near,
+                      float far, int radius_far, float darkness_far, __global const uchar* maybe,
+                      int tiles_x, __global float* color) {
     const int x = get_global_id(0), y = get_global_id(1);
     if (x >= width || y >= height) return;
     if (!maybe[(y / TILE) * tiles_x + x / TILE]) return;  // the same for the work-group
@@ -80,5 +81,6 @@ __kernel void outline(__global const float* depth, __global const float* normal,
     }
     if (!on_line) return;
     const float4 c = vload4(p, color);
-    vstore4((float4)(c.xyz + (line.xyz - c.xyz) * darkness, c.w + (1.0f - c.w) * darkness), p, color);
+    vstore4((float4)(c.xyz + (line.xyz - c.xyz) * darkness, c.w + (1.0f - c.w) * darkness), p,
+            color);
 }

@@ -1,8 +1,9 @@
 // f_repaint (paper 5, "2+D" pen-and-ink): strokes drawn in image space from the render's buffers.
 // Candidates on a jittered grid of `spacing` pixels; a candidate on a hit pixel draws when its
 // priority, its cell's rank in a blue-noise mask (host/image/blue_noise.hpp), is below the darkness
-// its tone asks, density * (1 - tone)^gamma, so dark areas get more ink and light ones an even few; pen strokes follow the direction field both ways from the candidate (streamlines, a pixel a
-// step) and stop at silhouettes, stipples are dots. Ink sums as -log(1 - ink) in fixed point with
+// its tone asks, density * (1 - tone)^gamma, so dark areas get more ink and light ones an even few;
+// pen strokes follow the direction field both ways from the candidate (streamlines, a pixel a step)
+// and stop at silhouettes, stipples are dots. Ink sums as -log(1 - ink) in fixed point with
 // atomic_add (the same image whatever the order). include/volart/image_passes.hpp (Repaint)
 // documents it. Build options: REPAINT_STIPPLE (dots, else streamlines), REPAINT_DIRECTION (0 the
 // curvature buffer's T1 on the image, 1 the iso-lines of depth, 2 a fixed direction).
@@ -12,7 +13,9 @@
 #define INK_SCALE 1024.0f
 #define MASK_SIZE 64
 
-inline float2 turned(float2 v, float c, float s) { return (float2)(c * v.x - s * v.y, s * v.x + c * v.y); }
+inline float2 turned(float2 v, float c, float s) {
+    return (float2)(c * v.x - s * v.y, s * v.x + c * v.y);
+}
 
 inline bool shows(__global const float* depth, const RepaintParams* R, int x, int y, float z0) {
     if (x < 0 || y < 0 || x >= R->width_px || y >= R->height_px) return false;

@@ -11,11 +11,11 @@ __kernel void sobel(__global const float* in, int width, int height, __global fl
                  down = (size_t)min(y + 1, height - 1) * (size_t)width;
     const size_t left = (size_t)max(x - 1, 0), right = (size_t)min(x + 1, width - 1);
     const size_t centre = (size_t)x;
-    const tones gx =
-        TONES_AT(in, up + right) + 2.0f * TONES_AT(in, mid + right) + TONES_AT(in, down + right) -
-        TONES_AT(in, up + left) - 2.0f * TONES_AT(in, mid + left) - TONES_AT(in, down + left);
-    const tones gy =
-        TONES_AT(in, down + left) + 2.0f * TONES_AT(in, down + centre) + TONES_AT(in, down + right) -
-        TONES_AT(in, up + left) - 2.0f * TONES_AT(in, up + centre) - TONES_AT(in, up + right);
+    const tones gx = TONES_AT(in, up + right) + 2.0f * TONES_AT(in, mid + right) +
+                     TONES_AT(in, down + right) - TONES_AT(in, up + left) -
+                     2.0f * TONES_AT(in, mid + left) - TONES_AT(in, down + left);
+    const tones gy = TONES_AT(in, down + left) + 2.0f * TONES_AT(in, down + centre) +
+                     TONES_AT(in, down + right) - TONES_AT(in, up + left) -
+                     2.0f * TONES_AT(in, up + centre) - TONES_AT(in, up + right);
     edge[mid + centre] = sqrt(dot(gx, gx) + dot(gy, gy)) * 0.125f;
 }

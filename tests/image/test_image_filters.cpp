@@ -30,7 +30,8 @@ TEST_CASE("image filters match the reference on random images", "[kernel]") {
     VOLART_SEEDED_RNG(rng);
     Context& ctx = test::TestContext();
     // 613 wide: the blur's work-groups away from the row's ends read their taps unclamped.
-    for (glm::ivec2 size : {glm::ivec2(1, 1), glm::ivec2(37, 23), glm::ivec2(5, 61), glm::ivec2(613, 9)}) {
+    for (glm::ivec2 size :
+         {glm::ivec2(1, 1), glm::ivec2(37, 23), glm::ivec2(5, 61), glm::ivec2(613, 9)}) {
         const int w = size.x, h = size.y;
         INFO("size " << w << "x" << h);
         for (BufferKind k : {BufferKind::kColor, BufferKind::kNormal}) {
@@ -71,8 +72,8 @@ TEST_CASE("image filters match the reference on random images", "[kernel]") {
             const glm::vec3 color(float(rng() % 100) / 99.0f, 0.25f, 1.0f);
             for (BufferKind target : {BufferKind::kColor, BufferKind::kNormal}) {
                 auto want = img.Download(target);
-                ref::Composited(want, BufferChannels(target), 3, img.Download(BufferKind::kShade), 1,
-                                Composite::Mode::kOver, amount, color);
+                ref::Composited(want, BufferChannels(target), 3, img.Download(BufferKind::kShade),
+                                1, Composite::Mode::kOver, amount, color);
                 ApplyComposite(img, Composite{Composite::Mode::kOver, BufferKind::kShade, target,
                                               amount, color});
                 INFO("composite over into " << BufferName(target));
@@ -86,12 +87,15 @@ TEST_CASE("image filters match the reference on random images", "[kernel]") {
             {
                 auto edges = ref::SobelEdges(w, h, BufferChannels(k), tones, img.Download(k));
                 ApplySobel(img, Sobel{k});
-                VOLART_CHECK_CLOSE(img.Download(BufferKind::kEdge), edges, (test::Tolerance{1e-5, 1e-5}));
+                VOLART_CHECK_CLOSE(img.Download(BufferKind::kEdge), edges,
+                                   (test::Tolerance{1e-5, 1e-5}));
             }
             {
                 Unsharp u{k, 0.3f + 3.0f * float(rng() % 1000) / 1000.0f,
-                          5.0f * float(rng() % 1000) / 1000.0f, 0.2f * float(rng() % 1000) / 1000.0f};
-                INFO("unsharp sigma " << u.sigma << " amount " << u.amount << " threshold " << u.threshold);
+                          5.0f * float(rng() % 1000) / 1000.0f,
+                          0.2f * float(rng() % 1000) / 1000.0f};
+                INFO("unsharp sigma " << u.sigma << " amount " << u.amount << " threshold "
+                                      << u.threshold);
                 auto want = img.Download(k);
                 ref::Unsharpened(w, h, BufferChannels(k), tones, want, u);
                 ApplyUnsharp(img, u);
@@ -104,9 +108,11 @@ TEST_CASE("image filters match the reference on random images", "[kernel]") {
                 CHECK(off <= got.size() / 500);
             }
             {
-                Adjust a{k, float(rng() % 1000) / 1000.0f - 0.5f, 2.0f * float(rng() % 1000) / 1000.0f,
-                         2.0f * float(rng() % 1000) / 1000.0f, 0.3f + 2.0f * float(rng() % 1000) / 1000.0f};
-                INFO("adjust " << a.brightness << " " << a.contrast << " " << a.saturation << " " << a.gamma);
+                Adjust a{k, float(rng() % 1000) / 1000.0f - 0.5f,
+                         2.0f * float(rng() % 1000) / 1000.0f, 2.0f * float(rng() % 1000) / 1000.0f,
+                         0.3f + 2.0f * float(rng() % 1000) / 1000.0f};
+                INFO("adjust " << a.brightness << " " << a.contrast << " " << a.saturation << " "
+                               << a.gamma);
                 auto want = img.Download(k);
                 ref::Adjusted(want, BufferChannels(k), tones, a);
                 ApplyAdjust(img, a);
@@ -145,15 +151,23 @@ TEST_CASE("bad image filters and missing buffers are named", "[error]") {
     CHECK_THROWS_WITH(ApplyComposite(img, Composite{Composite::Mode::kOver, BufferKind::kNormal,
                                                     BufferKind::kColor, 1.0f}),
                       Contains("over lays a one-channel coverage, and 'normal' has 3 channels"));
-    CHECK_THROWS_WITH(ApplyComposite(img, Composite{Composite::Mode::kOver, BufferKind::kShade,
-                                                    BufferKind::kColor, 1.0f, {2.0f, 0.0f, 0.0f}}),
+    CHECK_THROWS_WITH(ApplyComposite(img, Composite{Composite::Mode::kOver,
+                                                    BufferKind::kShade,
+                                                    BufferKind::kColor,
+                                                    1.0f,
+                                                    {2.0f, 0.0f, 0.0f}}),
                       Contains("color must be a colour"));
-    CHECK_THROWS_WITH(ApplySobel(img, Sobel{BufferKind::kDepth}), Contains("sobel: the image has no 'depth'"));
+    CHECK_THROWS_WITH(ApplySobel(img, Sobel{BufferKind::kDepth}),
+                      Contains("sobel: the image has no 'depth'"));
     img.Add(BufferKind::kCurvature);
     CHECK_THROWS_WITH(ApplySobel(img, Sobel{BufferKind::kCurvature}), Contains("1 to 4"));
-    CHECK_THROWS_WITH(ApplyUnsharp(img, Unsharp{BufferKind::kColor, 40.0f}), Contains("unsharp: sigma"));
-    CHECK_THROWS_WITH(ApplyUnsharp(img, Unsharp{BufferKind::kColor, 1.0f, -1.0f}), Contains("amount"));
-    CHECK_THROWS_WITH(ApplyUnsharp(img, Unsharp{BufferKind::kColor, 1.0f, 1.0f, NAN}), Contains("threshold"));
+    CHECK_THROWS_WITH(ApplyUnsharp(img, Unsharp{BufferKind::kColor, 40.0f}),
+                      Contains("unsharp: sigma"));
+    CHECK_THROWS_WITH(ApplyUnsharp(img, Unsharp{BufferKind::kColor, 1.0f, -1.0f}),
+                      Contains("amount"));
+    CHECK_THROWS_WITH(ApplyUnsharp(img, Unsharp{BufferKind::kColor, 1.0f, 1.0f, NAN}),
+                      Contains("threshold"));
     CHECK_THROWS_WITH(ApplyAdjust(img, Adjust{BufferKind::kColor, 2.0f}), Contains("brightness"));
-    CHECK_THROWS_WITH(ApplyAdjust(img, Adjust{BufferKind::kColor, 0.0f, 1.0f, 1.0f, 0.0f}), Contains("gamma"));
+    CHECK_THROWS_WITH(ApplyAdjust(img, Adjust{BufferKind::kColor, 0.0f, 1.0f, 1.0f, 0.0f}),
+                      Contains("gamma"));
 }

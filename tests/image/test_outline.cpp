@@ -70,7 +70,8 @@ TEST_CASE("outlines match the reference on random buffers", "[kernel]") {
             o.width = 1 + variant % 3;
             o.color = {0.1f, 0.2f, 0.3f};
             o.darkness = variant == 0 ? 1.0f : 0.6f;
-            if (variant == 3) {  // thinner and fainter with distance (the patches lie 34 to 100 deep)
+            if (variant ==
+                3) {  // thinner and fainter with distance (the patches lie 34 to 100 deep)
                 o.width = 3;
                 o.near = 40.0f;
                 o.far = 90.0f;
@@ -103,9 +104,10 @@ TEST_CASE("outlines on smooth surfaces match the reference near the thresholds",
         o.ids = round % 3 == 0;
         o.depth_jump = 0.01f + 0.1f * u(rng);
         o.crease_angle = 5.0f + 60.0f * u(rng);
-        const float step = o.depth_jump * (0.8f + 0.5f * u(rng));  // relative, under or over
+        const float step = o.depth_jump * (0.8f + 0.5f * u(rng));    // relative, under or over
         const float fold = o.crease_angle * (0.8f + 0.5f * u(rng));  // degrees
-        const int step_x = 5 + int(rng() % 57), fold_y = 5 + int(rng() % 35), id_x = int(rng() % 67);
+        const int step_x = 5 + int(rng() % 57), fold_y = 5 + int(rng() % 35),
+                  id_x = int(rng() % 67);
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x) {
                 const float z = 100.0f + 0.001f * float(x + y);  // a slight slope

@@ -29,13 +29,17 @@ RandomBuffers MakeBuffers(std::mt19937& rng, int w, int h) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const std::size_t i = std::size_t(y) * w + x;
-            float z = 80.0f + 0.03f * float((x - w / 2) * (x - w / 2)) + 0.05f * float(y * y) / 3.0f;
+            float z =
+                80.0f + 0.03f * float((x - w / 2) * (x - w / 2)) + 0.05f * float(y * y) / 3.0f;
             if (x > 2 * w / 3) z += 20.0f;  // a jump
-            if (u(rng) < 0.03f || (x - w / 4) * (x - w / 4) + (y - h / 4) * (y - h / 4) < 9) z = INFINITY;
+            if (u(rng) < 0.03f || (x - w / 4) * (x - w / 4) + (y - h / 4) * (y - h / 4) < 9)
+                z = INFINITY;
             b.depth[i] = z;
             // A smooth tone over [-0.2, 1.2] (clamped by the pass) with a little noise.
-            b.shade[i] = 0.5f + 0.7f * std::sin(fx * float(x)) * std::cos(fy * float(y)) + 0.05f * u(rng);
-            const glm::vec3 t = glm::normalize(glm::vec3(u(rng) - 0.5f, u(rng) - 0.5f, u(rng) - 0.5f));
+            b.shade[i] =
+                0.5f + 0.7f * std::sin(fx * float(x)) * std::cos(fy * float(y)) + 0.05f * u(rng);
+            const glm::vec3 t =
+                glm::normalize(glm::vec3(u(rng) - 0.5f, u(rng) - 0.5f, u(rng) - 0.5f));
             for (int c = 0; c < 3; ++c) b.curvature[i * 5 + 2 + c] = t[c];
             b.curvature[i * 5] = u(rng);
             b.curvature[i * 5 + 1] = -u(rng);
@@ -47,7 +51,8 @@ ImageBuffers Upload(Context& ctx, const RandomBuffers& b, const ImageView& view)
     ImageBuffers img(ctx, b.w, b.h);
     ctx.Write(img.Add(BufferKind::kDepth), b.depth.data(), b.depth.size() * sizeof(float));
     ctx.Write(img.Add(BufferKind::kShade), b.shade.data(), b.shade.size() * sizeof(float));
-    ctx.Write(img.Add(BufferKind::kCurvature), b.curvature.data(), b.curvature.size() * sizeof(float));
+    ctx.Write(img.Add(BufferKind::kCurvature), b.curvature.data(),
+              b.curvature.size() * sizeof(float));
     img.set_view(view);
     return img;
 }
@@ -97,9 +102,9 @@ TEST_CASE("repaint matches the reference on random buffers", "[kernel]") {
             r.paper = {u(rng), u(rng), u(rng)};
             r.ink = {u(rng), u(rng), u(rng)};
             r.seed = std::uint32_t(rng());
-            INFO(size.x << "x" << size.y << " style " << int(style) << " direction " << int(direction)
-                        << " angle " << r.angle << " spacing " << r.spacing << " length " << r.length
-                        << " width " << r.width << " seed " << r.seed);
+            INFO(size.x << "x" << size.y << " style " << int(style) << " direction "
+                        << int(direction) << " angle " << r.angle << " spacing " << r.spacing
+                        << " length " << r.length << " width " << r.width << " seed " << r.seed);
             ImageBuffers img = Upload(ctx, b, view);
             ApplyRepaint(img, r);
             const auto want = ref::Repaint({b.w, b.h, b.depth, b.shade, &b.curvature, view}, r);
@@ -107,7 +112,8 @@ TEST_CASE("repaint matches the reference on random buffers", "[kernel]") {
             if (direction == D::kFixed) {
                 // Exact positions: only the fixed-point rounding of -log(1 - ink) may differ.
                 VOLART_CHECK_CLOSE(ink, want.ink, (test::Tolerance{2e-3}));
-                VOLART_CHECK_CLOSE(img.Download(BufferKind::kColor), want.color, (test::Tolerance{2e-3}));
+                VOLART_CHECK_CLOSE(img.Download(BufferKind::kColor), want.color,
+                                   (test::Tolerance{2e-3}));
             } else {
                 // A streamline is a chain of pixel decisions: a last-bit difference (a fused
                 // multiply-add on the device) may move one a pixel. Few pixels may differ, and
@@ -126,7 +132,8 @@ TEST_CASE("repaint is deterministic and inks dark tones more", "[kernel]") {
     b.shade.resize(b.depth.size());
     // Three bands of tone, left to right: dark, middle, light.
     for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) b.shade[std::size_t(y) * w + x] = x < w / 3 ? 0.1f : x < 2 * w / 3 ? 0.5f : 0.9f;
+        for (int x = 0; x < w; ++x)
+            b.shade[std::size_t(y) * w + x] = x < w / 3 ? 0.1f : x < 2 * w / 3 ? 0.5f : 0.9f;
     b.curvature.assign(b.depth.size() * 5, 0.0f);
     for (auto style : {Repaint::Style::kPenAndInk, Repaint::Style::kStipple}) {
         INFO("style " << int(style));
@@ -147,7 +154,8 @@ TEST_CASE("repaint is deterministic and inks dark tones more", "[kernel]") {
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x)
                 if (std::abs(x % (w / 3) - w / 6) < w / 12)
-                    band[x * 3 / w] -= std::log(1.0 - std::min(ink[std::size_t(y) * w + x], 0.999f));
+                    band[x * 3 / w] -=
+                        std::log(1.0 - std::min(ink[std::size_t(y) * w + x], 0.999f));
         INFO("ink in the bands " << band[0] << " " << band[1] << " " << band[2]);
         CHECK(band[0] > 1.5 * band[1]);
         CHECK(band[1] > 1.5 * band[2]);

@@ -208,7 +208,8 @@ TEST_CASE("an image stage over an EXR gives what the scene's own image stage giv
         R"([ { "type": "depth_curvature", "spacing": 2 },
              { "type": "repaint", "style": "pen_and_ink", "spacing": 2, "length": 8 },
              { "type": "outline", "ids": false } ])";
-    const std::string with = Replace(kGood, R"("lights": [)", R"("image": )" + passes + R"(, "lights": [)");
+    const std::string with =
+        Replace(kGood, R"("lights": [)", R"("image": )" + passes + R"(, "lights": [)");
     Context& ctx = test::TestContext();
     const ImageBuffers direct = RenderScene(ctx, Parse(with));
     Scene plain = Parse(kGood);
@@ -217,8 +218,8 @@ TEST_CASE("an image stage over an EXR gives what the scene's own image stage giv
     test::TempDir dir;
     WriteExr(dir / "plain.exr", RenderScene(ctx, plain));
     ImageBuffers restyled = ReadExr(ctx, dir / "plain.exr");
-    ImageStage stage =
-        ParseImageStage(R"({ "image": )" + passes + R"(, "output": { "buffer": "ink" } })", "p.json");
+    ImageStage stage = ParseImageStage(
+        R"({ "image": )" + passes + R"(, "output": { "buffer": "ink" } })", "p.json");
     CHECK(stage.output.png_buffer == BufferKind::kInk);
     CHECK(ParseImageStage(R"({ "image": )" + passes + "}", "p.json").output.name.empty());
     ApplyImagePasses(restyled, stage.passes);
@@ -240,8 +241,10 @@ TEST_CASE("an image stage over an EXR gives what the scene's own image stage giv
                       Contains("p.json: image: no passes"));
     CHECK_THROWS_WITH(ParseImageStage(R"({ "image": [], "render": {} })", "p.json"),
                       Contains("render"));
-    CHECK_THROWS_WITH(ParseImageStage(R"({ "image": )" + passes + R"(, "output": { "buffer": "normal" } })", "p.json"),
-                      Contains("output.buffer: a PNG shows the colour or a one-channel buffer"));
+    CHECK_THROWS_WITH(
+        ParseImageStage(R"({ "image": )" + passes + R"(, "output": { "buffer": "normal" } })",
+                        "p.json"),
+        Contains("output.buffer: a PNG shows the colour or a one-channel buffer"));
 }
 
 TEST_CASE("bad render filters image planes and ray sets name the key path", "[error]") {
@@ -279,9 +282,10 @@ TEST_CASE("bad render filters image planes and ray sets name the key path", "[er
     ExpectError(Replace(kGood, R"("lights": [)",
                         R"("image": [ { "type": "outline", "width": 9 } ], "lights": [)"),
                 "image[0].width: expected an integer in [1, 8]");
-    ExpectError(Replace(kGood, R"("lights": [)",
-                        R"("image": [ { "type": "outline", "near": 50, "far": 20 } ], "lights": [)"),
-                "image[0].far: must be beyond near");
+    ExpectError(
+        Replace(kGood, R"("lights": [)",
+                R"("image": [ { "type": "outline", "near": 50, "far": 20 } ], "lights": [)"),
+        "image[0].far: must be beyond near");
     ExpectError(with(R"("image_plane": { "shape": "sphere" })"),
                 "render.image_plane.shape: unknown value 'sphere'");
     ExpectError(with(R"("image_plane": { "shape": "patch", "points": [] })"),

@@ -16,15 +16,15 @@ inline void ApplyOutline(int w, int h, const std::vector<float>& depth,
                          const std::vector<float>& normal, const std::vector<float>& id,
                          const Outline& o, std::vector<float>& color) {
     const std::vector<float> before = color;
-    const float cos_crease = o.crease_angle >= 180.0f
-                                 ? -2.0f
-                                 : float(std::cos(double(o.crease_angle) * M_PI / 180.0));
+    const float cos_crease =
+        o.crease_angle >= 180.0f ? -2.0f : float(std::cos(double(o.crease_angle) * M_PI / 180.0));
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const std::size_t p = std::size_t(y) * w + x;
             const float z = depth[p];
             if (!std::isfinite(z)) continue;
-            const float t = o.far > o.near ? std::clamp((z - o.near) / (o.far - o.near), 0.0f, 1.0f) : 0.0f;
+            const float t =
+                o.far > o.near ? std::clamp((z - o.near) / (o.far - o.near), 0.0f, 1.0f) : 0.0f;
             const int r = int(std::round(float(o.width) + t * float(o.width_far - o.width)));
             const float darkness = o.darkness + t * (o.darkness_far - o.darkness);
             bool line = false;
@@ -94,8 +94,8 @@ inline void Posterized(std::vector<float>& v, int channels, int tones, int level
 // Multiply or screen of the first `tones` channels of target with source (one channel, or the
 // matching one).
 inline void Composited(std::vector<float>& target, int target_channels, int tones,
-                       const std::vector<float>& source, int source_channels,
-                       Composite::Mode mode, float amount, glm::vec3 color = glm::vec3(0.0f)) {
+                       const std::vector<float>& source, int source_channels, Composite::Mode mode,
+                       float amount, glm::vec3 color = glm::vec3(0.0f)) {
     const std::size_t pixels = target.size() / std::size_t(target_channels);
     for (std::size_t p = 0; p < pixels; ++p)
         for (int c = 0; c < tones; ++c) {
@@ -109,19 +109,26 @@ inline void Composited(std::vector<float>& target, int target_channels, int tone
 }
 
 // The Sobel gradient's length over the first `tones` channels, weights over 8, edges repeated.
-inline std::vector<float> SobelEdges(int w, int h, int channels, int tones, const std::vector<float>& in) {
+inline std::vector<float> SobelEdges(int w, int h, int channels, int tones,
+                                     const std::vector<float>& in) {
     std::vector<float> out(std::size_t(w) * h);
     auto at = [&](int x, int y, int c) {
-        return double(in[(std::size_t(std::clamp(y, 0, h - 1)) * w + std::clamp(x, 0, w - 1)) * channels + c]);
+        return double(
+            in[(std::size_t(std::clamp(y, 0, h - 1)) * w + std::clamp(x, 0, w - 1)) * channels +
+               c]);
     };
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             double sum = 0;
             for (int c = 0; c < tones; ++c) {
-                const double gx = (at(x + 1, y - 1, c) + 2 * at(x + 1, y, c) + at(x + 1, y + 1, c) -
-                                   at(x - 1, y - 1, c) - 2 * at(x - 1, y, c) - at(x - 1, y + 1, c)) / 8;
-                const double gy = (at(x - 1, y + 1, c) + 2 * at(x, y + 1, c) + at(x + 1, y + 1, c) -
-                                   at(x - 1, y - 1, c) - 2 * at(x, y - 1, c) - at(x + 1, y - 1, c)) / 8;
+                const double gx =
+                    (at(x + 1, y - 1, c) + 2 * at(x + 1, y, c) + at(x + 1, y + 1, c) -
+                     at(x - 1, y - 1, c) - 2 * at(x - 1, y, c) - at(x - 1, y + 1, c)) /
+                    8;
+                const double gy =
+                    (at(x - 1, y + 1, c) + 2 * at(x, y + 1, c) + at(x + 1, y + 1, c) -
+                     at(x - 1, y - 1, c) - 2 * at(x, y - 1, c) - at(x + 1, y - 1, c)) /
+                    8;
                 sum += gx * gx + gy * gy;
             }
             out[std::size_t(y) * w + x] = float(std::sqrt(sum));
@@ -130,11 +137,13 @@ inline std::vector<float> SobelEdges(int w, int h, int channels, int tones, cons
 }
 
 // Unsharp mask of the first `tones` channels against the reference blur.
-inline void Unsharpened(int w, int h, int channels, int tones, std::vector<float>& v, const Unsharp& u) {
+inline void Unsharpened(int w, int h, int channels, int tones, std::vector<float>& v,
+                        const Unsharp& u) {
     const std::vector<float> b = Blurred(w, h, channels, v, u.sigma);
     for (std::size_t i = 0; i < v.size(); ++i) {
         const double d = double(v[i]) - b[i];
-        if (int(i % std::size_t(channels)) < tones && std::abs(d) > u.threshold) v[i] = float(v[i] + u.amount * d);
+        if (int(i % std::size_t(channels)) < tones && std::abs(d) > u.threshold)
+            v[i] = float(v[i] + u.amount * d);
     }
 }
 
@@ -142,12 +151,14 @@ inline void Unsharpened(int w, int h, int channels, int tones, std::vector<float
 inline void Adjusted(std::vector<float>& v, int channels, int tones, const Adjust& a) {
     for (std::size_t p = 0; p < v.size() / std::size_t(channels); ++p) {
         double t[3];
-        for (int c = 0; c < tones; ++c) t[c] = (v[p * channels + c] - 0.5) * a.contrast + 0.5 + a.brightness;
+        for (int c = 0; c < tones; ++c)
+            t[c] = (v[p * channels + c] - 0.5) * a.contrast + 0.5 + a.brightness;
         if (channels == 4) {  // colour
             const double l = 0.2126 * t[0] + 0.7152 * t[1] + 0.0722 * t[2];
             for (int c = 0; c < 3; ++c) t[c] = l + a.saturation * (t[c] - l);
         }
-        for (int c = 0; c < tones; ++c) v[p * channels + c] = float(t[c] > 0 ? std::pow(t[c], 1.0 / a.gamma) : t[c]);
+        for (int c = 0; c < tones; ++c)
+            v[p * channels + c] = float(t[c] > 0 ? std::pow(t[c], 1.0 / a.gamma) : t[c]);
     }
 }
 

@@ -45,7 +45,9 @@ inline RepaintImage Repaint(const RepaintInputs& in, const volart::Repaint& r) {
             d = {glm::dot(t, in.view.right), -glm::dot(t, in.view.up)};
         } else if (r.direction == volart::Repaint::Direction::kDepthIsolines) {
             const float z = in.depth[i];
-            auto at = [&](int qx, int qy) { return shows(qx, qy, z) ? in.depth[std::size_t(qy) * W + qx] : z; };
+            auto at = [&](int qx, int qy) {
+                return shows(qx, qy, z) ? in.depth[std::size_t(qy) * W + qx] : z;
+            };
             d = {-(at(x, y + 1) - at(x, y - 1)), at(x + 1, y) - at(x - 1, y)};
         }
         const float len = glm::length(d);
@@ -73,7 +75,8 @@ inline RepaintImage Repaint(const RepaintInputs& in, const volart::Repaint& r) {
                 const float cover = std::clamp(half_w + 0.5f - dist, 0.0f, 1.0f);
                 if (!(cover > 0.0f)) continue;
                 const float amount = std::fmin(r.darkness * cover, 0.98f);
-                sum[std::size_t(y) * W + x] += std::uint32_t(-std::log(1.0f - amount) * 1024.0f + 0.5f);
+                sum[std::size_t(y) * W + x] +=
+                    std::uint32_t(-std::log(1.0f - amount) * 1024.0f + 0.5f);
             }
     };
     const int cells_x = int(std::ceil(float(W) / r.spacing));

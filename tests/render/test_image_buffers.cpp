@@ -92,8 +92,9 @@ TEST_CASE("a failed image write names the file and leaves nothing behind", "[err
     const ImageBuffers img = RandomBuffers(rng, 4, 4);
     CHECK_THROWS_AS(WritePng(dir / "missing-folder" / "x.png", img), Error);
     // The system's reason, not only OpenImageIO's "could not open".
-    CHECK_THROWS_WITH(WritePng(dir / "missing-folder" / "x.png", img),
-                      Catch::Matchers::Contains("x.png: cannot create the file: No such file or directory"));
+    CHECK_THROWS_WITH(
+        WritePng(dir / "missing-folder" / "x.png", img),
+        Catch::Matchers::Contains("x.png: cannot create the file: No such file or directory"));
     CHECK_THROWS_WITH(WriteExr(dir / "x.unknown-format", img),
                       Catch::Matchers::Contains("x.unknown-format"));
     CHECK(FilesIn(dir.path()) == 0);
@@ -152,12 +153,11 @@ TEST_CASE("ReadExr names what is wrong with a file", "[error]") {
     CHECK_THROWS_WITH(ReadExr(ctx, dir / "part.exr"),
                       Contains("part of the 'normal' buffer: no channel N.Y"));
     write("nan.exr", {"Z", "shade"}, NAN);
-    CHECK_THROWS_WITH(ReadExr(ctx, dir / "nan.exr"), Contains("channel shade is NaN at pixel (2, 1)"));
+    CHECK_THROWS_WITH(ReadExr(ctx, dir / "nan.exr"),
+                      Contains("channel shade is NaN at pixel (2, 1)"));
     write("other.exr", {"Y", "foo"}, 0.0f);
     CHECK_THROWS_WITH(ReadExr(ctx, dir / "other.exr"), Contains("holds none of volart's buffers"));
-    {
-        std::ofstream(dir / "junk.exr") << "not an image";
-    }
+    { std::ofstream(dir / "junk.exr") << "not an image"; }
     CHECK_THROWS_AS(ReadExr(ctx, dir / "junk.exr"), IoError);
     CHECK_THROWS_WITH(ReadExr(ctx, dir / "missing.exr"), Contains("missing.exr"));
     // Colour without alpha is opaque.
