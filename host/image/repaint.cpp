@@ -1,6 +1,6 @@
 // ApplyRepaint (f_repaint): checks the parameters and buffers, then kernels/image/repaint.cl's
-// three passes over the image (clear the ink sums, draw the candidates' strokes, put the ink on
-// paper).
+// two passes over the image (draw the candidates' strokes into ink sums that start at 0, put the
+// ink on paper).
 #include <cmath>
 
 #include "host/core/cl.hpp"
@@ -72,9 +72,7 @@ void ApplyRepaint(ImageBuffers& image, const Repaint& r) {
     const Buffer priorities = ctx.Upload(ranks.data(), ranks.size() * sizeof(float));
     Buffer ink = ctx.Allocate(std::size_t(pixels) * sizeof(cl_uint));
     const Buffer& depth = image.Get(BufferKind::kDepth);
-    detail::Kernel(ctx, "image/repaint", "repaint_clear", options)
-        .Args(ink, cl_int(pixels))
-        .Launch1D(std::size_t(pixels), 64);
+    ctx.FillFloat(ink, 0.0f);  // the ink sums: 0.0f's bits are those of 0u
     detail::Kernel(ctx, "image/repaint", "repaint_strokes", options)
         .Args(params, depth, image.Get(BufferKind::kShade),
               curvature ? image.Get(BufferKind::kCurvature) : depth, priorities, ink)

@@ -149,9 +149,7 @@ void PaintNpr(Context& context, const NprPlan& plan, const RenderParams& params,
     // T1 for the curvature direction, else a stand-in that the program does not read.
     const Buffer& curvature = out.Get(out.Has(BufferKind::kCurvature) ? BufferKind::kCurvature
                                                                       : BufferKind::kDepth);
-    Kernel(context, "render/npr_strokes", "npr_clear", npr_options)
-        .Args(ink, cl_int(pixels))
-        .Launch1D(std::size_t(pixels), 64);
+    context.FillFloat(ink, 0.0f);  // the ink sums: 0.0f's bits are those of 0u
     Kernel(context, "render/npr_strokes", "npr_strokes", npr_options)
         .Args(params_buffer, s_buffer, plane, out.Get(BufferKind::kDepth),
               out.Get(BufferKind::kNormal), out.Get(BufferKind::kShade), out.Get(BufferKind::kId),

@@ -3,14 +3,14 @@
 // priority, its cell's rank in a blue-noise mask (host/image/blue_noise.hpp), is below the darkness
 // its tone asks, density * (1 - tone)^gamma, so dark areas get more ink and light ones an even few;
 // pen strokes follow the direction field both ways from the candidate (streamlines, a pixel a step)
-// and stop at silhouettes, stipples are dots. Ink sums as -log(1 - ink) in fixed point with
-// atomic_add (the same image whatever the order). include/volart/image_passes.hpp (Repaint)
+// and stop at silhouettes, stipples are dots. Ink adds up as common/ink.clh says (the same image
+// whatever the order). include/volart/image_passes.hpp (Repaint)
 // documents it. Build options: REPAINT_STIPPLE (dots, else streamlines), REPAINT_DIRECTION (0 the
 // curvature buffer's T1 on the image, 1 the iso-lines of depth, 2 a fixed direction).
+#include "common/ink.clh"
 #include "common/random.clh"
 #include "image/repaint_layout.h"
 
-#define INK_SCALE 1024.0f
 #define MASK_SIZE 64
 
 inline float2 turned(float2 v, float c, float s) {
@@ -70,16 +70,9 @@ inline void splat_segment(const RepaintParams* R, float2 a, float2 b, __global u
             }
             const float cover = clamp(half_w + 0.5f - dist, 0.0f, 1.0f);
             if (!(cover > 0.0f)) continue;
-            const float amount = fmin(R->darkness * cover, 0.98f);
-            atomic_add(&ink[(size_t)y * (size_t)R->width_px + (size_t)x],
-                       (uint)(-log(1.0f - amount) * INK_SCALE + 0.5f));
+            ink_add(ink, (size_t)y * (size_t)R->width_px + (size_t)x, R->darkness * cover);
         }
     }
-}
-
-__kernel void repaint_clear(__global uint* ink, int n) {
-    const int i = get_global_id(0);
-    if (i < n) ink[i] = 0u;
 }
 
 __kernel void repaint_strokes(__constant const RepaintParams* RP, __global const float* depth,
@@ -129,7 +122,7 @@ __kernel void repaint_resolve(__constant const RepaintParams* R, __global const 
     const int x = get_global_id(0), y = get_global_id(1);
     if (x >= R->width_px || y >= R->height_px) return;
     const size_t i = (size_t)y * (size_t)R->width_px + (size_t)x;
-    const float ink = 1.0f - exp(-(float)ink_sum[i] * (1.0f / INK_SCALE));
+    const float ink = ink_of(ink_sum[i]);
     vstore4((float4)(mix(R->paper.xyz, R->ink.xyz, ink), 1.0f), i, color);
     ink_out[i] = ink;
 }

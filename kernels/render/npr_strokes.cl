@@ -1,18 +1,16 @@
 // f_npr-shade (paper 4.2), the shading stage's strokes: candidates seeded on a lattice fixed to the
 // object, each drawing its stroke where it lies on the visible surface of the render's depth
 // buffer, splatted anti-aliased over the pixels; include/volart/npr.hpp gives the definition.
-//   npr_clear    zeroes the ink sums
 //   npr_strokes  one lattice cell a work-item: its candidate, its strokes (one per layer) and
-//                their ink, summed per pixel as -log(1 - ink) in fixed point through atomic_add, so
-//                that the sum is the same whatever order the strokes come in (deterministic)
+//                their ink, summed per pixel as common/ink.clh says (the same sum whatever order
+//                the strokes come in: deterministic)
 //   npr_resolve  one pixel a work-item: ink = 1 - exp(-sum) on paper, and the buffers ink, tone and
 //                stroke
 // Build options: those of the render (the flat camera of render/ray.clh), STROKE_STYLE (the style's
 // function below, host/render/npr.cpp's table) and DIRECTION (the first layer's direction: 0 from
 // the normal, 1 from NprParams::world_direction, 2 from the curvature buffer's T1).
+#include "common/ink.clh"
 #include "render/ray.clh"
-
-#define INK_SCALE 1024.0f  // fixed-point units of -log(1 - ink)
 
 // A stroke on the image: a line through `centre` along unit `axis`, `length` long and `width`
 // wide, its middle moved sideways by `bend` pixels.
@@ -146,8 +144,7 @@ inline void splat_stroke(__constant const RenderParams* P, __constant const NprP
             if (dz < t_hide || (S->clip && (isinf(dz) || !drawn_id(S, id[pixel])))) continue;
             const float pressure = 0.55f + 0.45f * fmax(1.0f - u * u, 0.0f);
             const float grain = 1.0f - S->grain * grain_at(x, y);
-            const float amount = fmin(st->darkness * cover * pressure * grain, 0.98f);
-            atomic_add(&ink[pixel], (uint)(-log(1.0f - amount) * INK_SCALE + 0.5f));
+            ink_add(ink, pixel, st->darkness * cover * pressure * grain);
         }
     }
 }
@@ -176,10 +173,6 @@ inline float3 surface_at(__constant const RenderParams* P, __constant const NprP
     return len > 1e-12f ? n / len : (float3)(0.0f);
 }
 
-__kernel void npr_clear(__global uint* ink, int n) {
-    const int i = get_global_id(0);
-    if (i < n) ink[i] = 0u;
-}
 
 __kernel void npr_strokes(__constant const RenderParams* P, __constant const NprParams* S,
                           __constant const float4* plane, __global const float* depth,
@@ -249,7 +242,7 @@ __kernel void npr_resolve(__constant const RenderParams* P, __constant const Npr
     const int px = get_global_id(0), py = get_global_id(1);
     if (px >= P->width || py >= P->height) return;
     const size_t pixel = (size_t)py * (size_t)P->width + (size_t)px;
-    const float ink = 1.0f - exp(-(float)ink_sum[pixel] * (1.0f / INK_SCALE));
+    const float ink = ink_of(ink_sum[pixel]);
     const float d = depth[pixel];
     const bool hit = !isinf(d);
     const bool drawn = !hit || drawn_id(S, id[pixel]);
