@@ -3,13 +3,12 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <glm/gtc/type_ptr.hpp>
 
 #include "host/io/atomic_file.hpp"
+#include "host/io/file_util.hpp"
 #include "host/render/buffer_registry.hpp"
 #include "volart/error.hpp"
 #include "volart/image.hpp"
@@ -75,12 +74,10 @@ void WriteImage(const std::filesystem::path& path, const OIIO::ImageSpec& spec,
         if (!out->open(temp.string(), spec)) {
             // OpenImageIO says only that it could not open the file: ask the system why.
             std::string reason = out->geterror();
-            errno = 0;
-            if (std::FILE* probe = std::fopen(temp.string().c_str(), "wb")) {
-                std::fclose(probe);
-            } else if (errno != 0) {
-                reason = std::strerror(errno);
-            }
+            if (std::FILE* probe = std::fopen(temp.string().c_str(), "wb"))
+                std::fclose(probe);  // (removed with the other temporaries)
+            else
+                reason = io_detail::ErrnoText();
             throw IoError(path.string() + ": cannot create the file: " + reason);
         }
         if (!out->write_image(pixel_type, pixels) || !out->close())

@@ -610,9 +610,9 @@ std::vector<ImagePass> ParseImagePasses(const Node& passes) {
     return out;
 }
 
-OutputSpec ParseOutput(const Node& o) {
+// The output key over `output`'s defaults.
+OutputSpec ParseOutput(const Node& o, OutputSpec output) {
     o.Object({"name", "png", "exr", "buffer"});
-    OutputSpec output;
     if (auto v = o.Get("name")) {
         output.name = v->String();
         if (output.name.empty() || output.name.find_first_of("/\\") != std::string::npos)
@@ -652,8 +652,8 @@ ImageStage ParseImageStage(const std::string& json_text, const std::string& orig
     ImageStage stage;
     stage.passes = ParseImagePasses(root.At("image"));
     if (stage.passes.empty()) root.At("image").Fail("no passes: nothing to do");
-    if (auto o = root.Get("output")) stage.output = ParseOutput(*o);
-    if (!root.Has("output") || !root.At("output").Has("name")) stage.output.name.clear();
+    stage.output.name.clear();  // unless the file names it: `volart image` names after its inputs
+    if (auto o = root.Get("output")) stage.output = ParseOutput(*o, stage.output);
     return stage;
 }
 
@@ -739,7 +739,7 @@ Scene ParseScene(const std::string& json_text, const std::filesystem::path& base
             scene.settings.ambient_light = a->Color();
     }
     if (auto passes = root.Get("image")) scene.image = ParseImagePasses(*passes);
-    if (auto o = root.Get("output")) scene.output = ParseOutput(*o);
+    if (auto o = root.Get("output")) scene.output = ParseOutput(*o, scene.output);
     CheckReferences(root, scene);
     return scene;
 }
