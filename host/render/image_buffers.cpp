@@ -230,16 +230,12 @@ ImageBuffers ReadExr(Context& context, const std::filesystem::path& path) {
     if (!in->read_image(0, 0, 0, n, OIIO::TypeDesc::FLOAT, pixels.data()))
         throw IoError(file + ": reading its pixels failed: " + in->geterror());
     in->close();
-    auto channel = [&](const std::string& name) {
-        const auto it = std::find(spec.channelnames.begin(), spec.channelnames.end(), name);
-        return it == spec.channelnames.end() ? -1 : int(it - spec.channelnames.begin());
-    };
     ImageBuffers image(context, w, h);
     for (const detail::BufferInfo& b : detail::BufferRegistry()) {
         std::vector<int> at;
         std::string missing;
         for (const std::string& name : b.exr_channels) {
-            at.push_back(channel(name));
+            at.push_back(spec.channelindex(name));  // -1 where missing
             if (at.back() < 0) missing += (missing.empty() ? "" : ", ") + name;
         }
         const std::size_t k = b.exr_channels.size();
