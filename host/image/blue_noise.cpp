@@ -49,7 +49,9 @@ std::vector<float> VoidAndCluster(int m, double sigma) {
         const int p = int(random() % std::uint32_t(n));
         if (!on[std::size_t(p)]) toggle(on, energy, p), ++placed;
     }
-    for (;;) {
+    // Relaxation converges in a few hundred moves (158 for 64 x 64); the cap only guards against
+    // a cycle.
+    for (int move = 0; move < n; ++move) {
         const int cluster = extreme(on, energy, true);
         toggle(on, energy, cluster);
         const int hole = extreme(on, energy, false);

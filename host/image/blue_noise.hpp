@@ -13,8 +13,9 @@ namespace volart::detail {
 constexpr int kBlueNoiseSize = 64;
 
 // kBlueNoiseSize^2 ranks r / kBlueNoiseSize^2, row-major, a permutation of 0, 1/n, ..., (n-1)/n,
-// tileable (distances wrap around). Computed once per process (about 0.15 s), the same on every
-// machine (std::minstd_rand, doubles summed in a fixed order).
+// tileable (distances wrap around). Computed once per process (about 0.15 s) and the same every
+// time (std::minstd_rand, doubles summed in a fixed order; only the C library's exp could differ
+// between machines).
 const std::vector<float>& BlueNoiseRanks();
 
 // Where a seed starts the mask's tiling: (x, y) in [0, kBlueNoiseSize), from a hash of the seed.
