@@ -41,19 +41,27 @@ volart_add_test(NAME test_model LABEL kernel SOURCES
     model/test_control.cpp model/test_convert.cpp model/test_cvg.cpp model/test_expression.cpp
     model/test_filters.cpp model/test_lookup.cpp model/test_noise.cpp model/test_probe.cpp
     model/test_procedural.cpp model/test_smooth.cpp model/test_stroke.cpp)
-# The model suite again with one-lane filter kernels (what GPUs run; kernels/common/lanes.clh),
-# which CPU devices with 16-float vectors do not pick themselves. (The spec is the kernel spec in
-# another order: Catch names the file of discovered tests after the spec, not the prefix.)
-catch_discover_tests(test_model TEST_SPEC "~[slow]~[error]" TEST_PREFIX "lanes1: "
-                     PROPERTIES LABELS kernel
-                                ENVIRONMENT "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache"
-                                ENVIRONMENT_MODIFICATION "VOLART_FILTER_LANES=set:1")
+# A kernel suite again at each other width of the CPU kernels' vector code (kernels/common/lanes.clh:
+# 1 is what GPUs run, 4 and 8 what SSE, NEON and AVX2 devices could pick), which the test device
+# does not pick itself (VOLART_FILTER_LANES). (Catch names the file of discovered tests after the
+# spec and the extra arguments, not the prefix: the run's name, Catch's --name, keeps them apart.)
+function(volart_add_lanes_runs target)
+    foreach(lanes IN ITEMS 1 4 8)
+        catch_discover_tests(${target} TEST_SPEC "~[slow]~[error]" TEST_PREFIX "lanes${lanes}: "
+                             EXTRA_ARGS --name lanes${lanes}
+                             PROPERTIES LABELS kernel
+                                        ENVIRONMENT "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache"
+                                        ENVIRONMENT_MODIFICATION "VOLART_FILTER_LANES=set:${lanes}")
+    endforeach()
+endfunction()
+volart_add_lanes_runs(test_model)
 volart_add_test(NAME test_render LABEL kernel SOURCES
     render/test_curvature.cpp render/test_hypertexture.cpp render/test_image_buffers.cpp
     render/test_npr.cpp
     render/test_occupancy.cpp
     render/test_raycast.cpp render/test_render_filters.cpp)
 target_link_libraries(test_render PRIVATE OpenImageIO::OpenImageIO)
+volart_add_lanes_runs(test_render)
 volart_add_test(NAME test_pipeline LABEL pipeline SLOW SOURCES
     pipeline/test_pipeline.cpp pipeline/test_scene.cpp pipeline/test_scene_model.cpp)
 

@@ -153,11 +153,12 @@ Context::Context(const std::string& selector) : impl_(std::make_unique<Impl>()) 
         Candidate c = Choose(selector);
         impl_->device = c.device;
         impl_->info = c.info;
-        impl_->filter_lanes = c.info.type == "cpu" && c.info.native_float_width >= 16 ? 16 : 1;
+        impl_->filter_lanes =
+            c.info.type == "cpu" ? detail::LanesOfWidth(c.info.native_float_width) : 1;
         if (const char* env = std::getenv("VOLART_FILTER_LANES")) {
             const std::string lanes = env;
-            if (lanes != "1" && lanes != "16") {
-                throw InvalidArgument("VOLART_FILTER_LANES is '" + lanes + "', want 1 or 16");
+            if (lanes != "1" && lanes != "4" && lanes != "8" && lanes != "16") {
+                throw InvalidArgument("VOLART_FILTER_LANES is '" + lanes + "', want 1, 4, 8 or 16");
             }
             impl_->filter_lanes = std::stoi(lanes);
         }
@@ -186,8 +187,8 @@ TransferStats Context::stats() const { return impl_->stats; }
 int Context::filter_lanes() const { return impl_->filter_lanes; }
 
 void Context::set_filter_lanes(int lanes) {
-    if (lanes != 1 && lanes != 16)
-        throw InvalidArgument("filter lanes: " + std::to_string(lanes) + ", want 1 or 16");
+    if (lanes != 1 && lanes != 4 && lanes != 8 && lanes != 16)
+        throw InvalidArgument("filter lanes: " + std::to_string(lanes) + ", want 1, 4, 8 or 16");
     impl_->filter_lanes = lanes;
 }
 
@@ -369,7 +370,7 @@ void Kernel::Launch3D(glm::ivec3 size, glm::ivec3 local) {
 
 void Kernel::LaunchRows(glm::ivec3 size, int lanes) {
     if (lanes == 1) return Launch3D(size, kRowGroup);
-    Launch3D({(size.x + lanes - 1) / lanes, size.y, size.z}, {16, 1, 1});
+    Launch3D({(size.x + lanes - 1) / lanes, size.y, size.z}, {256 / lanes, 1, 1});
 }
 
 void Kernel::Launch(int dims, std::array<std::size_t, 3> global, std::array<std::size_t, 3> local) {

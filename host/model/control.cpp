@@ -151,9 +151,9 @@ namespace {
 // The opening of control function `name`'s definition, as CONTROL_DECLARE declares it.
 std::string ControlHead(const std::string& name) { return "CONTROL_DECLARE(" + name + ") {\n"; }
 
-// Whether `volume`'s grid can be gathered from at 16 lanes: the pair reads along x need two
-// voxels, the indices are 32-bit.
-bool GathersInLanes16(const Volume& volume) {
+// Whether `volume`'s grid can be gathered from in lanes: the pair reads along x need two voxels,
+// the indices are 32-bit.
+bool GathersInLanes(const Volume& volume) {
     const glm::ivec3 n = volume.geometry().size;
     return n.x >= 2 && double(n.x) * double(n.y) * double(n.z) < 2147483647.0;
 }
@@ -187,7 +187,7 @@ std::string ControlCode(const ControlVolume& control, const std::string& name, c
         case ControlVolume::Kind::kExpression: {
             const std::string fn = name + "_expression";
             body = ExpressionComponentsCode(c.expressions, fn, shape.lanes, shape.yz_in_rows);
-            const std::string at = shape.lanes == 16 ? "(t, " : "(t->p, t->uvw, ";
+            const std::string at = shape.lanes > 1 ? "(t, " : "(t->p, t->uvw, ";
             for (int k = 0; k < c.components; ++k)
                 parts.push_back(no_nan(fn + "_c" + std::to_string(k) + at + name + "_params)"));
             return body + ControlHead(name) + "    return " + Float4Of(parts) + ";\n}\n";
@@ -210,22 +210,23 @@ FilterShape FilterShapeOf(const Volume& volume, const TargetGrid& grid,
     FilterShape shape;
     // Index x moves world y and z by the grid's i2w[1].x and i2w[2].x.
     shape.yz_in_rows = grid.i2w[1].s[0] == 0.0f && grid.i2w[2].s[0] == 0.0f;
-    if (volume.context().filter_lanes() != 16 || !GathersInLanes16(volume)) return shape;
+    const int lanes = volume.context().filter_lanes();
+    if (lanes == 1 || !GathersInLanes(volume)) return shape;
     if (control) {
         const auto& c = control->impl();
-        if (c.kind == ControlVolume::Kind::kStored && !GathersInLanes16(*c.volume)) return shape;
+        if (c.kind == ControlVolume::Kind::kStored && !GathersInLanes(*c.volume)) return shape;
         for (const auto& e : c.expressions)
-            if (!RunsInLanes16(e)) return shape;
+            if (!RunsInLanes(e)) return shape;
     }
-    shape.lanes = 16;
+    shape.lanes = lanes;
     return shape;
 }
 
-bool ReadsAnywhereInLanes16(const ControlVolume& control) {
+bool ReadsAnywhereInLanes(const ControlVolume& control) {
     const auto& c = control.impl();
     switch (c.kind) {
         case ControlVolume::Kind::kStored:
-            return GathersInLanes16(*c.volume);
+            return GathersInLanes(*c.volume);
         case ControlVolume::Kind::kProcedure:
             return true;
         case ControlVolume::Kind::kExpression:

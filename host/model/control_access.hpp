@@ -38,8 +38,8 @@ struct FilterShape {
 };
 // The shape of a filter over `volume` walking `grid`, driven by `control` (null: none): the
 // context's filter_lanes(), or 1 lane where a grid it gathers from has one voxel across x or 2^31
-// voxels (the 16-lane reads take pairs along x, with 32-bit indices), or an expression has no
-// 16-lane form (bias and gain, or fbm and turbulence with varying lacunarity or gain).
+// voxels (the vector reads take pairs along x, with 32-bit indices), or an expression has no
+// lane form (bias and gain, or fbm and turbulence with varying lacunarity or gain).
 FilterShape FilterShapeOf(const Volume& volume, const TargetGrid& grid,
                           const ControlVolume* control);
 // The build option for `shape`.
@@ -54,10 +54,10 @@ std::string ControlCode(const ControlVolume& control, const std::string& name, c
 // Whether the device function of `control` reads `buffer` (one of a stored control volume's
 // channels), so that a kernel must not write it.
 bool ReadsBuffer(const ControlVolume& control, const Buffer& buffer);
-// Whether `control` can be read at arbitrary points in 16 lanes (the ray caster's packets): stored
-// grids the 16-lane gathers reach and procedures, not expressions (whose 16-lane code takes v and
-// w from the row being filtered).
-bool ReadsAnywhereInLanes16(const ControlVolume& control);
+// Whether `control` can be read at arbitrary points in lanes (the ray caster's packets): stored
+// grids the vector gathers reach and procedures, not expressions (whose lane code takes v and w
+// from the row being filtered).
+bool ReadsAnywhereInLanes(const ControlVolume& control);
 // Appends CONTROL_ARGS for `control`.
 void BindControl(Kernel& kernel, const ControlVolume& control);
 // For a filter whose control volume is optional: OpenCL C defining control `name` as 1 in its

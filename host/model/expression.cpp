@@ -859,10 +859,10 @@ std::string FloatLiteral(double value) {
     return s + "f";
 }
 
-// The helpers every emitted function may call, written once for both widths: $T is the value
-// type (float, or float16 at 16 lanes), $S the names' suffix ("" or "16"), and $SINQ the sin and
-// cos kernel of that width (below). The text holds no comments: tests check
-// every identifier in it.
+// The helpers every emitted function may call, written once for both forms: $T is the value
+// type (float, or at LANES above 1 common/packet.clh's vector pkf), $S the names' suffix ("" or
+// "_pk"), and $SINQ the sin and cos kernel of that form (below). The text holds no comments: tests
+// check every identifier in it.
 constexpr const char* kHelpersTemplate = R"(#ifndef VOLART_EXPRESSION_HELPERS$S
 #define VOLART_EXPRESSION_HELPERS$S
 #ifndef VOLART_INLINE
@@ -888,12 +888,12 @@ inline $T volart_expr_smoothstep$S($T e0, $T e1, $T a) {
 )";
 
 // sin and cos without branches or calls, so that work-items run in SIMD lanes (PoCL's sin and cos
-// call a range reduction it does not inline); volart_expr_sinq(a, 1) is cos(a). Both widths have
+// call a range reduction it does not inline); volart_expr_sinq(a, 1) is cos(a). Both forms have
 // an absolute error of about 1e-7 for |a| <= 65536 (docs/expressions.md) and give NaN for
 // infinite and NaN arguments.
 // One lane: Cody-Waite reduction by pi/2 in three parts, the quadrant chosen with selects, and
 // Cephes' sinf/cosf minimax polynomials on [-pi/4, pi/4]. PoCL's implicit vectoriser takes it
-// (a reduction by pi with the quadrant's bits, as at 16 lanes, gets two calls' bit tests packed
+// (a reduction by pi with the quadrant's bits, as in vectors, gets two calls' bit tests packed
 // into a <2 x i32> by the SLP vectoriser, and a loop holding that is not vectorised).
 constexpr const char* kSinqLane = R"(#if defined(__clang__) && __has_builtin(__builtin_rintf)
 #define VOLART_EXPR_RINT(v) __builtin_rintf(v)
@@ -911,24 +911,24 @@ VOLART_INLINE float volart_expr_sinq(float a, int shift) {
     const float v = (n & 1) ? c : s;
     return (n & 2) ? -v : v;
 })";
-// 16 lanes, fewer operations (the cost of an expression on CPU devices): k = rint(a / pi - h) by
-// adding 1.5 * 2^23 in one fused product, which leaves k in the sum's low bits (|a| < 6.5e6), with
-// h = 1/2 for cos; r = a - (k + h) pi in two fused parts, so that sin(a) = (-1)^k sin(r) and
+// Vectors of LANES, fewer operations (the cost of an expression on CPU devices): k = rint(a / pi -
+// h) by adding 1.5 * 2^23 in one fused product, which leaves k in the sum's low bits (|a| < 6.5e6),
+// with h = 1/2 for cos; r = a - (k + h) pi in two fused parts, so that sin(a) = (-1)^k sin(r) and
 // cos(a) = (-1)^(k+1) sin(r); sin(r) on [-pi/2, pi/2] by an odd minimax polynomial of degree 9
 // (coefficients fitted for volart).
-constexpr const char* kSinq16 = R"(VOLART_INLINE float16 volart_expr_sinq16(float16 a, int shift) {
+constexpr const char* kSinqLanes = R"(VOLART_INLINE pkf volart_expr_sinq_pk(pkf a, int shift) {
     const float h = shift ? 0.5f : 0.0f;
-    const float16 t = fma(a, (float16)0.318309886f, (float16)-h) + 12582912.0f;
-    const float16 k = t - 12582912.0f;
-    const float16 m = shift ? k + h : k;
-    const float16 r = fma(-m, (float16)-8.74227800037248e-8f,
-                          fma(-m, (float16)3.14159274101257324f, a));
-    const float16 z = r * r;
-    const float16 c9 = 2.599862910e-6f, c7 = -1.980652887e-4f;
-    const float16 c5 = 8.333016187e-3f, c3 = -1.666665673e-1f;
-    const float16 p = fma(z, fma(z, fma(z, c9, c7), c5), c3);
-    const float16 s = fma(r * z, p, r);
-    return ((as_int16(t) + shift) & 1) != 0 ? -s : s;
+    const pkf t = fma(a, (pkf)0.318309886f, (pkf)-h) + 12582912.0f;
+    const pkf k = t - 12582912.0f;
+    const pkf m = shift ? k + h : k;
+    const pkf r = fma(-m, (pkf)-8.74227800037248e-8f,
+                          fma(-m, (pkf)3.14159274101257324f, a));
+    const pkf z = r * r;
+    const pkf c9 = 2.599862910e-6f, c7 = -1.980652887e-4f;
+    const pkf c5 = 8.333016187e-3f, c3 = -1.666665673e-1f;
+    const pkf p = fma(z, fma(z, fma(z, c9, c7), c5), c3);
+    const pkf s = fma(r * z, p, r);
+    return ((PK_AS_INT(t) + shift) & 1) != 0 ? -s : s;
 })";
 
 void ReplaceAll(std::string& s, const std::string& from, const std::string& to) {
@@ -936,13 +936,12 @@ void ReplaceAll(std::string& s, const std::string& from, const std::string& to) 
         s.replace(at, from.size(), to);
 }
 
-// The helpers at `lanes` (1 or 16).
-std::string Helpers(int lanes) {
+// The helpers at one lane or in vectors (a program built with LANES above 1).
+std::string Helpers(bool wide) {
     std::string s = kHelpersTemplate;
-    const bool wide = lanes == 16;
-    ReplaceAll(s, "$SINQ", wide ? kSinq16 : kSinqLane);
-    ReplaceAll(s, "$T", wide ? "float16" : "float");
-    ReplaceAll(s, "$S", wide ? "16" : "");
+    ReplaceAll(s, "$SINQ", wide ? kSinqLanes : kSinqLane);
+    ReplaceAll(s, "$T", wide ? "pkf" : "float");
+    ReplaceAll(s, "$S", wide ? "_pk" : "");
     return s;
 }
 
@@ -962,15 +961,15 @@ std::optional<std::string> ReciprocalOf(const Node& divisor) {
     return FloatLiteral(rc);
 }
 
-// `name`'s definition at `lanes` 1 (`float name(float3 p, float3 uvw, params)`) or 16
-// (`float16 name(const TargetVoxel* t, params)`, kernels/common/control.clh, for expressions
-// that RunsInLanes16). At 16 lanes the nodes whose value every lane shares (numbers,
+// `name`'s definition at `lanes` 1 (`float name(float3 p, float3 uvw, params)`) or above
+// (`pkf name(const TargetVoxel* t, params)`, kernels/common/control.clh, for expressions that
+// RunsInLanes; the program's LANES). In lanes the nodes whose value every lane shares (numbers,
 // parameters, v, w, and y and z where `yz_in_rows`: the grid's rows run along world x) are
 // computed in scalar code from the row's values, which the compiler hoists out of the
-// work-group's loop: once a row of 16 work-items instead of once a lane.
+// work-group's loop: once a row of work-items instead of once a lane.
 std::string Emit(const Expression::Impl& impl, const std::string& name, int lanes = 1,
                  bool yz_in_rows = false, const char* params_space = "__global ") {
-    const bool wide = lanes == 16;
+    const bool wide = lanes > 1;
     const std::size_t count_nodes = impl.nodes.size();
     std::vector<char> shared(count_nodes, 1);  // at 1 lane every node is a scalar
     for (std::size_t i = 0; wide && i < count_nodes; ++i) {
@@ -979,29 +978,30 @@ std::string Emit(const Expression::Impl& impl, const std::string& name, int lane
             shared[i] = n.index >= 4 || (yz_in_rows && (n.index == 1 || n.index == 2));
         for (int a : n.args) shared[i] = shared[i] && shared[std::size_t(a)];
     }
-    std::string out = Helpers(1) + (wide ? Helpers(16) : std::string());
+    std::string out = Helpers(false) + (wide ? Helpers(true) : std::string());
     if (impl.uses_noise) out += kNoiseCheck;
-    const auto type = [&](std::size_t i) { return shared[i] ? "float" : "float16"; };
-    out += std::string("VOLART_INLINE ") + (wide ? "float16 " : "float ") + name +
-           (wide ? "(const TargetVoxel* t, " + std::string(params_space) + "const float* params) {\n"
-                 : "(float3 p, float3 uvw, " + std::string(params_space) + "const float* params) {\n");
+    const auto type = [&](std::size_t i) { return shared[i] ? "float" : "pkf"; };
+    out +=
+        std::string("VOLART_INLINE ") + (wide ? "pkf " : "float ") + name +
+        (wide ? "(const TargetVoxel* t, " + std::string(params_space) + "const float* params) {\n"
+              : "(float3 p, float3 uvw, " + std::string(params_space) + "const float* params) {\n");
     // One SSA temporary per inner node; leaves are written in place.
     std::vector<std::string> ref(count_nodes);
     static constexpr const char* kCoord[6] = {"p.x", "p.y", "p.z", "uvw.x", "uvw.y", "uvw.z"};
-    // At 16 lanes: x y z u per lane, v and w the row's (shared), y and z the row's where shared.
+    // In lanes: x y z u per lane, v and w the row's (shared), y and z the row's where shared.
     static constexpr const char* kLaneCoord[6] = {"t->p.x",   "t->p.y",   "t->p.z",
                                                   "t->uvw.x", "t->row_v", "t->row_w"};
     for (std::size_t i = 0; i < count_nodes; ++i) {
         const Node& n = impl.nodes[i];
         // A lane value from a shared one: the built-ins have no mixed scalar-vector overloads.
         const auto lane_value = [&](const std::string& v) {
-            return shared[i] ? v : "(float16)(" + v + ")";
+            return shared[i] ? v : "(pkf)(" + v + ")";
         };
         auto arg = [&](std::size_t k) {
             const std::size_t a = std::size_t(n.args[k]);
             return shared[a] ? lane_value(ref[a]) : ref[a];
         };
-        const std::string suffix = shared[i] ? "" : "16";
+        const std::string suffix = shared[i] ? "" : "_pk";
         const std::string one = lane_value("1.0f"), zero = lane_value("0.0f");
         std::string e;
         switch (n.op) {
@@ -1070,7 +1070,7 @@ std::string Emit(const Expression::Impl& impl, const std::string& name, int lane
                     return shared[i] ? "(float3)(" + xyz + ")" : xyz;
                 };
                 // Argument k of fbm or turbulence, or `otherwise` where it is not given; in lane
-                // code its constant value (RunsInLanes16).
+                // code its constant value (RunsInLanes).
                 auto scalar_arg = [&](std::size_t k, double otherwise) {
                     if (count <= k) return FloatLiteral(otherwise);
                     if (shared[i]) return arg(k);
@@ -1158,7 +1158,7 @@ std::string Emit(const Expression::Impl& impl, const std::string& name, int lane
                         break;
                     case Fn::kFbm:
                     case Fn::kTurbulence:
-                        // At 16 lanes the lacunarity and gain are constants (RunsInLanes16).
+                        // In lanes the lacunarity and gain are constants (RunsInLanes).
                         e = std::string(n.fn == Fn::kFbm ? "fbm_noise" : "turbulence_noise") +
                             suffix + "(" + point() + ", " + std::to_string(n.index) + ", " +
                             scalar_arg(4, kDefaultLacunarity) + ", " + scalar_arg(5, kDefaultGain) +
@@ -1179,7 +1179,7 @@ std::string Emit(const Expression::Impl& impl, const std::string& name, int lane
         out += "    const " + std::string(type(i)) + " " + ref[i] + " = " + e + ";\n";
     }
     const bool splat = wide && shared.back();
-    out += "    return " + (splat ? "(float16)(" + ref.back() + ")" : ref.back()) + ";\n}\n";
+    out += "    return " + (splat ? "(pkf)(" + ref.back() + ")" : ref.back()) + ";\n}\n";
     return out;
 }
 
@@ -1271,7 +1271,7 @@ std::string ToOpenCL(const std::vector<Expression>& components, const std::strin
 
 namespace detail {
 
-bool RunsInLanes16(const Expression& e) {
+bool RunsInLanes(const Expression& e) {
     const auto& nodes = e.impl_->nodes;
     for (const auto& n : nodes) {
         if (n.op != Op::kCall) continue;
@@ -1293,8 +1293,8 @@ std::string ExpressionComponentsCode(const std::vector<Expression>& components,
                                      const std::string& name, int lanes, bool yz_in_rows) {
     std::string out;
     for (std::size_t i = 0; i < components.size(); ++i) {
-        if (lanes == 16 && !RunsInLanes16(components[i]))
-            throw InvalidArgument("expression '" + components[i].text() + "' has no 16-lane form");
+        if (lanes > 1 && !RunsInLanes(components[i]))
+            throw InvalidArgument("expression '" + components[i].text() + "' has no lane form");
         out += Emit(*components[i].impl_, name + "_c" + std::to_string(i), lanes, yz_in_rows);
     }
     return out;

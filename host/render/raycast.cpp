@@ -126,7 +126,7 @@ struct Plan {
     bool gradient_volume = false, writes_normal = false, deferred_cvg = false, opacity_normals = false;
     bool writes_curvature = false, bspline = false;
     const detail::FilterProgram* filters = nullptr;
-    bool packets = false;  // raycast_packets.cl, 16 rays a work-item
+    int packet_lanes = 0;  // raycast_packets.cl at this many rays a work-item; 0: raycast.cl
 };
 
 struct BuildOption {
@@ -138,7 +138,7 @@ struct BuildOption {
 const std::vector<BuildOption>& Options() {
     static const std::vector<BuildOption> kOptions = {
         {"BRICK", [](const Plan&) { return detail::kBrickSize; }},
-        {"LANES", [](const Plan& p) { return p.packets ? 16 : 1; }},
+        {"LANES", [](const Plan& p) { return std::max(p.packet_lanes, 1); }},
         {"MARCH_DVR", [](const Plan& p) { return p.mode == RenderMode::kDvr; }},
         {"MARCH_ISO", [](const Plan& p) { return p.mode == RenderMode::kIso; }},
         {"MARCH_MIP", [](const Plan& p) { return p.mode == RenderMode::kMip; }},
@@ -333,11 +333,11 @@ struct MarchInputs {
 
 // Builds the program for `plan` and launches the march over the ray set into `out` (and, for
 // rays from random points, the splat passes), then NPR shading's strokes.
-void Launch(Context& context, const RenderSettings& s, const detail::NprPlan* npr,
-            const Plan& plan, const RenderParams& params,
-            const MarchInputs& in, ImageBuffers& out, const std::vector<BufferKind>& slots,
-            const detail::FilterProgram& filters, const std::string& extra_code,
-            const std::function<void(detail::Kernel&)>& bind_more, bool packets) {
+void Launch(Context& context, const RenderSettings& s, const detail::NprPlan* npr, const Plan& plan,
+            const RenderParams& params, const MarchInputs& in, ImageBuffers& out,
+            const std::vector<BufferKind>& slots, const detail::FilterProgram& filters,
+            const std::string& extra_code, const std::function<void(detail::Kernel&)>& bind_more) {
+    const bool packets = plan.packet_lanes > 0;
     const std::string options = BuildOptions(plan);
     const std::string write = WriteCode(slots);
     ImageView view;
@@ -366,9 +366,13 @@ void Launch(Context& context, const RenderSettings& s, const detail::NprPlan* np
     BindOutputs(kernel, out, slots);
     kernel.Args(records);
     if (bind_more) bind_more(kernel);
-    if (packets)
-        kernel.Launch2D(std::size_t(params.width + 3) / 4, std::size_t(params.height + 3) / 4, 8, 8);
-    else if (points)
+    if (packets) {
+        // The tiles of raycast_packets.cl (common/packet.clh's PK_TILE_X): 4 x 4 rays at 16
+        // lanes, 4 x 2 at 8, 2 x 2 at 4.
+        const int lanes = plan.packet_lanes, tile_x = lanes == 4 ? 2 : 4, tile_y = lanes / tile_x;
+        kernel.Launch2D(std::size_t(params.width + tile_x - 1) / std::size_t(tile_x),
+                        std::size_t(params.height + tile_y - 1) / std::size_t(tile_y), 8, 8);
+    } else if (points)
         kernel.Launch1D(count, 64);
     else
         kernel.Launch2D(std::size_t(params.width), std::size_t(params.height), 8, 8);
@@ -499,21 +503,23 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     const Buffer& gradients =
         plan.gradient_volume ? detail::GradientVolume(volume, s.normal_channel) : minmax;
 
-    // Packets of 16 rays on CPU devices (raycast_packets.cl says why) for post-classified DVR
-    // (with filters that have a 16-lane form) and filter-free iso, over pixel ray sets, where the
-    // corner indices of the gradient volume's floats fit their 32-bit gathers and x has two voxels
-    // (pairs along x are read as one element). Their hooks are then generated at 16 lanes.
+    // Packets of the context's filter lanes of rays on CPU devices (raycast_packets.cl says why)
+    // for post-classified DVR (with filters that have a lane form) and filter-free iso, over pixel
+    // ray sets, where the corner indices of the gradient volume's floats fit their 32-bit gathers
+    // and x has two voxels (pairs along x are read as one element). Their hooks are then generated
+    // at those lanes.
     const glm::ivec3 n = volume.geometry().size;
+    const int lanes = context.filter_lanes();
     const bool packets =
-        s.ray_packets && context.device().type == "cpu" &&
-        ((s.mode == RenderMode::kDvr && !pre && tf && filters.lanes16 && !filters.no_skip) ||
+        s.ray_packets && context.device().type == "cpu" && lanes > 1 &&
+        ((s.mode == RenderMode::kDvr && !pre && tf && filters.lane_form && !filters.no_skip) ||
          (s.mode == RenderMode::kIso && s.filters.empty())) &&
         s.rays.kind != RaySet::Kind::kRandomPoints && !plan.writes_curvature && !plan.bspline &&
         (plan.gradient_volume || !wants_gradients) && n.x >= 2 &&
         4.0 * double(n.x) * double(n.y) * double(n.z) < 2147483647.0;
-    plan.packets = packets;
+    plan.packet_lanes = packets ? lanes : 0;
     if (packets && !s.filters.empty()) {
-        filter_context.lanes = 16;
+        filter_context.lanes = lanes;
         filters = detail::CompileFilters(s.filters, filter_context);
     }
 
@@ -525,9 +531,9 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     const Buffer& table = !step_table.empty() ? step_table : tf ? tf->table() : geo;
     Launch(context, s, npr ? &*npr : nullptr, plan, p,
            {&geo, &opacity, &red, &green, &blue, &table, skip.empty() ? &minmax : &skip,
-            volume_skip.empty() ? &minmax : &volume_skip, &minmax,
-            &gradients, &volume.channel(s.normal_channel), &geo, &plane_points},
-           out, slots, filters, {}, {}, packets);
+            volume_skip.empty() ? &minmax : &volume_skip, &minmax, &gradients,
+            &volume.channel(s.normal_channel), &geo, &plane_points},
+           out, slots, filters, {}, {});
     return out;
 }
 
@@ -581,7 +587,7 @@ ImageBuffers RenderCvg(const CvgTree& tree, const VolumeGeometry& grid, const Ca
             &leaf0.channel("green"), &leaf0.channel("blue"), &unused, &unused, &unused, &unused,
             &unused, &unused, &table, &plane_points},
            out, slots, filters, tree.ToOpenCL(),
-           [&](detail::Kernel& kernel) { detail::BindCvgLeaves(kernel, tree, 1); }, false);
+           [&](detail::Kernel& kernel) { detail::BindCvgLeaves(kernel, tree, 1); });
     return out;
 }
 

@@ -69,7 +69,7 @@ class Packer {
                 "a render reads at most " + std::to_string(FilterProgram::kControlSlots) +
                     " control volumes");
         program_.controls.push_back(&c);
-        program_.lanes16 = program_.lanes16 && ReadsAnywhereInLanes16(c);
+        program_.lane_form = program_.lane_form && ReadsAnywhereInLanes(c);
         return "rc" + std::to_string(slot);
     }
 
@@ -106,8 +106,8 @@ void NonNegative(const Packer& p, float v, const char* what) {
     p.Require(std::isfinite(v) && v >= 0.0f, std::string(what) + " must be finite and >= 0");
 }
 
-// One entry per filter kind: kName, kFamily, kGradient, kLanes16 (its device function has a
-// 16-lane form: the packets can run it), and Pack, which checks the filter, puts its parameters
+// One entry per filter kind: kName, kFamily, kGradient, kLaneForm (its device function has a
+// lane form: the packets can run it), and Pack, which checks the filter, puts its parameters
 // and returns the statement the hook runs (`s`, `dir`, `n` in scope).
 template <class T>
 struct Traits;
@@ -117,7 +117,7 @@ struct Traits<DepthCue> {
     static constexpr const char* kName = "depth_cue";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = false;
-    static constexpr bool kLanes16 = true;
+    static constexpr bool kLaneForm = true;
     static std::string Pack(const DepthCue& f, Packer& p) {
         NonNegative(p, f.amount, "amount");
         p.Require(f.amount <= 1.0f && f.desaturation >= 0.0f && f.desaturation <= 1.0f,
@@ -136,7 +136,7 @@ struct Traits<BoundaryEnhance> {
     static constexpr const char* kName = "boundary";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = true;
-    static constexpr bool kLanes16 = true;
+    static constexpr bool kLaneForm = true;
     static std::string Pack(const BoundaryEnhance& f, Packer& p) {
         NonNegative(p, f.constant, "constant");
         NonNegative(p, f.scale, "scale");
@@ -154,7 +154,7 @@ struct Traits<SilhouetteEnhance> {
     static constexpr const char* kName = "silhouette";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = true;
-    static constexpr bool kLanes16 = true;
+    static constexpr bool kLaneForm = true;
     static std::string Pack(const SilhouetteEnhance& f, Packer& p) {
         NonNegative(p, f.constant, "constant");
         NonNegative(p, f.scale, "scale");
@@ -169,7 +169,7 @@ struct Traits<OrientedFade> {
     static constexpr const char* kName = "oriented_fade";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = true;
-    static constexpr bool kLanes16 = true;
+    static constexpr bool kLaneForm = true;
     static std::string Pack(const OrientedFade& f, Packer& p) {
         p.Require(f.amount >= 0.0f && f.amount <= 1.0f, "amount must be in [0, 1]");
         NonNegative(p, f.exponent, "exponent");
@@ -190,7 +190,7 @@ struct Traits<DistanceColor> {
     static constexpr const char* kName = "distance_color";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = false;
-    static constexpr bool kLanes16 = true;
+    static constexpr bool kLaneForm = true;
     static std::string Pack(const DistanceColor& f, Packer& p) {
         p.Require(f.scale >= 0.0f && f.scale <= 1.0f, "scale must be in [0, 1]");
         NonNegative(p, f.exponent, "exponent");
@@ -206,7 +206,7 @@ struct Traits<ToneShading> {
     static constexpr const char* kName = "tone";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = true;
-    static constexpr bool kLanes16 = true;
+    static constexpr bool kLaneForm = true;
     static std::string Pack(const ToneShading& f, Packer& p) {
         p.Require(Finite(f.warm) && Finite(f.cool), "warm and cool must be finite");
         NonNegative(p, f.alpha, "alpha");
@@ -277,7 +277,7 @@ struct Traits<ControlScale> {
     static constexpr const char* kName = "control";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = false;
-    static constexpr bool kLanes16 = true;
+    static constexpr bool kLaneForm = true;
     static std::string Pack(const ControlScale& f, Packer& p) {
         const std::string slot = f.target == ScaleTarget::kOpacity ? p.Control(f.control, {1})
                                                                    : p.Control(f.control, {1, 3});
@@ -292,7 +292,7 @@ struct Traits<ExpressionScale> {
     static constexpr const char* kName = "expression";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = true;  // for `gradient`, ndotl and ndotv
-    static constexpr bool kLanes16 = false;
+    static constexpr bool kLaneForm = false;
     static std::string Pack(const ExpressionScale& f, Packer& p) {
         const int n = int(f.expressions.size());
         p.Require(n == 1 || (n == 3 && f.target == ScaleTarget::kColor),
@@ -357,7 +357,7 @@ struct Traits<TransferFunction2D> {
     static constexpr const char* kName = "tf2d";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = true;
-    static constexpr bool kLanes16 = false;
+    static constexpr bool kLaneForm = false;
     static std::string Pack(const TransferFunction2D& f, Packer& p) {
         p.Require(!f.widgets.empty(), "needs at least one widget");
         p.Require(std::isfinite(f.value_min) && std::isfinite(f.value_max) &&
@@ -394,7 +394,7 @@ struct Traits<Hypertexture> {
     static constexpr const char* kName = "hypertexture";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = true;  // the sample's own normal, blended with the effect's
-    static constexpr bool kLanes16 = true;
+    static constexpr bool kLaneForm = true;
     static std::string Pack(const Hypertexture& h, Packer& p) {
         const Volume* volume = p.ctx().volume;
         p.Require(p.ctx().mode == RenderMode::kDvr, "hypertexture needs mode DVR");
@@ -458,7 +458,7 @@ struct Traits<NprIntensity> {
     static constexpr const char* kName = "npr_shade";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = true;
-    static constexpr bool kLanes16 = false;
+    static constexpr bool kLaneForm = false;
     static std::string Pack(const NprIntensity& f, Packer& p) {
         RequireAttribute(p, f.into, "into");
         p.Put(float(f.into));
@@ -471,7 +471,7 @@ struct Traits<SolidTexture> {
     static constexpr const char* kName = "texture";
     static constexpr Family kFamily = Family::kSample;
     static constexpr bool kGradient = true;  // an expression may read ndotl
-    static constexpr bool kLanes16 = false;
+    static constexpr bool kLaneForm = false;
     static std::string Pack(const SolidTexture& f, Packer& p) {
         using Pattern = SolidTexture::Pattern;
         p.Require(Finite(f.axis) && glm::length(f.axis) > 1e-12f, "axis must be a non-zero vector");
@@ -525,7 +525,7 @@ struct Traits<ClipPlane> {
     static constexpr const char* kName = "clip_plane";
     static constexpr Family kFamily = Family::kCutaway;
     static constexpr bool kGradient = false;
-    static constexpr bool kLanes16 = true;
+    static constexpr bool kLaneForm = true;
     static std::string Pack(const ClipPlane& f, Packer& p) {
         p.Require(Finite(f.point), "point is not finite");
         p.Require(Finite(f.normal) && glm::length(f.normal) > 1e-12f,
@@ -542,7 +542,7 @@ struct Traits<CropBox> {
     static constexpr const char* kName = "crop_box";
     static constexpr Family kFamily = Family::kCutaway;
     static constexpr bool kGradient = false;
-    static constexpr bool kLanes16 = true;
+    static constexpr bool kLaneForm = true;
     static std::string Pack(const CropBox& f, Packer& p) {
         p.Require(Finite(f.min) && Finite(f.max) && glm::all(glm::lessThan(f.min, f.max)),
                   "min must be below max on every axis");
@@ -557,7 +557,7 @@ struct Traits<Displace> {
     static constexpr const char* kName = "displace";
     static constexpr Family kFamily = Family::kGeometry;
     static constexpr bool kGradient = false;
-    static constexpr bool kLanes16 = false;
+    static constexpr bool kLaneForm = false;
     static std::string Pack(const Displace& f, Packer& p) {
         const std::string slot = p.Control(f.control, {3});
         p.Put(p.Finite(f.amount, "amount"));
@@ -570,7 +570,7 @@ struct Traits<NormalDistort> {
     static constexpr const char* kName = "normal_distort";
     static constexpr Family kFamily = Family::kNormal;
     static constexpr bool kGradient = false;
-    static constexpr bool kLanes16 = true;
+    static constexpr bool kLaneForm = true;
     static std::string Pack(const NormalDistort& f, Packer& p) {
         const std::string slot = p.Control(f.control, {3});
         p.Put(p.Finite(f.amount, "amount"));
@@ -583,7 +583,7 @@ struct Traits<Bump> {
     static constexpr const char* kName = "bump";
     static constexpr Family kFamily = Family::kNormal;
     static constexpr bool kGradient = false;
-    static constexpr bool kLanes16 = true;
+    static constexpr bool kLaneForm = true;
     static std::string Pack(const Bump& f, Packer& p) {
         const std::string slot = p.Control(f.control, {1});
         NonNegative(p, f.step, "step");
@@ -608,7 +608,7 @@ FilterProgram CompileFilters(const std::vector<RenderFilter>& filters, const Fil
                 packer.set_name(T::kName);
                 bodies[int(T::kFamily)] += "    " + T::Pack(f, packer) + "\n";
                 program.gradient = program.gradient || T::kGradient;
-                program.lanes16 = program.lanes16 && T::kLanes16;
+                program.lane_form = program.lane_form && T::kLaneForm;
                 switch (T::kFamily) {
                     case Family::kGeometry:
                         program.geometry = program.no_skip = true;

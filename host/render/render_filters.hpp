@@ -20,7 +20,7 @@ struct FilterContext {
     float step = 1.0f;         // the march's world step
     float voxel = 1.0f;        // the grid's smallest world spacing
     float value_range = 1.0f;  // the transfer function's value range (1 without one)
-    int lanes = 1;             // the program's lanes: 1, or 16 (the packets)
+    int lanes = 1;             // the program's lanes: 1, or the packets' (4, 8 or 16)
     RenderMode mode = RenderMode::kDvr;
     const Volume* volume = nullptr;  // the rendered volume (none for deferred CVG)
 };
@@ -48,7 +48,7 @@ struct FilterProgram {
     bool no_skip = false;     // empty-space skipping does not hold (samples move, or a 2D
                               // transfer function makes opacity where the 1-D one has none)
     bool classifies = false;  // a TransferFunction2D gives colour and opacity
-    bool lanes16 = true;      // every filter has a 16-lane form (the packets can run them)
+    bool lane_form = true;    // every filter has a lane form (the packets can run them)
     bool makes_opacity = false;  // a sample filter may give transparent samples opacity, within
                                  // the regions of `near`
     std::vector<MarchedNear> near;

@@ -100,12 +100,14 @@ class Context {
     // Waits for every enqueued pass.
     void Finish() const;
 
-    // The voxels of a row one work-item of the modelling filters handles
-    // (kernels/common/lanes.clh): 16 in float16 values on CPU devices whose native vector holds 16
-    // floats (AVX-512), where that beats the implicit vectoriser's 8 lanes, else 1; the
-    // VOLART_FILTER_LANES environment variable (1 or 16) overrides that when the context is made.
-    // Setting 1 picks the one-voxel kernels on any device (the tests check both); InvalidArgument
-    // for other values than 1 and 16.
+    // The lanes of the CPU kernels' vector code (kernels/common/lanes.clh): the voxels of a row one
+    // work-item of the modelling filters handles, and the rays of the ray caster's packets. On CPU
+    // devices, from the device's native float width: 16 with AVX-512 and with AVX2 (measured
+    // faster than 8 there, docs/performance.md), 4 with SSE or NEON, where explicit vectors beat
+    // PoCL's implicit vectoriser; 1 on other devices (GPUs) and where the width is under 4. The
+    // VOLART_FILTER_LANES environment variable (1, 4, 8 or 16) overrides that when the context is
+    // made. Any of these runs on any CPU device (the tests check each); 1 picks the one-voxel
+    // kernels on any device. InvalidArgument for other values.
     int filter_lanes() const;
     void set_filter_lanes(int lanes);
 

@@ -18,7 +18,7 @@ class Expression;
 
 namespace detail {
 // Internal (host/model/control_access.hpp): the control-volume code of expression components.
-bool RunsInLanes16(const Expression& e);
+bool RunsInLanes(const Expression& e);
 std::string ExpressionComponentsCode(const std::vector<Expression>& components,
                                      const std::string& name, int lanes, bool yz_in_rows);
 // Internal (host/render/render_filters.cpp): `float name(float3 p, float3 uvw, const float*
@@ -68,7 +68,7 @@ class Expression {
   private:
     friend std::string ToOpenCL(const std::vector<Expression>& components,
                                 const std::string& function_name);
-    friend bool detail::RunsInLanes16(const Expression& e);
+    friend bool detail::RunsInLanes(const Expression& e);
     friend std::string detail::RenderExpressionCode(const Expression& e,
                                                     const std::string& function_name);
     friend std::string detail::ExpressionComponentsCode(const std::vector<Expression>& components,

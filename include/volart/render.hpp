@@ -128,9 +128,10 @@ struct RenderSettings {
     // cached with it) when it fits the device; else compute them per sample. Same result.
     bool gradient_volume = true;
     Gradients gradients = Gradients::kCentral;
-    // On CPU devices, march post-classified DVR and iso-surfaces in packets of 4 x 4 rays in SIMD
-    // lanes (the kernel raycast_packets); false keeps the one-ray-per-work-item kernel. Same
-    // images.
+    // On CPU devices with filter lanes above 1 (Context::filter_lanes), march post-classified DVR
+    // and iso-surfaces in packets of that many rays (4 x 4 at 16 lanes, 4 x 2 at 8, 2 x 2 at 4)
+    // in SIMD lanes (the kernel raycast_packets); false keeps the one-ray-per-work-item kernel.
+    // Same images.
     bool ray_packets = true;
     // The channel whose gradient gives normals for shading and the normal buffer ("geo" by
     // default; "opacity" shows carved CVG composites and classified volumes by their opacity).

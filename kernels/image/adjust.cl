@@ -1,6 +1,6 @@
 // Colour adjustments of a pixel's tones (image/tones.clh): contrast about mid-grey and brightness,
-// then (colour) saturation about the luminance, then gamma on positive values, as exp2(log2 v /
-// gamma) on the vector (PoCL's scalar pow took 50 ns a value on AVX2).
+// then (colour) saturation about the luminance, then gamma on positive values, by tones_pow
+// (image/tones.clh: PoCL's pow, and its exp2 and log2 on vectors, are calls).
 // include/volart/image_passes.hpp (Adjust) documents it.
 #include "image/tones.clh"
 
@@ -13,6 +13,6 @@ __kernel void adjust(__global float* buffer, int pixels, float brightness, float
     const float l = dot(v, (float3)(0.2126f, 0.7152f, 0.0722f));
     v = l + saturation * (v - l);
 #endif
-    const tones g = exp2(log2(v) * inv_gamma);
+    const tones g = tones_pow(v, inv_gamma);
     TONES_STORE(v > 0.0f ? g : v, buffer, i);
 }

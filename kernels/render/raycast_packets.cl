@@ -1,24 +1,24 @@
-// CPU fast path of filter-free post-classified DVR and of iso-surfaces (the CT head benchmark's
-// modes), a schedule of the same stages as raycast.cl for 16 rays at once: each work-item marches a
-// packet of 4 x 4 neighbouring rays in the 16 lanes of float16 values, with per-lane masks, and
-// reads the volume, the table, the gradient volume, the skip map and the brick minima through
-// gathers (common/packet.clh); its results go through the same write stage (result.clh). It exists
+// CPU fast path of post-classified DVR and of iso-surfaces (the CT head benchmark's modes), a
+// schedule of the same stages as raycast.cl for LANES rays at once (the CPU device's float width):
+// each work-item marches a packet of PK_TILE_X x PK_TILE_Y neighbouring rays (4 x 4 at 16 lanes,
+// 4 x 2 at 8, 2 x 2 at 4) in the lanes of vector values, with per-lane masks, and reads the volume,
+// the table, the gradient volume, the skip map and the brick minima through gathers
+// (common/packet.clh); its results go through the same write stage (result.clh). It exists
 // because PoCL runs the one-ray kernel one ray at a time in scalar code (its vectoriser needs a
 // straight-line work-item body, which a data-dependent march is not; docs/performance.md), at
 // about 230 cycles a sample; the packets take about 70. Each lane does exactly what the one-ray
 // march does for its ray (the same lattice, leaps, samples, compositing and early termination, or
 // the same crossing, bisection and shading), so the images agree to rounding; Render picks it on
-// CPU devices for renders with the pixel ray set and filters that have a 16-lane form. Its
-// arguments are raycast's, so one binding serves both.
-#define PACKET 1
+// CPU devices for renders with the pixel ray set and filters that have a lane form. Its arguments
+// are raycast's, so one binding serves both.
 #include "common/packet.clh"
 #include "render/march.clh"
 
-// random3 (common/random.clh) at 16 pixels.
-VOLART_DEFINE_HASH_U32(hash_u32_16, uint16)
-inline float16 random3_16(uint16 a, uint16 b, uint seed) {
-    const uint16 h = hash_u32_16(a ^ hash_u32_16(b ^ hash_u32(seed)));
-    return convert_float16(h >> 8) * (1.0f / 16777216.0f);
+// random3 (common/random.clh) at a packet's pixels.
+VOLART_DEFINE_HASH_U32(hash_u32_pk, pku)
+inline pkf random3_pk(pku a, pku b, uint seed) {
+    const pku h = hash_u32_pk(a ^ hash_u32_pk(b ^ hash_u32(seed)));
+    return PK_TO_FLOAT(h >> 8) * (1.0f / 16777216.0f);
 }
 
 // The filter hooks take the parameters in __constant memory (the kernel's params_out), not the
@@ -31,13 +31,13 @@ inline float16 random3_16(uint16 a, uint16 b, uint seed) {
 #define PK_CEIL(v) ceil(v)
 #endif
 
-VOLART_INLINE Pk3 pk_along(Pk3 o, float16 t, Pk3 d) {
+VOLART_INLINE Pk3 pk_along(Pk3 o, pkf t, Pk3 d) {
     return pk3(o.x + t * d.x, o.y + t * d.y, o.z + t * d.z);
 }
 
-VOLART_INLINE float16 pk_dot(Pk3 a, Pk3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+VOLART_INLINE pkf pk_dot(Pk3 a, Pk3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 
-VOLART_INLINE Pk3 pk_scale(Pk3 a, float16 s) { return pk3(a.x * s, a.y * s, a.z * s); }
+VOLART_INLINE Pk3 pk_scale(Pk3 a, pkf s) { return pk3(a.x * s, a.y * s, a.z * s); }
 
 VOLART_INLINE Pk3 pk_normalize(Pk3 a) { return pk_scale(a, rsqrt(pk_dot(a, a))); }
 
@@ -47,7 +47,7 @@ VOLART_INLINE Pk3 pk_affine(float4 r0, float4 r1, float4 r2, Pk3 x, float w) {
                r2.x * x.x + r2.y * x.y + r2.z * x.z + r2.w * w);
 }
 
-VOLART_INLINE Pk3 pk_select(Pk3 a, Pk3 b, int16 m) {
+VOLART_INLINE Pk3 pk_select(Pk3 a, Pk3 b, pki m) {
     return pk3(select(a.x, b.x, m), select(a.y, b.y, m), select(a.z, b.z, m));
 }
 
@@ -55,35 +55,33 @@ VOLART_INLINE Pk3 pk_select(Pk3 a, Pk3 b, int16 m) {
 // without the cut the squarings and the products after them reach denormal floats, whose
 // arithmetic takes microcode assists on x86 (a sixth of the frame). By squarings where w is a
 // whole number up to 64 (the default 32 is five), within about 4e-6 relative; else pk_pow.
-VOLART_INLINE float16 pk_power(float16 x, float w, float cut) {
-    const int16 zero = x < cut;
-    float16 r = 1.0f;
+VOLART_INLINE pkf pk_power(pkf x, float w, float cut) {
+    const pki zero = x < cut;
+    pkf r = 1.0f;
     if (w == VOLART_FLOOR1(w) && w <= 64.0f) {
-        float16 b = select(x, (float16)1.0f, zero);
+        pkf b = select(x, (pkf)1.0f, zero);
         for (int e = (int)w; e; e >>= 1) {
             if (e & 1) r *= b;
             if (e > 1) b *= b;
         }
     } else {
-        r = pk_pow(select(x, (float16)1.0f, zero), w);
+        r = pk_pow(select(x, (pkf)1.0f, zero), w);
     }
-    return select(r, (float16)0.0f, zero);
+    return select(r, (pkf)0.0f, zero);
 }
 
 // The gradient volume's xyz, interpolated like sample_trilinear4.
 VOLART_INLINE Pk3 pk_gradient(__global const float4* gradients, const PkCell* c) {
     __global const float* gv = (__global const float*)gradients;
 #if defined(PK_GATHER_PAIRS)
-    // x and y of a voxel as one 64-bit element: 2 gathers of 8 lanes read what 2 of 16 read.
-    float16 x[8], y[8], z[8];
+    // x and y of a voxel as one 64-bit element: 2 gathers of half the lanes read what 2 of all
+    // the lanes read.
+    pkf x[8], y[8], z[8];
     for (int k = 0; k < 8; ++k) {
-        const int16 i = c->corner[k];
-        const float16 lo = as_float16(PK_GATHER_PAIRS(gv, (2 * i).lo));
-        const float16 hi = as_float16(PK_GATHER_PAIRS(gv, (2 * i).hi));
-        x[k] = __builtin_shufflevector(lo, hi, 0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26,
-                                       28, 30);
-        y[k] = __builtin_shufflevector(lo, hi, 1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27,
-                                       29, 31);
+        const pki i = c->corner[k];
+        const pkf lo = PK_GATHER_PAIRS(gv, (2 * i).lo), hi = PK_GATHER_PAIRS(gv, (2 * i).hi);
+        x[k] = PK_EVEN(lo, hi);
+        y[k] = PK_ODD(lo, hi);
         z[k] = PK_GATHER(gv, 4 * i + 2);
     }
     return pk3(pk_lerp8(x, c), pk_lerp8(y, c), pk_lerp8(z, c));
@@ -92,100 +90,97 @@ VOLART_INLINE Pk3 pk_gradient(__global const float4* gradients, const PkCell* c)
 #endif
 }
 
-// tf_entry for 16 values; the returned fraction is 0 and `transparent` set where a value is NaN.
-VOLART_INLINE int16 pk_entry(const RenderParams* P, float16 value, float16* f, int16* transparent) {
+// tf_entry for a packet of values; the returned fraction is 0 and `transparent` set where a value
+// is NaN.
+VOLART_INLINE pki pk_entry(const RenderParams* P, pkf value, pkf* f, pki* transparent) {
     *transparent = isnan(value);
-    const float16 v = select(value, (float16)P->lut_lo, *transparent);
-    const float16 t =
+    const pkf v = select(value, (pkf)P->lut_lo, *transparent);
+    const pkf t =
         fmin(fmax((v - P->lut_lo) * P->lut_inv_range, 0.0f), 1.0f) * (float)(P->lut_size - 1);
-    const int16 i = min(__builtin_convertvector(t, int16), P->lut_size - 2);
-    *f = t - convert_float16(i);
+    const pki i = min(PK_TO_INT(t), P->lut_size - 2);
+    *f = t - PK_TO_FLOAT(i);
     return i;
 }
 
 // Components comp and comp + 1 of the table at entries i (fraction f towards i + 1), as tf_lookup
 // interpolates them.
-VOLART_INLINE void pk_table2(__global const float4* lut, int16 i, float16 f, int comp, float16* a,
-                             float16* b) {
+VOLART_INLINE void pk_table2(__global const float4* lut, pki i, pkf f, int comp, pkf* a, pkf* b) {
     __global const float* table = (__global const float*)lut;
 #if defined(PK_GATHER_PAIRS)
-    const int16 at = 4 * i + comp;
-    const float16 lo0 = as_float16(PK_GATHER_PAIRS4(table, at.lo));
-    const float16 hi0 = as_float16(PK_GATHER_PAIRS4(table, at.hi));
-    const float16 lo1 = as_float16(PK_GATHER_PAIRS4(table, at.lo + 4));
-    const float16 hi1 = as_float16(PK_GATHER_PAIRS4(table, at.hi + 4));
-    const float16 a0 = PK_EVEN(lo0, hi0), a1 = PK_EVEN(lo1, hi1);
-    const float16 b0 = PK_ODD(lo0, hi0), b1 = PK_ODD(lo1, hi1);
+    const pki at = 4 * i + comp;
+    const pkf lo0 = PK_GATHER_PAIRS4(table, at.lo), hi0 = PK_GATHER_PAIRS4(table, at.hi);
+    const pkf lo1 = PK_GATHER_PAIRS4(table, at.lo + 4), hi1 = PK_GATHER_PAIRS4(table, at.hi + 4);
+    const pkf a0 = PK_EVEN(lo0, hi0), a1 = PK_EVEN(lo1, hi1);
+    const pkf b0 = PK_ODD(lo0, hi0), b1 = PK_ODD(lo1, hi1);
 #else
-    const float16 a0 = PK_GATHER(table, 4 * i + comp), a1 = PK_GATHER(table, 4 * i + 4 + comp);
-    const float16 b0 = PK_GATHER(table, 4 * i + comp + 1);
-    const float16 b1 = PK_GATHER(table, 4 * i + 4 + comp + 1);
+    const pkf a0 = PK_GATHER(table, 4 * i + comp), a1 = PK_GATHER(table, 4 * i + 4 + comp);
+    const pkf b0 = PK_GATHER(table, 4 * i + comp + 1);
+    const pkf b1 = PK_GATHER(table, 4 * i + 4 + comp + 1);
 #endif
     *a = a0 + (a1 - a0) * f;
     *b = b0 + (b1 - b0) * f;
 }
 
-// beyond_grid for 16 points.
-VOLART_INLINE int16 pk_beyond(const RenderParams* P, Pk3 p) {
+// beyond_grid for a packet of points.
+VOLART_INLINE pki pk_beyond(const RenderParams* P, Pk3 p) {
     return (p.x < -0.5f) | (p.y < -0.5f) | (p.z < -0.5f) | (p.x > (float)P->size.x - 0.5f) |
            (p.y > (float)P->size.y - 0.5f) | (p.z > (float)P->size.z - 0.5f);
 }
 
-// brick_of and brick_index for 16 points.
-VOLART_INLINE int16 pk_brick(const RenderParams* P, Pk3 p, int16* bx, int16* by, int16* bz) {
+// brick_of and brick_index for a packet of points.
+VOLART_INLINE pki pk_brick(const RenderParams* P, Pk3 p, pki* bx, pki* by, pki* bz) {
     const int4 n = P->size, nb = P->bricks;
-    *bx = min(__builtin_convertvector(fmin(fmax(p.x, 0.0f), (float)(n.x - 1)), int16) / BRICK,
+    *bx = min(__builtin_convertvector(fmin(fmax(p.x, 0.0f), (float)(n.x - 1)), pki) / BRICK,
               nb.x - 1);
-    *by = min(__builtin_convertvector(fmin(fmax(p.y, 0.0f), (float)(n.y - 1)), int16) / BRICK,
+    *by = min(__builtin_convertvector(fmin(fmax(p.y, 0.0f), (float)(n.y - 1)), pki) / BRICK,
               nb.y - 1);
-    *bz = min(__builtin_convertvector(fmin(fmax(p.z, 0.0f), (float)(n.z - 1)), int16) / BRICK,
+    *bz = min(__builtin_convertvector(fmin(fmax(p.z, 0.0f), (float)(n.z - 1)), pki) / BRICK,
               nb.z - 1);
     return *bx + nb.x * (*by + nb.y * *bz);
 }
 
 // One axis of cube_exit: where the ray leaves the slab of bricks b - (k - 1) .. b + k - 1.
-VOLART_INLINE float16 pk_slab_exit(float16 o, float16 d, int16 b, int16 k, int bricks) {
-    const int16 lo_b = b - (k - 1), hi_b = b + k;
-    const float16 lo = select(convert_float16(lo_b * BRICK), (float16)(-INFINITY), lo_b <= 0);
-    const float16 hi = select(convert_float16(hi_b * BRICK), (float16)(INFINITY), hi_b >= bricks);
-    const float16 safe_d = select(d, (float16)(1e-30f), fabs(d) < 1e-30f);
+VOLART_INLINE pkf pk_slab_exit(pkf o, pkf d, pki b, pki k, int bricks) {
+    const pki lo_b = b - (k - 1), hi_b = b + k;
+    const pkf lo = select(PK_TO_FLOAT(lo_b * BRICK), (pkf)(-INFINITY), lo_b <= 0);
+    const pkf hi = select(PK_TO_FLOAT(hi_b * BRICK), (pkf)(INFINITY), hi_b >= bricks);
+    const pkf safe_d = select(d, (pkf)(1e-30f), fabs(d) < 1e-30f);
     // cube_exit's larger of the two faces' parameters, with one division: the face ahead
     return (select(lo, hi, safe_d > 0.0f) - o) / safe_d;
 }
 
-// cube_exit for 16 rays o + t d in bricks (bx, by, bz), with cubes of k >= 1.
-VOLART_INLINE float16 pk_cube_exit(const RenderParams* P, Pk3 o, Pk3 d, int16 bx, int16 by,
-                                   int16 bz, int16 k) {
+// cube_exit for a packet of rays o + t d in bricks (bx, by, bz), with cubes of k >= 1.
+VOLART_INLINE pkf pk_cube_exit(const RenderParams* P, Pk3 o, Pk3 d, pki bx, pki by, pki bz, pki k) {
     return fmin(fmin(pk_slab_exit(o.x, d.x, bx, k, P->bricks.x),
                      pk_slab_exit(o.y, d.y, by, k, P->bricks.y)),
                 pk_slab_exit(o.z, d.z, bz, k, P->bricks.z));
 }
 
-// leap for 16 lanes, from the cube's exit.
-VOLART_INLINE float16 pk_leap(float16 t, float16 t_start, float dt, float16 exit) {
+// leap for a packet, from the cube's exit.
+VOLART_INLINE pkf pk_leap(pkf t, pkf t_start, float dt, pkf exit) {
     return fmax(t, t_start + (PK_CEIL((exit - t_start) / dt) - 1.0f) * dt);
 }
 
-// The 4 x 4 rays of a work-item, clipped to the grid's box as the scalar kernel clips them.
+// The rays of a work-item's packet, clipped to the grid's box as the scalar kernel clips them.
 typedef struct {
-    int16 valid;  // the lane's pixel is in the image
+    pki valid;  // the lane's pixel is in the image
     Pk3 origin, dir, view, o_i, d_i;
-    float16 t_near, t_far, t_start;  // the marched box (grown with GROWN_BOX)
-    float16 grid_near, grid_far;     // the grid's own box
+    pkf t_near, t_far, t_start;  // the marched box (grown with GROWN_BOX)
+    pkf grid_near, grid_far;     // the grid's own box
 } PkRays;
 
 VOLART_INLINE PkRays pk_rays(const RenderParams* P, __constant const RenderParams* P_constant,
                              __constant const float4* plane) {
     PkRays R;
-    const int16 lane = (int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-    const int16 px = (int)get_global_id(0) * 4 + (lane & 3);
-    const int16 py = (int)get_global_id(1) * 4 + (lane >> 2);
+    const pki px = (int)get_global_id(0) * PK_TILE_X + PK_LANE_INDEX % PK_TILE_X;
+    const pki py = (int)get_global_id(1) * PK_TILE_Y + PK_LANE_INDEX / PK_TILE_X;
     // Each lane's ray from the one-ray stages (render/ray.clh): the ray set and the image plane,
     // flat or curved; a lane whose pixel fires no ray is not valid.
-    float o[3][16], d[3][16], oi[3][16], di[3][16];
-    int valid[16];
-    for (int l = 0; l < 16; ++l) {
-        const int x = (int)get_global_id(0) * 4 + (l & 3), y = (int)get_global_id(1) * 4 + (l >> 2);
+    float o[3][LANES], d[3][LANES], oi[3][LANES], di[3][LANES];
+    int valid[LANES];
+    for (int l = 0; l < LANES; ++l) {
+        const int x = (int)get_global_id(0) * PK_TILE_X + l % PK_TILE_X;
+        const int y = (int)get_global_id(1) * PK_TILE_Y + l / PK_TILE_X;
         float2 image;
         const uint id = (uint)y * (uint)P->width + (uint)x;
         Ray ray;
@@ -209,38 +204,39 @@ VOLART_INLINE PkRays pk_rays(const RenderParams* P, __constant const RenderParam
         di[1][l] = ray.d_i.y;
         di[2][l] = ray.d_i.z;
     }
-    R.valid = vload16(0, valid);
-    R.origin = pk3(vload16(0, o[0]), vload16(0, o[1]), vload16(0, o[2]));
-    R.dir = pk3(vload16(0, d[0]), vload16(0, d[1]), vload16(0, d[2]));
+    R.valid = PK_VLOAD(0, valid);
+    R.origin = pk3(PK_VLOAD(0, o[0]), PK_VLOAD(0, o[1]), PK_VLOAD(0, o[2]));
+    R.dir = pk3(PK_VLOAD(0, d[0]), PK_VLOAD(0, d[1]), PK_VLOAD(0, d[2]));
     R.view = pk3(-R.dir.x, -R.dir.y, -R.dir.z);
     // the one-ray kernel's index-space rays, bit for bit
-    R.o_i = pk3(vload16(0, oi[0]), vload16(0, oi[1]), vload16(0, oi[2]));
-    R.d_i = pk3(vload16(0, di[0]), vload16(0, di[1]), vload16(0, di[2]));
+    R.o_i = pk3(PK_VLOAD(0, oi[0]), PK_VLOAD(0, oi[1]), PK_VLOAD(0, oi[2]));
+    R.d_i = pk3(PK_VLOAD(0, di[0]), PK_VLOAD(0, di[1]), PK_VLOAD(0, di[2]));
     // intersect_box with the marched box (the grid's, grown by P->grow_lo and grow_hi)
     const Pk3 o_i = R.o_i, d_i = R.d_i;
-    const Pk3 safe_d = pk3(select(d_i.x, (float16)1e-30f, fabs(d_i.x) < 1e-30f),
-                           select(d_i.y, (float16)1e-30f, fabs(d_i.y) < 1e-30f),
-                           select(d_i.z, (float16)1e-30f, fabs(d_i.z) < 1e-30f));
+    const Pk3 safe_d = pk3(select(d_i.x, (pkf)1e-30f, fabs(d_i.x) < 1e-30f),
+                           select(d_i.y, (pkf)1e-30f, fabs(d_i.y) < 1e-30f),
+                           select(d_i.z, (pkf)1e-30f, fabs(d_i.z) < 1e-30f));
     const Pk3 inv = pk3(1.0f / safe_d.x, 1.0f / safe_d.y, 1.0f / safe_d.z);
     const float4 lo = (float4)(-0.5f) - P->grow_lo, hi = convert_float4(P->size) - 0.5f + P->grow_hi;
-    const float16 tax = (lo.x - o_i.x) * inv.x, tbx = (hi.x - o_i.x) * inv.x;
-    const float16 tay = (lo.y - o_i.y) * inv.y, tby = (hi.y - o_i.y) * inv.y;
-    const float16 taz = (lo.z - o_i.z) * inv.z, tbz = (hi.z - o_i.z) * inv.z;
+    const pkf tax = (lo.x - o_i.x) * inv.x, tbx = (hi.x - o_i.x) * inv.x;
+    const pkf tay = (lo.y - o_i.y) * inv.y, tby = (hi.y - o_i.y) * inv.y;
+    const pkf taz = (lo.z - o_i.z) * inv.z, tbz = (hi.z - o_i.z) * inv.z;
     R.t_near = fmax(fmax(fmax(fmin(tax, tbx), fmin(tay, tby)), fmin(taz, tbz)), 0.0f);
     R.t_far = fmin(fmin(fmax(tax, tbx), fmax(tay, tby)), fmax(taz, tbz));
 #if GROWN_BOX
     const float4 glo = (float4)(-0.5f), ghi = convert_float4(P->size) - 0.5f;
-    const float16 gax = (glo.x - o_i.x) * inv.x, gbx = (ghi.x - o_i.x) * inv.x;
-    const float16 gay = (glo.y - o_i.y) * inv.y, gby = (ghi.y - o_i.y) * inv.y;
-    const float16 gaz = (glo.z - o_i.z) * inv.z, gbz = (ghi.z - o_i.z) * inv.z;
+    const pkf gax = (glo.x - o_i.x) * inv.x, gbx = (ghi.x - o_i.x) * inv.x;
+    const pkf gay = (glo.y - o_i.y) * inv.y, gby = (ghi.y - o_i.y) * inv.y;
+    const pkf gaz = (glo.z - o_i.z) * inv.z, gbz = (ghi.z - o_i.z) * inv.z;
     R.grid_near = fmax(fmax(fmin(gax, gbx), fmin(gay, gby)), fmin(gaz, gbz));
     R.grid_far = fmin(fmin(fmax(gax, gbx), fmax(gay, gby)), fmax(gaz, gbz));
 #else
     R.grid_near = R.t_near;
     R.grid_far = R.t_far;
 #endif
-    R.t_start = R.t_near + (P->jitter ? random3_16(as_uint16(px), as_uint16(py), P->seed) * P->step
-                                      : (float16)0.0f);
+    R.t_start =
+        R.t_near +
+        (P->jitter ? random3_pk(PK_AS_UINT(px), PK_AS_UINT(py), P->seed) * P->step : (pkf)0.0f);
     return R;
 }
 
@@ -269,7 +265,7 @@ VOLART_INLINE Pk3 pk_world_gradient(const RenderParams* P, __global const float4
 
 // The unit normal along world-space gradients gw facing the viewer, 0 where flat.
 VOLART_INLINE Pk3 pk_facing(Pk3 gw, const PkRays* R) {
-    const float16 len = sqrt(pk_dot(gw, gw));
+    const pkf len = sqrt(pk_dot(gw, gw));
     Pk3 nn = pk_scale(gw, 1.0f / len);
     nn = pk_select(nn, pk3(-nn.x, -nn.y, -nn.z), pk_dot(nn, R->dir) > 0.0f);
     return pk_select(nn, pk3(0.0f, 0.0f, 0.0f), ~(len > 1e-20f));
@@ -277,25 +273,24 @@ VOLART_INLINE Pk3 pk_facing(Pk3 gw, const PkRays* R) {
 
 // With SHADING, shade_blinn_phong of the colour r, g, b and its intensity in the lanes `need`
 // where the normal n is not zero.
-VOLART_INLINE void pk_light(const RenderParams* P, Pk3 n, int16 need, const PkRays* R,
-                            const PkLights* L, float16 ts, float16* r, float16* g, float16* bl,
-                            float16* intensity) {
-    const int16 flat = ~need | ~(pk_dot(n, n) > 0.0f);
+VOLART_INLINE void pk_light(const RenderParams* P, Pk3 n, pki need, const PkRays* R,
+                            const PkLights* L, pkf ts, pkf* r, pkf* g, pkf* bl, pkf* intensity) {
+    const pki flat = ~need | ~(pk_dot(n, n) > 0.0f);
 #if SHADING
     const Pk3 view = R->view;
     const float4 m = P->material;
     const float4 amb = P->ambient;
-    float16 dr = amb.x * m.x, dg = amb.y * m.x, db = amb.z * m.x;
-    float16 sr = 0.0f, sg = 0.0f, sb = 0.0f;
-    float16 lit = m.x * (amb.x + amb.y + amb.z) * (1.0f / 3.0f);
+    pkf dr = amb.x * m.x, dg = amb.y * m.x, db = amb.z * m.x;
+    pkf sr = 0.0f, sg = 0.0f, sb = 0.0f;
+    pkf lit = m.x * (amb.x + amb.y + amb.z) * (1.0f / 3.0f);
     const Pk3 x = pk_along(R->origin, ts, R->dir);
     for (int l = 0; l < P->light_count; ++l) {
         const float4 lv = P->light_vec[l];
         const float3 c = P->light_color[l].xyz;
         const bool point = lv.w > 0.5f;
         const Pk3 lw = point ? pk_normalize(pk3(lv.x - x.x, lv.y - x.y, lv.z - x.z))
-                             : pk3((float16)lv.x, (float16)lv.y, (float16)lv.z);
-        const float16 ndotl = fmax(pk_dot(n, lw), 0.0f);
+                             : pk3((pkf)lv.x, (pkf)lv.y, (pkf)lv.z);
+        const pkf ndotl = fmax(pk_dot(n, lw), 0.0f);
         dr += c.x * (m.y * ndotl);
         dg += c.y * (m.y * ndotl);
         db += c.z * (m.y * ndotl);
@@ -303,18 +298,17 @@ VOLART_INLINE void pk_light(const RenderParams* P, Pk3 n, int16 need, const PkRa
         if (m.z > 0.0f) {
             const Pk3 h = point ? pk_normalize(pk3(lw.x + view.x, lw.y + view.y, lw.z + view.z))
                                 : L->half_vec[l];
-            const float16 ndoth = pk_dot(n, h);
-            const int16 on = (ndotl > 0.0f) & (ndoth > 0.0f);
+            const pkf ndoth = pk_dot(n, h);
+            const pki on = (ndotl > 0.0f) & (ndoth > 0.0f);
             if (pk_any(on)) {
-                const float16 s =
-                    select((float16)0.0f, m.z * pk_power(ndoth, m.w, L->spec_cut), on);
+                const pkf s = select((pkf)0.0f, m.z * pk_power(ndoth, m.w, L->spec_cut), on);
                 sr += c.x * s;
                 sg += c.y * s;
                 sb += c.z * s;
             }
         }
     }
-    const int16 shaded = ~flat;
+    const pki shaded = ~flat;
     *r = select(*r, *r * dr + sr, shaded);
     *g = select(*g, *g * dg + sg, shaded);
     *bl = select(*bl, *bl * db + sb, shaded);
@@ -325,8 +319,8 @@ VOLART_INLINE void pk_light(const RenderParams* P, Pk3 n, int16 need, const PkRa
 // The normal from the gradient volume at the samples `cell` in the lanes `need` (0 elsewhere),
 // lit by pk_light.
 VOLART_INLINE Pk3 pk_shade(const RenderParams* P, __global const float4* gradients,
-                           const PkCell* cell, int16 need, const PkRays* R, const PkLights* L,
-                           float16 ts, float16* r, float16* g, float16* bl, float16* intensity) {
+                           const PkCell* cell, pki need, const PkRays* R, const PkLights* L, pkf ts,
+                           pkf* r, pkf* g, pkf* bl, pkf* intensity) {
     const Pk3 n = pk_select(pk_facing(pk_world_gradient(P, gradients, cell), R),
                             pk3(0.0f, 0.0f, 0.0f), ~need);
     pk_light(P, n, need, R, L, ts, r, g, bl, intensity);
@@ -334,24 +328,24 @@ VOLART_INLINE Pk3 pk_shade(const RenderParams* P, __global const float4* gradien
 }
 
 // The lanes' results into the image buffers through the write stage, lane by lane.
-VOLART_INLINE void pk_store(__constant const RenderParams* P, float16 acc_r, float16 acc_g,
-                            float16 acc_b, float16 acc_a, float16 depth, Pk3 normal, float16 shade,
-                            int16 samples, float16 hit_id, OUTPUT_PARAMS) {
-    float out[11][16];
-    vstore16(acc_r, 0, out[0]);
-    vstore16(acc_g, 0, out[1]);
-    vstore16(acc_b, 0, out[2]);
-    vstore16(acc_a, 0, out[3]);
-    vstore16(depth, 0, out[4]);
-    vstore16(normal.x, 0, out[5]);
-    vstore16(normal.y, 0, out[6]);
-    vstore16(normal.z, 0, out[7]);
-    vstore16(shade, 0, out[8]);
-    vstore16(convert_float16(samples), 0, out[9]);
-    vstore16(hit_id, 0, out[10]);
-    const int x0 = (int)get_global_id(0) * 4, y0 = (int)get_global_id(1) * 4;
-    for (int l = 0; l < 16; ++l) {
-        const int x = x0 + (l & 3), y = y0 + (l >> 2);
+VOLART_INLINE void pk_store(__constant const RenderParams* P, pkf acc_r, pkf acc_g, pkf acc_b,
+                            pkf acc_a, pkf depth, Pk3 normal, pkf shade, pki samples, pkf hit_id,
+                            OUTPUT_PARAMS) {
+    float out[11][LANES];
+    PK_VSTORE(acc_r, 0, out[0]);
+    PK_VSTORE(acc_g, 0, out[1]);
+    PK_VSTORE(acc_b, 0, out[2]);
+    PK_VSTORE(acc_a, 0, out[3]);
+    PK_VSTORE(depth, 0, out[4]);
+    PK_VSTORE(normal.x, 0, out[5]);
+    PK_VSTORE(normal.y, 0, out[6]);
+    PK_VSTORE(normal.z, 0, out[7]);
+    PK_VSTORE(shade, 0, out[8]);
+    PK_VSTORE(PK_TO_FLOAT(samples), 0, out[9]);
+    PK_VSTORE(hit_id, 0, out[10]);
+    const int x0 = (int)get_global_id(0) * PK_TILE_X, y0 = (int)get_global_id(1) * PK_TILE_Y;
+    for (int l = 0; l < LANES; ++l) {
+        const int x = x0 + l % PK_TILE_X, y = y0 + l / PK_TILE_X;
         if (x >= P->width || y >= P->height) continue;
         RayResult r = empty_result();
         r.color = (float4)(out[0][l], out[1][l], out[2][l], out[3][l]);
@@ -375,66 +369,65 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
     // Lanes without a ray (outside the image, or not fired) are written empty like the others.
     const PkRays R = pk_rays(P, params_out, plane);
     const Pk3 o_i = R.o_i, d_i = R.d_i;
-    const float16 t_near = R.t_near, t_far = R.t_far, t_start = R.t_start;
+    const pkf t_near = R.t_near, t_far = R.t_far, t_start = R.t_start;
     const float dt = P->step;
     PkLights L;
     pk_lights(P, &R, &L);
 
-    float16 acc_r = 0.0f, acc_g = 0.0f, acc_b = 0.0f, acc_a = 0.0f;
-    float16 depth = INFINITY, shade = 0.0f;
+    pkf acc_r = 0.0f, acc_g = 0.0f, acc_b = 0.0f, acc_a = 0.0f;
+    pkf depth = INFINITY, shade = 0.0f;
     Pk3 normal = pk3(0.0f, 0.0f, 0.0f);
-    int16 samples = 0;
+    pki samples = 0;
 
-    int16 live = R.valid & (t_near < t_far);
+    pki live = R.valid & (t_near < t_far);
 #if MARCH_DVR
-    float16 t = select((float16)0.0f, t_start, live);  // finite in every lane
-    float16 t_end = 0.0f;
-    int16 in_brick = 0;  // the lane's next sample lies in its occupied brick (t <= t_end)
+    pkf t = select((pkf)0.0f, t_start, live);  // finite in every lane
+    pkf t_end = 0.0f;
+    pki in_brick = 0;  // the lane's next sample lies in its occupied brick (t <= t_end)
 #if GROWN_BOX && !NO_SKIP
-    float16 filters_only = -INFINITY;  // up to where only the filters contribute (march_dvr.clh)
+    pkf filters_only = -INFINITY;  // up to where only the filters contribute (march_dvr.clh)
 #endif
     while (pk_any(live)) {
         // Lanes at a brick boundary: leave the box, leap over an empty cube, or enter a brick
         // (whose first sample is taken, like the scalar march's do-while).
-        int16 look = live & ~in_brick;
-        int16 enter = 0;
+        pki look = live & ~in_brick;
+        pki enter = 0;
         if (pk_any(look)) {
-            const int16 past = look & ~(t <= t_far);
+            const pki past = look & ~(t <= t_far);
             live &= ~past;
             look &= ~past;
-            const float16 tl = select((float16)0.0f, t, look);
-            int16 bx, by, bz;
-            const int16 b = pk_brick(P, pk_along(o_i, tl, d_i), &bx, &by, &bz);
-            int16 k = select((int16)0, PK_GATHER_BYTE(skip, select((int16)0, b, look)), look);
+            const pkf tl = select((pkf)0.0f, t, look);
+            pki bx, by, bz;
+            const pki b = pk_brick(P, pk_along(o_i, tl, d_i), &bx, &by, &bz);
+            pki k = select((pki)0, PK_GATHER_BYTE(skip, select((pki)0, b, look)), look);
 #if GROWN_BOX
             // The skip maps cover the grid only: beyond it the filters decide (below).
-            const int16 beyond = ~((tl >= R.grid_near) & (tl <= R.grid_far));
-            k = select(k, (int16)0, beyond);
+            const pki beyond = ~((tl >= R.grid_near) & (tl <= R.grid_far));
+            k = select(k, (pki)0, beyond);
 #endif
-            const int16 kk = max(k, 1);
-            const float16 exit = pk_cube_exit(P, o_i, d_i, bx, by, bz, kk);
-            const int16 leaping = look & (k != 0);
+            const pki kk = max(k, 1);
+            const pkf exit = pk_cube_exit(P, o_i, d_i, bx, by, bz, kk);
+            const pki leaping = look & (k != 0);
             t = select(t, pk_leap(t, t_start, dt, exit) + dt, leaping);
             enter = look & (k == 0);
             t_end = select(t_end, fmin(exit, t_far), enter);
 #if GROWN_BOX && !NO_SKIP
             // march_dvr.clh's filters_only: beyond the grid, or in a cube the volume's own skip
             // map marks empty, only the filters contribute.
-            const int16 kv = select((int16)0, PK_GATHER_BYTE(volume_skip, select((int16)0, b, look)),
-                                    enter & ~beyond);
-            const float16 volume_exit = pk_cube_exit(P, o_i, d_i, bx, by, bz, max(kv, 1));
-            const float16 to_grid =
-                select((float16)INFINITY, R.grid_near, (R.grid_near < R.grid_far) & (t < R.grid_near));
-            filters_only = select(filters_only,
-                                  select(select((float16)-INFINITY, volume_exit, kv != 0), to_grid,
-                                         beyond),
-                                  enter);
+            const pki kv = select((pki)0, PK_GATHER_BYTE(volume_skip, select((pki)0, b, look)),
+                                  enter & ~beyond);
+            const pkf volume_exit = pk_cube_exit(P, o_i, d_i, bx, by, bz, max(kv, 1));
+            const pkf to_grid =
+                select((pkf)INFINITY, R.grid_near, (R.grid_near < R.grid_far) & (t < R.grid_near));
+            filters_only = select(
+                filters_only, select(select((pkf)-INFINITY, volume_exit, kv != 0), to_grid, beyond),
+                enter);
 #endif
         }
-        const int16 sample = live & (in_brick | enter);
+        const pki sample = live & (in_brick | enter);
         if (!pk_any(sample)) continue;
         samples -= sample;
-        const float16 ts = select((float16)0.0f, t, sample);
+        const pkf ts = select((pkf)0.0f, t, sample);
         const Pk3 p = pk_along(o_i, ts, d_i);
         const PkCell cell = pk_cell(P->size, p);
 #if defined(__clang__) && (SHADING || WRITES_NORMAL)
@@ -442,44 +435,45 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
         // its first gathers wait on cache misses otherwise (a quarter of the time); 3-4 % less.
         {
             const PkCell ahead = pk_cell(P->size, pk_along(o_i, ts + 4.0f * dt, d_i));
-            int rows[4][16];
-            for (int k = 0; k < 4; ++k) vstore16(ahead.corner[2 * k], 0, rows[k]);
+            int rows[4][LANES];
+            for (int k = 0; k < 4; ++k) PK_VSTORE(ahead.corner[2 * k], 0, rows[k]);
             for (int k = 0; k < 4; ++k) {
-                for (int l = 0; l < 16; l += 5) __builtin_prefetch(gradients + rows[k][l]);
+                for (int l = 0; l < LANES; l += PK_TILE_X + 1)
+                    __builtin_prefetch(gradients + rows[k][l]);
             }
         }
 #endif
-        float16 f;
-        int16 transparent;
-        const float16 value = pk_value(geo, &cell);
-        const int16 e = pk_entry(P, value, &f, &transparent);
-        float16 bl, cw;
+        pkf f;
+        pki transparent;
+        const pkf value = pk_value(geo, &cell);
+        const pki e = pk_entry(P, value, &f, &transparent);
+        pkf bl, cw;
         pk_table2(lut, e, f, 2, &bl, &cw);
 #if GROWN_BOX
         transparent |= pk_beyond(P, p);  // no data beyond the grid: NaN reads as nothing
 #endif
-        cw = select(cw, (float16)0.0f, transparent);
+        cw = select(cw, (pkf)0.0f, transparent);
 #if PACKET_FILTERS
         // The samples through the cutaways and sample filters (render/sample.clh), as take_sample
         // passes one, then corrected for the step. The filters scale or remove opacity only (those
-        // that make it where the table has none have no 16-lane form), so packets whose samples
+        // that make it where the table has none have no lane form), so packets whose samples
         // are all transparent skip them, and their gradients.
         Sample S;
         if (pk_any(MAKES_OPACITY ? sample : sample & (cw > 0.0f))) {
-            float16 r, g;
+            pkf r, g;
             pk_table2(lut, e, f, 0, &r, &g);
             S.t = ts;
             S.x = pk_along(R.origin, ts, R.dir);
             S.p = p;
             S.uvw = pk3((p.x + 0.5f) / (float)P->size.x, (p.y + 0.5f) / (float)P->size.y,
                         (p.z + 0.5f) / (float)P->size.z);
-            S.value = select(value, (float16)NAN, transparent);
+            S.value = select(value, (pkf)NAN, transparent);
             S.gradient = SAMPLE_GRADIENT && pk_any(sample & (cw > 0.0f))
                              ? pk_world_gradient(P, gradients, &cell)
                              : pk3(0.0f, 0.0f, 0.0f);
-            S.r = select(r, (float16)0.0f, transparent);
-            S.g = select(g, (float16)0.0f, transparent);
-            S.b = select(bl, (float16)0.0f, transparent);
+            S.r = select(r, (pkf)0.0f, transparent);
+            S.g = select(g, (pkf)0.0f, transparent);
+            S.b = select(bl, (pkf)0.0f, transparent);
             S.a = cw;
             S.normal_override = pk3(0.0f, 0.0f, 0.0f);
             S.cut = 0;
@@ -495,36 +489,36 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
 #if TABLE_CORRECTED
             cw = S.a;
 #else
-            const float16 a = fmin(S.a, 1.0f);
-            cw = select((float16)0.0f,
-                        1.0f - vpow(fmax(1.0f - a, 1e-30f), P->opacity_exponent), a > 0.0f);
+            const pkf a = fmin(S.a, 1.0f);
+            cw = select((pkf)0.0f, 1.0f - vpow(fmax(1.0f - a, 1e-30f), P->opacity_exponent),
+                        a > 0.0f);
 #endif
         }
 #endif
-        const int16 contributes = sample & (cw > 0.0f);
-        int16 opaque = 0;
+        const pki contributes = sample & (cw > 0.0f);
+        pki opaque = 0;
         if (pk_any(contributes)) {
-            const float16 a = select((float16)0.0f, 1.0f - (1.0f - cw), contributes);
-            const int16 crossing =
+            const pkf a = select((pkf)0.0f, 1.0f - (1.0f - cw), contributes);
+            const pki crossing =
                 contributes & isinf(depth) & (acc_a + (1.0f - acc_a) * a >= P->depth_threshold);
 #if PACKET_FILTERS
-            float16 r = S.r, g = S.g;
+            pkf r = S.r, g = S.g;
             bl = S.b;
 #else
-            float16 r, g;
+            pkf r, g;
             pk_table2(lut, e, f, 0, &r, &g);
-            r = select(r, (float16)0.0f, transparent);
-            g = select(g, (float16)0.0f, transparent);
-            bl = select(bl, (float16)0.0f, transparent);
+            r = select(r, (pkf)0.0f, transparent);
+            g = select(g, (pkf)0.0f, transparent);
+            bl = select(bl, (pkf)0.0f, transparent);
 #endif
             Pk3 n = pk3(0.0f, 0.0f, 0.0f);
-            float16 intensity = 1.0f;
+            pkf intensity = 1.0f;
 #if SHADING
-            const int16 need_normal = contributes;
+            const pki need_normal = contributes;
 #elif WRITES_NORMAL
-            const int16 need_normal = crossing;
+            const pki need_normal = crossing;
 #else
-            const int16 need_normal = 0;
+            const pki need_normal = 0;
 #endif
 #if SHADING || WRITES_NORMAL
             if (pk_any(need_normal)) {
@@ -554,7 +548,7 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
             depth = select(depth, t, crossing);
             normal = pk_select(normal, n, crossing);
             shade = select(shade, intensity, crossing);
-            const float16 w = (1.0f - acc_a) * a;
+            const pkf w = (1.0f - acc_a) * a;
             acc_r += w * r;
             acc_g += w * g;
             acc_b += w * bl;
@@ -565,9 +559,9 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
 #if GROWN_BOX && !NO_SKIP
         // Lanes whose sample made nothing where only the filters contribute leap past what they
         // say is clear, but not beyond that stretch (march_dvr.clh).
-        const int16 idle = sample & ~contributes & (t < filters_only);
+        const pki idle = sample & ~contributes & (t < filters_only);
         if (pk_any(idle)) {
-            const float16 target = fmin(t + S.clear, filters_only);
+            const pkf target = fmin(t + S.clear, filters_only);
             t = select(t, fmax(t, t_start + (PK_CEIL((target - t_start) / dt) - 1.0f) * dt), idle);
         }
 #endif
@@ -580,25 +574,25 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
     // until the side changes; then all lanes that crossed bisect together.
     __global const float* minmax = (__global const float*)brick_minmax;
     const float iso = P->iso;
-    float16 t_prev = t_near;
-    const PkCell first = pk_cell(P->size, pk_along(o_i, select((float16)0.0f, t_near, live), d_i));
-    float16 f_prev = pk_value(geo, &first) - iso;
+    pkf t_prev = t_near;
+    const PkCell first = pk_cell(P->size, pk_along(o_i, select((pkf)0.0f, t_near, live), d_i));
+    pkf f_prev = pk_value(geo, &first) - iso;
     // a grid that starts inside: capped
-    float16 t_hit = select((float16)INFINITY, t_near, live & (f_prev >= 0.0f));
+    pkf t_hit = select((pkf)INFINITY, t_near, live & (f_prev >= 0.0f));
     live &= ~(f_prev >= 0.0f);
-    float16 t = select((float16)0.0f, t_start, live);  // finite in every lane
-    float16 lo = 0.0f, hi = 0.0f, f_lo = 0.0f;         // the crossing's step, for bisection
-    int16 crossed = 0;
+    pkf t = select((pkf)0.0f, t_start, live);  // finite in every lane
+    pkf lo = 0.0f, hi = 0.0f, f_lo = 0.0f;     // the crossing's step, for bisection
+    pki crossed = 0;
     while (pk_any(live)) {
-        const float16 tc = select((float16)0.0f, fmin(t, t_far), live);
+        const pkf tc = select((pkf)0.0f, fmin(t, t_far), live);
         const Pk3 p = pk_along(o_i, tc, d_i);
-        int16 bx, by, bz;
-        const int16 b = select((int16)0, pk_brick(P, p, &bx, &by, &bz), live);
-        const int16 k = select((int16)0, PK_GATHER_BYTE(skip, b), live);
+        pki bx, by, bz;
+        const pki b = select((pki)0, pk_brick(P, p, &bx, &by, &bz), live);
+        const pki k = select((pki)0, PK_GATHER_BYTE(skip, b), live);
         // In a brick whose range misses the iso-value only the side matters, and all bricks of
         // an empty cube share it (neighbours share a voxel layer).
-        float16 f = select((float16)-1.0f, (float16)1.0f, PK_GATHER(minmax, 2 * b) > iso);
-        const int16 sample = live & (k == 0);
+        pkf f = select((pkf)-1.0f, (pkf)1.0f, PK_GATHER(minmax, 2 * b) > iso);
+        const pki sample = live & (k == 0);
         if (pk_any(sample)) {
             const PkCell cell = pk_cell(P->size, p);
             f = select(f, pk_value(geo, &cell) - iso, sample);
@@ -606,7 +600,7 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
         }
         // After a leap the skipped part shares f_prev's side: the crossing lies within the last
         // step. Bisection needs only the sides of its ends.
-        const int16 cross = live & ((f >= 0.0f) ^ (f_prev >= 0.0f));
+        const pki cross = live & ((f >= 0.0f) ^ (f_prev >= 0.0f));
         lo = select(lo, fmax(t_prev, tc - dt), cross);
         hi = select(hi, tc, cross);
         f_lo = select(f_lo, f_prev, cross);
@@ -615,47 +609,47 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
         t_prev = select(t_prev, tc, live);
         f_prev = select(f_prev, f, live);
         live &= ~(tc >= t_far);
-        const float16 exit = pk_cube_exit(P, o_i, d_i, bx, by, bz, max(k, 1));
+        const pkf exit = pk_cube_exit(P, o_i, d_i, bx, by, bz, max(k, 1));
         t = select(t, select(t, pk_leap(t, t_start, dt, exit), k != 0) + dt, live);
     }
     if (pk_any(crossed)) {
         // The scalar kernel's 8 halvings to 1/256 of a step.
         for (int i = 0; i < 8; ++i) {
-            const float16 m = 0.5f * (lo + hi);
+            const pkf m = 0.5f * (lo + hi);
             const PkCell cell = pk_cell(P->size, pk_along(o_i, m, d_i));
-            const float16 fm = pk_value(geo, &cell) - iso;
-            const int16 same = (fm >= 0.0f) == (f_lo >= 0.0f);
+            const pkf fm = pk_value(geo, &cell) - iso;
+            const pki same = (fm >= 0.0f) == (f_lo >= 0.0f);
             lo = select(lo, m, same);
             f_lo = select(f_lo, fm, same);
             hi = select(m, hi, same);
         }
         t_hit = select(t_hit, 0.5f * (lo + hi), crossed);
     }
-    const int16 hit = isfinite(t_hit);
+    const pki hit = isfinite(t_hit);
     if (pk_any(hit)) {
-        const float16 th = select((float16)0.0f, t_hit, hit);
+        const pkf th = select((pkf)0.0f, t_hit, hit);
         const PkCell cell = pk_cell(P->size, pk_along(o_i, th, d_i));
 #if HAS_LUT
-        float16 f;
-        int16 transparent;
-        const int16 e = pk_entry(P, pk_value(geo, &cell), &f, &transparent);
-        float16 r, g, bl, unused;
+        pkf f;
+        pki transparent;
+        const pki e = pk_entry(P, pk_value(geo, &cell), &f, &transparent);
+        pkf r, g, bl, unused;
         pk_table2(lut, e, f, 0, &r, &g);
         pk_table2(lut, e, f, 2, &bl, &unused);
-        r = select(r, (float16)0.0f, transparent);
-        g = select(g, (float16)0.0f, transparent);
-        bl = select(bl, (float16)0.0f, transparent);
+        r = select(r, (pkf)0.0f, transparent);
+        g = select(g, (pkf)0.0f, transparent);
+        bl = select(bl, (pkf)0.0f, transparent);
 #else
-        float16 r = P->surface_color.x, g = P->surface_color.y, bl = P->surface_color.z;
+        pkf r = P->surface_color.x, g = P->surface_color.y, bl = P->surface_color.z;
 #endif
-        float16 intensity = 1.0f;
+        pkf intensity = 1.0f;
 #if SHADING || WRITES_NORMAL
         normal = pk_shade(P, gradients, &cell, hit, &R, &L, th, &r, &g, &bl, &intensity);
 #endif
         acc_r = select(acc_r, r, hit);
         acc_g = select(acc_g, g, hit);
         acc_b = select(acc_b, bl, hit);
-        acc_a = select(acc_a, (float16)1.0f, hit);
+        acc_a = select(acc_a, (pkf)1.0f, hit);
         depth = t_hit;
         shade = select(shade, intensity, hit);
     }
@@ -663,6 +657,6 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
 #error "ray packets march DVR and iso-surfaces only"
 #endif
     pk_store(params_out, acc_r, acc_g, acc_b, acc_a, depth, normal, shade, samples,
-             select((float16)0.0f, (float16)1.0f, isfinite(depth)), OUTPUT_PASS);
+             select((pkf)0.0f, (pkf)1.0f, isfinite(depth)), OUTPUT_PASS);
 }
 }

@@ -44,16 +44,20 @@ TEST_CASE("VOLART_FILTER_LANES sets the filters' lanes, and other values are err
     const std::string saved = outer ? outer : "";
     ::unsetenv("VOLART_FILTER_LANES");
     {
-        // Unset: 16 lanes on CPU devices whose vectors hold 16 floats.
+        // Unset: from the CPU device's float width (16 with AVX-512 and AVX2, 4 with SSE or NEON).
         const Context plain("cpu");
-        CHECK(plain.filter_lanes() == (plain.device().native_float_width >= 16 ? 16 : 1));
+        const int width = plain.device().native_float_width;
+        CHECK(plain.filter_lanes() == (width >= 8 ? 16 : width >= 4 ? 4 : 1));
     }
-    for (const char* lanes : {"1", "16"}) {
+    for (const char* lanes : {"1", "4", "8", "16"}) {
         ::setenv("VOLART_FILTER_LANES", lanes, 1);
         CHECK(Context("cpu").filter_lanes() == std::stoi(lanes));
     }
-    ::setenv("VOLART_FILTER_LANES", "8", 1);
-    CHECK_THROWS_WITH(Context("cpu"), Contains("VOLART_FILTER_LANES is '8', want 1 or 16"));
+    for (const char* lanes : {"2", "32", "8x", ""}) {
+        ::setenv("VOLART_FILTER_LANES", lanes, 1);
+        CHECK_THROWS_WITH(Context("cpu"), Contains("VOLART_FILTER_LANES is '" + std::string(lanes) +
+                                                   "', want 1, 4, 8 or 16"));
+    }
     if (outer)
         ::setenv("VOLART_FILTER_LANES", saved.c_str(), 1);
     else

@@ -225,9 +225,9 @@ TEST_CASE("f_lookup defines channels from a lookup of any source", "[kernel]") {
     VOLART_CHECK_CLOSE(f.volume.Download("green"), alpha, (test::Tolerance{1e-5, 0}));
 }
 
-TEST_CASE("filters give the reference's values at 1 and 16 lanes, on axis-aligned grids too",
+TEST_CASE("filters give the reference's values at 1, 4, 8 and 16 lanes, on axis-aligned grids too",
           "[kernel]") {
-    // Rows of 37 voxels: two full pieces of 16 lanes and a short one. On an axis-aligned grid the
+    // Rows of 37 voxels: full pieces of the lanes and a short one. On an axis-aligned grid the
     // parts of an expression in y, z, v and w are computed once a row (Emit's shared nodes), so
     // the expressions mix shared and per-lane parts in every kind of node, noise and fbm
     // included; bias makes the program fall back to one lane.
@@ -242,7 +242,7 @@ TEST_CASE("filters give the reference's values at 1 and 16 lanes, on axis-aligne
                           exprs[2].Evaluate(p, uvw), 0.0);
     };
     for (const bool aligned : {true, false}) {
-        for (const int lanes : {1, 16}) {
+        for (const int lanes : {1, 4, 8, 16}) {
             const LanesFor scope(lanes);
             Fixture f = RandomVolume(rng, {37, 6, 5});
             if (aligned) f.volume.set_transform(glm::translate(glm::mat4(1.0f), {0.5f, -1, 2}));
@@ -284,11 +284,13 @@ TEST_CASE("filters give the reference's values at 1 and 16 lanes, on axis-aligne
     }
 }
 
-TEST_CASE("filter lanes are 1 or 16", "[error]") {
+TEST_CASE("filter lanes are 1, 4, 8 or 16", "[error]") {
     const int lanes = test::TestContext().filter_lanes();
-    CHECK((lanes == 1 || lanes == 16));
-    CHECK_THROWS_WITH(test::TestContext().set_filter_lanes(8),
-                      Contains("filter lanes: 8, want 1 or 16"));
+    CHECK((lanes == 1 || lanes == 4 || lanes == 8 || lanes == 16));
+    for (const int bad : {0, 2, 12, 32})
+        CHECK_THROWS_WITH(
+            test::TestContext().set_filter_lanes(bad),
+            Contains("filter lanes: " + std::to_string(bad) + ", want 1, 4, 8 or 16"));
     CHECK(test::TestContext().filter_lanes() == lanes);
 }
 

@@ -1,8 +1,8 @@
 // The noise family of kernels/common/noise.clh against the plain C++ reference of
 // tests/reference/noise_ref.hpp: the reference itself against Perlin's published value, the device
-// table word by word, the device functions (scalar, float16 with AVX-512 and the portable float16
-// path) at random points, Generate's noise procedures at voxel centres, bias and gain properties,
-// scene files, and the parameter errors.
+// table word by word, the device functions (scalar, and the vector functions at 4, 8 and 16 lanes
+// with the target's hardware gathers and the portable path) at random points, Generate's noise
+// procedures at voxel centres, bias and gain properties, scene files, and the parameter errors.
 #include <cmath>
 #include <limits>
 
@@ -43,17 +43,18 @@ __kernel void scalar_noise(__global const float4* points, __global const float4*
     out[3 * i + 1] = fbm_noise(p, (int)q.x, q.y, q.z);
     out[3 * i + 2] = turbulence_noise(p, (int)q.x, q.y, q.z);
 }
-// The same with the float16 functions, 16 points per work-item sharing the parameters of the first.
+// The same with the vector functions, LANES points per work-item sharing the parameters of the
+// first.
 __kernel void vector_noise(__global const float* xs, __global const float* ys,
                            __global const float* zs, __global const float4* params,
                            __global float* out, int groups) {
     const int g = get_global_id(0);
     if (g >= groups) return;
-    const float16 x = vload16(g, xs), y = vload16(g, ys), z = vload16(g, zs);
-    const float4 q = params[16 * g];
-    vstore16(improved_noise16(x, y, z), 3 * g, out);
-    vstore16(fbm_noise16(x, y, z, (int)q.x, q.y, q.z), 3 * g + 1, out);
-    vstore16(turbulence_noise16(x, y, z, (int)q.x, q.y, q.z), 3 * g + 2, out);
+    const pkf x = PK_VLOAD(g, xs), y = PK_VLOAD(g, ys), z = PK_VLOAD(g, zs);
+    const float4 q = params[LANES * g];
+    PK_VSTORE(improved_noise_pk(x, y, z), 3 * g, out);
+    PK_VSTORE(fbm_noise_pk(x, y, z, (int)q.x, q.y, q.z), 3 * g + 1, out);
+    PK_VSTORE(turbulence_noise_pk(x, y, z, (int)q.x, q.y, q.z), 3 * g + 2, out);
 }
 __kernel void bias_gain(__global const float2* bt, __global float* out, int n) {
     const int i = get_global_id(0);
@@ -63,16 +64,18 @@ __kernel void bias_gain(__global const float2* bt, __global float* out, int n) {
 }
 )CL";
 
-// Builds the test program (PoCL caches the binary); `portable` forces the portable float16 path.
+// Builds the test program at `lanes` (4, 8 or 16; PoCL caches the binary); `portable` forces the
+// portable vector path (common/packet.clh's lane-by-lane gathers).
 class NoiseProgram {
   public:
-    explicit NoiseProgram(bool portable) : ctx_(test::TestContext()) {
+    explicit NoiseProgram(int lanes = 16, bool portable = false) : ctx_(test::TestContext()) {
         const auto source = detail::EmbeddedKernelSource("model/procedural");
         REQUIRE_FALSE(source.empty());
         auto& impl = ctx_.impl();
         program_ = cl::Program(impl.context, std::string(source) + kTestKernels);
-        const std::string options = std::string("-cl-std=CL1.2 -DPROCEDURE=procedure_noise") +
-                                    (portable ? " -DVOLART_NOISE_PORTABLE" : "");
+        const std::string options =
+            "-cl-std=CL1.2 -DPROCEDURE=procedure_noise -DLANES=" + std::to_string(lanes) +
+            (portable ? " -DVOLART_PORTABLE_PACKETS" : "");
         try {
             program_.build({impl.device}, options.c_str());
         } catch (const cl::Error&) {
@@ -188,7 +191,7 @@ TEST_CASE("the reference is Perlin's ImprovedNoise", "[kernel]") {
 }
 
 TEST_CASE("the device noise table packs Perlin's permutation and gradients", "[kernel]") {
-    NoiseProgram prog(false);
+    NoiseProgram prog;
     Buffer out = prog.ctx().Allocate(512 * sizeof(cl_uint));
     prog.Run("copy_noise_table", 512, out);
     std::vector<cl_uint> w(512);
@@ -215,7 +218,8 @@ TEST_CASE("device noise functions match the reference at random points", "[kerne
     for (const auto& p : RandomPoints(rng, 16 * 64 - kTablePoints.size())) pts.push_back(p);
     const std::size_t n = pts.size();
     REQUIRE(n % 16 == 0);
-    // Octave parameters: random per group of 16 points (the float16 kernel shares them).
+    // Octave parameters: random per group of 16 points (the vector kernel's work-items share
+    // them).
     std::vector<Octaves> oct(n);
     std::uniform_real_distribution<float> lac(1.5f, 3.0f), gain(0.2f, 0.9f);
     for (std::size_t g = 0; g < n / 16; ++g) {
@@ -243,20 +247,21 @@ TEST_CASE("device noise functions match the reference at random points", "[kerne
         zs.push_back(pts[i].z);
     }
     std::vector<float> scalar_noise;
-    for (bool portable : {false, true}) {
-        NoiseProgram prog(portable);
+    for (const auto& [lanes, portable] :
+         {std::pair{16, false}, {16, true}, {8, false}, {8, true}, {4, false}}) {
+        NoiseProgram prog(lanes, portable);
         Context& ctx = prog.ctx();
         Buffer bp = Up(ctx, points4), bq = Up(ctx, params4);
         Buffer bx = Up(ctx, xs), by = Up(ctx, ys), bz = Up(ctx, zs);
         Buffer out = ctx.Allocate(3 * n * sizeof(float));
-        const auto split = [n](const std::vector<float>& v, int which, bool interleaved) {
+        const std::size_t w = std::size_t(lanes);
+        const auto split = [n, w](const std::vector<float>& v, int which, bool interleaved) {
             std::vector<float> r;
             for (std::size_t i = 0; i < n; ++i)
-                r.push_back(interleaved ? v[3 * i + which]
-                                        : v[(3 * (i / 16) + which) * 16 + i % 16]);
+                r.push_back(interleaved ? v[3 * i + which] : v[(3 * (i / w) + which) * w + i % w]);
             return r;
         };
-        if (!portable) {
+        if (scalar_noise.empty()) {
             prog.Run("scalar_noise", n, bp, bq, out, int(n));
             const auto v = Down(ctx, out, 3 * n);
             INFO("scalar functions");
@@ -265,9 +270,9 @@ TEST_CASE("device noise functions match the reference at random points", "[kerne
             VOLART_CHECK_CLOSE(split(v, 1, true), fbm, sum_tol);
             VOLART_CHECK_CLOSE(split(v, 2, true), turb, sum_tol);
         }
-        prog.Run("vector_noise", n / 16, bx, by, bz, bq, out, int(n / 16));
+        prog.Run("vector_noise", n / w, bx, by, bz, bq, out, int(n / w));
         const auto v = Down(ctx, out, 3 * n);
-        INFO((portable ? "float16 functions, portable path" : "float16 functions"));
+        INFO("vector functions at " << lanes << " lanes" << (portable ? ", portable path" : ""));
         VOLART_CHECK_CLOSE(split(v, 0, false), noise, kNoiseTol);
         VOLART_CHECK_CLOSE(split(v, 1, false), fbm, sum_tol);
         VOLART_CHECK_CLOSE(split(v, 2, false), turb, sum_tol);
@@ -277,7 +282,7 @@ TEST_CASE("device noise functions match the reference at random points", "[kerne
 }
 
 TEST_CASE("octave sums of one octave are the noise and of no octaves 0", "[kernel]") {
-    NoiseProgram prog(false);
+    NoiseProgram prog;
     Context& ctx = prog.ctx();
     VOLART_SEEDED_RNG(rng);
     const auto pts = RandomPoints(rng, 64);
@@ -304,7 +309,7 @@ TEST_CASE("octave sums of one octave are the noise and of no octaves 0", "[kerne
 }
 
 TEST_CASE("bias and gain match the reference and keep their defining properties", "[kernel]") {
-    NoiseProgram prog(false);
+    NoiseProgram prog;
     Context& ctx = prog.ctx();
     VOLART_SEEDED_RNG(rng);
     std::uniform_real_distribution<float> unit(0.0f, 1.0f), param(0.02f, 0.98f);
