@@ -53,9 +53,9 @@ void BlurInto(ImageBuffers& image, BufferKind kind, float sigma, const Buffer& o
         detail::Kernel(ctx, "image/blur", "blur_pass", options)
             .Args(axis == 0 ? data : temp, cl_int(image.width()), cl_int(image.height()), w,
                   axis == 0 ? temp : out)
-            // four floats a work-item; work-groups of one row
-            .Launch2D((std::size_t(image.width() * channels) + 3) / 4, std::size_t(image.height()),
-                      64, 1);
+            // 16 floats a work-item (blur.cl's RUN float4 sums); work-groups along a row
+            .Launch2D((std::size_t(image.width() * channels) + 15) / 16,
+                      std::size_t(image.height()), 16, 1);
     }
 }
 
