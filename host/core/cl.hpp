@@ -49,8 +49,8 @@ std::string_view EmbeddedKernelSource(std::string_view name);
 // The vector lanes for a CPU device of native float width `width` (kernels/common/lanes.clh):
 // 16 from AVX2's 8 up, 4 for SSE and NEON, else 1. 16 rather than 8 on AVX2: on the Zen 1 EPYC
 // measured (docs/performance.md, "Lanes") 16 lanes beat 8 in every modelling filter, the noise
-// and the ray packets' iso-surface and DVR (the work of a loop iteration hides the latency of its
-// gathers; Zen 1 splits 256-bit operations in two anyway).
+// and the ray packets (the work of a loop iteration hides the latency of its gathers; Zen 1
+// splits 256-bit operations in two anyway).
 constexpr int LanesOfWidth(int width) { return width >= 8 ? 16 : width >= 4 ? 4 : 1; }
 
 // Rethrows the cl::Error in flight as OpenCLError (call `what`), or any other exception unchanged.
