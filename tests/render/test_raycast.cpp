@@ -49,7 +49,7 @@ TEST_CASE("DVR with per-sample classification matches the CPU ray marcher", "[ke
 }
 
 TEST_CASE("CPU ray packets render what the one-ray kernel renders", "[kernel]") {
-    // Render marches post-classified DVR and iso-surfaces in packets of 16 rays on CPU devices; the
+    // Render marches post-classified DVR and iso-surfaces in packets of rays on CPU devices; the
     // test context is the CPU device, so the other DVR and iso tests check the packets against the
     // reference and this one against the scalar kernel, where both run float arithmetic and should
     // agree to rounding.
@@ -82,7 +82,7 @@ TEST_CASE("CPU ray packets render what the one-ray kernel renders", "[kernel]") 
                 // Scene 1 rises to 2200 at its faces' far corner: rays can start inside the
                 // surface.
                 s.iso = 1200.0f + 300.0f * variant;
-                s.width = 37 + scene * 6;  // not multiples of the 4 x 4 packets
+                s.width = 37 + scene * 6;  // not multiples of the packets' tiles
                 s.shading = variant != 1;
                 s.jitter = variant >= 2;
                 s.seed = rng();
