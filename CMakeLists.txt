@@ -66,6 +66,7 @@ add_library(volart
     host/model/smooth.cpp
     host/model/stroke.cpp
     host/model/transfer_function.cpp
+    host/image_io/image_file.cpp
     host/render/camera.cpp
     host/render/image_buffers.cpp
     host/render/gradient.cpp
@@ -99,8 +100,21 @@ volart_embed_kernels(TARGET volart
 target_include_directories(volart PUBLIC ${PROJECT_SOURCE_DIR}/include
                            PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/kernels)
 target_link_libraries(volart
-    PUBLIC volart_io glm::glm
-    PRIVATE OpenCL::OpenCL OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json volart_warnings)
+    PUBLIC volart_io glm::glm ${CMAKE_DL_LIBS}
+    PRIVATE OpenCL::OpenCL nlohmann_json::nlohmann_json volart_warnings)
+# PNG and EXR through OpenImageIO in a module loaded on first use (host/image_io/image_file.hpp
+# says why): this build's path and the installed one are where volart looks after
+# VOLART_IMAGE_MODULE and the running executable's folder.
+add_library(volart_image_io MODULE host/image_io/oiio_module.cpp)
+target_include_directories(volart_image_io PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(volart_image_io PRIVATE OpenImageIO::OpenImageIO volart_warnings)
+set_target_properties(volart_image_io PROPERTIES CXX_VISIBILITY_PRESET hidden)
+include(GNUInstallDirs)
+target_compile_definitions(volart PRIVATE
+    VOLART_IMAGE_MODULE_NAME="$<TARGET_FILE_NAME:volart_image_io>"
+    VOLART_IMAGE_MODULE_BUILD="$<TARGET_FILE:volart_image_io>"
+    VOLART_IMAGE_MODULE_INSTALL="${CMAKE_INSTALL_FULL_LIBDIR}/volart/$<TARGET_FILE_NAME:volart_image_io>")
+add_dependencies(volart volart_image_io)
 # The OpenCL C++ bindings warn about their own deprecated 1.x entry points.
 target_compile_options(volart PRIVATE -Wno-deprecated-declarations -Wno-ignored-attributes)
 
@@ -137,6 +151,12 @@ if(VOLART_BUILD_TESTS)
     add_test(NAME cli_bad_scene_names_the_file COMMAND volart_cli render "${PROJECT_SOURCE_DIR}/no-such-scene.json")
     set_tests_properties(cli_bad_scene_names_the_file PROPERTIES
         PASS_REGULAR_EXPRESSION "volart: error: .*no-such-scene.json: cannot open the scene file")
+    # Without the image module (host/image_io/image_file.hpp) a render says what is missing and
+    # where to point VOLART_IMAGE_MODULE.
+    add_test(NAME cli_render_no_image_module COMMAND volart_cli render -o "${PROJECT_BINARY_DIR}/cli-out-no-module")
+    set_tests_properties(cli_render_no_image_module PROPERTIES LABELS "error"
+        ENVIRONMENT "${cli_env};VOLART_IMAGE_MODULE=${PROJECT_BINARY_DIR}/no-such-module.so"
+        PASS_REGULAR_EXPRESSION "volart: error: .*PNG and EXR files need volart's image module.*VOLART_IMAGE_MODULE.*no-such-module\\.so")
     add_test(NAME cli_usage_error COMMAND volart_cli render --bogus)
     set_tests_properties(cli_usage_error PROPERTIES WILL_FAIL TRUE)
     # With no OpenCL platform (ocl-icd finds no vendor file) the error names the package to install.

@@ -1,14 +1,11 @@
 // Image buffers on the device, and writing them as PNG (colour) or one multi-channel EXR through
-// OpenImageIO, always to a temporary name first.
-#include <OpenImageIO/imageio.h>
-
+// the image module (host/image_io/image_file.hpp), always to a temporary name first.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <glm/gtc/type_ptr.hpp>
 
-#include "host/io/atomic_file.hpp"
-#include "host/io/file_util.hpp"
+#include "host/image_io/image_file.hpp"
 #include "host/render/buffer_registry.hpp"
 #include "volart/error.hpp"
 #include "volart/image.hpp"
@@ -60,32 +57,6 @@ const BufferInfo& BufferInfoOf(BufferKind kind) {
 }
 
 }  // namespace detail
-
-namespace {
-
-void WriteImage(const std::filesystem::path& path, const OIIO::ImageSpec& spec,
-                OIIO::TypeDesc pixel_type, const void* pixels) {
-    WriteFileAtomically(path, [&](const std::filesystem::path& temp) {
-        auto out = OIIO::ImageOutput::create(temp.string());
-        if (!out) {
-            throw IoError(path.string() + ": cannot write this image format (" + OIIO::geterror() +
-                          ")");
-        }
-        if (!out->open(temp.string(), spec)) {
-            // OpenImageIO says only that it could not open the file: ask the system why.
-            std::string reason = out->geterror();
-            if (std::FILE* probe = std::fopen(temp.string().c_str(), "wb"))
-                std::fclose(probe);  // (removed with the other temporaries)
-            else
-                reason = io_detail::ErrnoText();
-            throw IoError(path.string() + ": cannot create the file: " + reason);
-        }
-        if (!out->write_image(pixel_type, pixels) || !out->close())
-            throw IoError(path.string() + ": writing the image failed: " + out->geterror());
-    });
-}
-
-}  // namespace
 
 const char* BufferName(BufferKind kind) { return detail::BufferInfoOf(kind).name; }
 
@@ -161,81 +132,60 @@ void WritePng(const std::filesystem::path& path, const ImageBuffers& buffers, Bu
     if (kind != BufferKind::kColor && channels != 1)
         throw InvalidArgument(std::string("a PNG shows the colour or a one-channel buffer, not '") +
                               BufferName(kind) + "'");
-    const std::vector<float> values = buffers.Download(kind);
-    const std::size_t pixels = std::size_t(buffers.width()) * buffers.height();
-    std::vector<unsigned char> rgb(pixels * 3);
-    for (std::size_t i = 0; i < pixels; ++i) {
-        for (int c = 0; c < 3; ++c) {
-            const float v =
-                values[i * std::size_t(channels) + (channels == 1 ? 0 : std::size_t(c))];
-            rgb[i * 3 + c] =
-                (unsigned char)std::lround(std::clamp(std::isnan(v) ? 0.0f : v, 0.0f, 1.0f) * 255);
-        }
-    }
-    OIIO::ImageSpec spec(buffers.width(), buffers.height(), 3, OIIO::TypeDesc::UINT8);
-    WriteImage(path, spec, OIIO::TypeDesc::UINT8, rgb.data());
+    detail::ImageFile image;
+    image.width = buffers.width();
+    image.height = buffers.height();
+    image.channels = channels;
+    image.pixels = buffers.Download(kind);
+    detail::WriteImageFile(path, image, true);
 }
 
 void WriteExr(const std::filesystem::path& path, const ImageBuffers& buffers) {
-    std::vector<std::string> names;
+    detail::ImageFile image;
     std::vector<std::vector<float>> planes;
     std::vector<int> widths;
     for (BufferKind k : buffers.Kinds()) {
-        for (const auto& n : BufferChannelNames(k)) names.push_back(n);
+        for (const auto& n : BufferChannelNames(k)) image.channel_names.push_back(n);
         planes.push_back(buffers.Download(k));
         widths.push_back(BufferChannels(k));
     }
     const std::size_t pixels = std::size_t(buffers.width()) * buffers.height();
-    const std::size_t channels = names.size();
-    std::vector<float> interleaved(pixels * channels);
+    const std::size_t channels = image.channel_names.size();
+    image.width = buffers.width();
+    image.height = buffers.height();
+    image.channels = int(channels);
+    image.pixels.resize(pixels * channels);
     for (std::size_t i = 0; i < pixels; ++i) {
         std::size_t c = 0;
         for (std::size_t b = 0; b < planes.size(); ++b)
             for (int k = 0; k < widths[b]; ++k)
-                interleaved[i * channels + c++] = planes[b][i * widths[b] + k];
+                image.pixels[i * channels + c++] = planes[b][i * widths[b] + k];
     }
-    OIIO::ImageSpec spec(buffers.width(), buffers.height(), int(channels), OIIO::TypeDesc::FLOAT);
-    spec.channelnames = names;
-    spec.alpha_channel = buffers.Has(BufferKind::kColor) ? 3 : -1;
-    auto z = std::find(names.begin(), names.end(), "Z");
-    spec.z_channel = z == names.end() ? -1 : int(z - names.begin());
-    spec.attribute("compression", "zip");
-    // OpenImageIO stamps the time of writing (capDate) unless given one: left empty, the same
-    // render gives the same bytes.
-    spec.attribute("DateTime", "");
+    const auto& names = image.channel_names;
+    image.alpha_channel = buffers.Has(BufferKind::kColor) ? 3 : -1;
+    const auto z = std::find(names.begin(), names.end(), "Z");
+    image.z_channel = z == names.end() ? -1 : int(z - names.begin());
     const ImageView& view = buffers.view();
-    spec.attribute("volart:perspective", view.perspective ? 1 : 0);
-    spec.attribute("volart:pixel", view.pixel);
-    spec.attribute("volart:right", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3), &view.right.x);
-    spec.attribute("volart:up", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3), &view.up.x);
-    WriteImage(path, spec, OIIO::TypeDesc::FLOAT, interleaved.data());
+    image.perspective = view.perspective ? 1 : 0;
+    image.pixel = view.pixel;
+    std::copy_n(&view.right.x, 3, image.right);
+    std::copy_n(&view.up.x, 3, image.up);
+    detail::WriteImageFile(path, image, false);
 }
 
 ImageBuffers ReadExr(Context& context, const std::filesystem::path& path) {
     const std::string file = path.string();
-    auto in = OIIO::ImageInput::open(file);
-    if (!in) throw IoError(file + ": cannot read it as an image (" + OIIO::geterror() + ")");
-    const OIIO::ImageSpec spec = in->spec();
-    if (spec.deep)
-        throw InvalidArgument(file + ": a deep image; want the flat EXR of volart render");
-    if (spec.x != spec.full_x || spec.y != spec.full_y || spec.width != spec.full_width ||
-        spec.height != spec.full_height || spec.depth != 1)
-        throw InvalidArgument(file + ": its data window (" + std::to_string(spec.width) + " x " +
-                              std::to_string(spec.height) + " at " + std::to_string(spec.x) + ", " +
-                              std::to_string(spec.y) + ") is not its display window (" +
-                              std::to_string(spec.full_width) + " x " +
-                              std::to_string(spec.full_height) + "): buffers must cover the image");
-    const int w = spec.width, h = spec.height, n = spec.nchannels;
-    std::vector<float> pixels(std::size_t(w) * std::size_t(h) * std::size_t(n));
-    if (!in->read_image(0, 0, 0, n, OIIO::TypeDesc::FLOAT, pixels.data()))
-        throw IoError(file + ": reading its pixels failed: " + in->geterror());
-    in->close();
+    const detail::ImageFile in = detail::ReadImageFile(path);
+    const int w = in.width, h = in.height, n = in.channels;
+    const std::vector<float>& pixels = in.pixels;
     ImageBuffers image(context, w, h);
     for (const detail::BufferInfo& b : detail::BufferRegistry()) {
         std::vector<int> at;
         std::string missing;
         for (const std::string& name : b.exr_channels) {
-            at.push_back(spec.channelindex(name));  // -1 where missing
+            const auto found = std::find(in.channel_names.begin(), in.channel_names.end(), name);
+            at.push_back(found == in.channel_names.end() ? -1
+                                                         : int(found - in.channel_names.begin()));
             if (at.back() < 0) missing += (missing.empty() ? "" : ", ") + name;
         }
         const std::size_t k = b.exr_channels.size();
@@ -263,16 +213,10 @@ ImageBuffers ReadExr(Context& context, const std::filesystem::path& path) {
                               ": holds none of volart's buffers (channels R G B A, Z, N.X "
                               "N.Y N.Z, shade, ...)");
     ImageView view;
-    view.perspective = spec.get_int_attribute("volart:perspective", 1) != 0;
-    view.pixel = spec.get_float_attribute("volart:pixel", 0.0f);
-    const auto vec3 = [&](const char* name, glm::vec3& v) {
-        // Written as float[3]; OpenEXR gives it back as a vector (v3f).
-        const OIIO::ParamValue* p = spec.find_attribute(name);
-        if (p && p->type().basetype == OIIO::TypeDesc::FLOAT && p->type().basevalues() == 3)
-            v = glm::make_vec3(static_cast<const float*>(p->data()));
-    };
-    vec3("volart:right", view.right);
-    vec3("volart:up", view.up);
+    view.perspective = in.perspective != 0;
+    view.pixel = in.pixel;
+    view.right = glm::make_vec3(in.right);
+    view.up = glm::make_vec3(in.up);
     image.set_view(view);
     return image;
 }

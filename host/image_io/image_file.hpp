@@ -1,0 +1,41 @@
+// PNG and EXR files through OpenImageIO, which lives in a module loaded on first use
+// (libvolart_image_io.so, host/image_io/oiio_module.cpp): Debian's OpenImageIO brings 261 shared
+// libraries whose relocations took 0.36-0.45 s of every process's start-up, commands that write no
+// image included (docs/performance.md, "Where a whole volart distance run goes").
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace volart::detail {
+
+// A flat image: `channels` floats a pixel, row by row; the EXR's channel names, alpha and depth
+// channels (-1: none) and volart's view attributes (their defaults where a file has none).
+struct ImageFile {
+    int width = 0, height = 0, channels = 0;
+    std::vector<float> pixels;
+    std::vector<std::string> channel_names;
+    int alpha_channel = -1, z_channel = -1;
+    int perspective = 1;
+    float pixel = 0.0f;
+    float right[3] = {1, 0, 0}, up[3] = {0, 1, 0};
+};
+
+// Writes `image` to `path` (to a temporary name first, host/io/atomic_file.hpp): an 8-bit RGB PNG
+// of its first three channels (values in [0, 1]) where `png`, else a zip-compressed float EXR
+// with its names and attributes and no time stamp (the same render gives the same bytes).
+// IoError naming the file and the reason.
+void WriteImageFile(const std::filesystem::path& path, const ImageFile& image, bool png);
+
+// Reads a flat image file of any format OpenImageIO reads, as floats. IoError where it cannot be
+// read; InvalidArgument for a deep image or a data window that is not the display window.
+ImageFile ReadImageFile(const std::filesystem::path& path);
+
+// The module's entry points (C linkage, so that dlsym finds them; both sides are this build's).
+// Each returns an empty string on success, else the reason (no exception crosses the module's
+// edge); `invalid` says the reason is the file's content, not reading or writing it.
+using WriteImageFn = std::string (*)(const std::string& path, const ImageFile& image, bool png);
+using ReadImageFn = std::string (*)(const std::string& path, ImageFile& image, bool& invalid);
+
+}  // namespace volart::detail

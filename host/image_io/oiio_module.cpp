@@ -1,0 +1,103 @@
+// The image module (host/image_io/image_file.hpp): OpenImageIO's writers and readers behind two C
+// entry points, built as libvolart_image_io.so and loaded by image_file.cpp on first use.
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "host/image_io/image_file.hpp"
+
+using volart::detail::ImageFile;
+
+extern "C" __attribute__((visibility("default"))) std::string volart_write_image(
+    const std::string& path, const ImageFile& image, bool png) try {
+    OIIO::ImageSpec spec;
+    std::vector<unsigned char> rgb;
+    if (png) {
+        spec = OIIO::ImageSpec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
+        const std::size_t pixels = std::size_t(image.width) * std::size_t(image.height);
+        rgb.resize(pixels * 3);
+        for (std::size_t i = 0; i < pixels; ++i)
+            for (std::size_t c = 0; c < 3; ++c) {
+                const float v =
+                    image.pixels[i * std::size_t(image.channels) + (image.channels == 1 ? 0 : c)];
+                rgb[i * 3 + c] = (unsigned char)std::lround(
+                    std::clamp(std::isnan(v) ? 0.0f : v, 0.0f, 1.0f) * 255);
+            }
+    } else {
+        spec = OIIO::ImageSpec(image.width, image.height, image.channels, OIIO::TypeDesc::FLOAT);
+        spec.channelnames = image.channel_names;
+        spec.alpha_channel = image.alpha_channel;
+        spec.z_channel = image.z_channel;
+        spec.attribute("compression", "zip");
+        // OpenImageIO stamps the time of writing (capDate) unless given one: left empty, the
+        // same render gives the same bytes.
+        spec.attribute("DateTime", "");
+        spec.attribute("volart:perspective", image.perspective);
+        spec.attribute("volart:pixel", image.pixel);
+        spec.attribute("volart:right", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3), image.right);
+        spec.attribute("volart:up", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3), image.up);
+    }
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) return "cannot write this image format (" + OIIO::geterror() + ")";
+    if (!out->open(path, spec)) {
+        // OpenImageIO says only that it could not open the file: ask the system why.
+        std::string reason = out->geterror();
+        if (std::FILE* probe = std::fopen(path.c_str(), "wb"))
+            std::fclose(probe);  // (removed with the other temporaries)
+        else
+            reason = std::strerror(errno);
+        return "cannot create the file: " + reason;
+    }
+    const bool written = png ? out->write_image(OIIO::TypeDesc::UINT8, rgb.data())
+                             : out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
+    if (!written || !out->close()) return "writing the image failed: " + out->geterror();
+    return {};
+} catch (const std::exception& e) {
+    return e.what();
+}
+
+extern "C" __attribute__((visibility("default"))) std::string volart_read_image(
+    const std::string& path, ImageFile& image, bool& invalid) try {
+    invalid = false;
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) return "cannot read it as an image (" + OIIO::geterror() + ")";
+    const OIIO::ImageSpec spec = in->spec();
+    invalid = true;
+    if (spec.deep) return "a deep image; want the flat EXR of volart render";
+    if (spec.x != spec.full_x || spec.y != spec.full_y || spec.width != spec.full_width ||
+        spec.height != spec.full_height || spec.depth != 1)
+        return "its data window (" + std::to_string(spec.width) + " x " +
+               std::to_string(spec.height) + " at " + std::to_string(spec.x) + ", " +
+               std::to_string(spec.y) + ") is not its display window (" +
+               std::to_string(spec.full_width) + " x " + std::to_string(spec.full_height) +
+               "): buffers must cover the image";
+    invalid = false;
+    image.width = spec.width;
+    image.height = spec.height;
+    image.channels = spec.nchannels;
+    image.pixels.resize(std::size_t(spec.width) * std::size_t(spec.height) *
+                        std::size_t(spec.nchannels));
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data()))
+        return "reading its pixels failed: " + in->geterror();
+    in->close();
+    image.channel_names = spec.channelnames;
+    image.alpha_channel = spec.alpha_channel;
+    image.z_channel = spec.z_channel;
+    image.perspective = spec.get_int_attribute("volart:perspective", 1);
+    image.pixel = spec.get_float_attribute("volart:pixel", 0.0f);
+    const auto vec3 = [&](const char* name, float* v) {
+        // Written as float[3]; OpenEXR gives it back as a vector (v3f).
+        const OIIO::ParamValue* p = spec.find_attribute(name);
+        if (p && p->type().basetype == OIIO::TypeDesc::FLOAT && p->type().basevalues() == 3)
+            std::memcpy(v, p->data(), 3 * sizeof(float));
+    };
+    vec3("volart:right", image.right);
+    vec3("volart:up", image.up);
+    return {};
+} catch (const std::exception& e) {
+    return e.what();
+}
