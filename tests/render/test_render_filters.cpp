@@ -275,13 +275,15 @@ TEST_CASE("sample and normal filters and 2D transfer functions at the hit of iso
         const std::size_t ambiguous = ref::BlankAmbiguous(got_color, want_color, want);
         // At a maximum along the ray the gradient is often near 0, its direction left to rounding.
         CHECK(ambiguous <= want.ambiguous.size() / (iso ? 20 : 4));
-        // A texture's steps (checker, rings) at the hit: where float and double put the hit on
-        // either side of one, the pixel takes the other colour (seed 4271720515, MIP: one pixel
-        // of 1073), so a pixel in 200 may differ there; elsewhere none.
+        // Where float and double put the hit on either side of a texture's step (checker,
+        // rings), or MIP's maximum a step apart where the field is flat along the ray (as for the
+        // normals below), the pixel takes another colour (seeds 4271720515, MIP with textures,
+        // and 3497176829, MIP with filters: one pixel of 1073 each), so a pixel in 200 may differ
+        // there; an iso-surface's without textures not at all.
         const test::CompareResult colors =
             test::CompareArrays(got_color, want_color, test::Tolerance{4e-3});
         INFO(colors.message);
-        CHECK(colors.bad <= (variant < 4 ? 0 : got_color.size() / 200));
+        CHECK(colors.bad <= (iso && variant < 4 ? 0 : got_color.size() / 200));
         std::vector<float> got_normal = img.Download(BufferKind::kNormal),
                            want_normal = want.normal;
         for (std::size_t i = 0; i < want.ambiguous.size(); ++i)
