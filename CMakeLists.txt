@@ -107,7 +107,7 @@ target_link_libraries(volart
 # VOLART_IMAGE_MODULE and the running executable's folder.
 add_library(volart_image_io MODULE host/image_io/oiio_module.cpp)
 target_include_directories(volart_image_io PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(volart_image_io PRIVATE OpenImageIO::OpenImageIO volart_warnings)
+target_link_libraries(volart_image_io PRIVATE OpenImageIO::OpenImageIO volart_io volart_warnings)
 set_target_properties(volart_image_io PROPERTIES CXX_VISIBILITY_PRESET hidden)
 include(GNUInstallDirs)
 target_compile_definitions(volart PRIVATE

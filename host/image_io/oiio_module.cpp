@@ -3,12 +3,12 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
+#include <cstring>  // memcpy
 
 #include "host/image_io/image_file.hpp"
+#include "host/io/file_util.hpp"
 
 using volart::detail::ImageFile;
 
@@ -49,7 +49,7 @@ extern "C" __attribute__((visibility("default"))) std::string volart_write_image
         if (std::FILE* probe = std::fopen(path.c_str(), "wb"))
             std::fclose(probe);  // (removed with the other temporaries)
         else
-            reason = std::strerror(errno);
+            reason = volart::io_detail::ErrnoText();
         return "cannot create the file: " + reason;
     }
     const bool written = png ? out->write_image(OIIO::TypeDesc::UINT8, rgb.data())
