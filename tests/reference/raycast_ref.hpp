@@ -291,8 +291,14 @@ inline RayImage RayMarch(const RayInputs& in, const Camera& cam, const RenderSet
                     glm::dvec3 nn = glm::length(smp.normal_override) > 0
                                         ? FacingNormal(smp.normal_override, dir)
                                         : normal_at(p, dir);
-                    if (!s.filters.empty() && glm::length(nn) > 0)
-                        nn = FacingNormal(NormalFilters(s.filters, nn, smp, fc, uvw_of), dir);
+                    if (!s.filters.empty() && glm::length(nn) > 0) {
+                        // A normal filter may turn the normal across the ray, where the side
+                        // that faces the eye is again decided by rounding.
+                        const glm::dvec3 filtered = NormalFilters(s.filters, nn, smp, fc, uvw_of);
+                        if (std::abs(glm::dot(filtered, dir)) < 1e-3 * glm::length(filtered))
+                            out.ambiguous[pix] = 1;
+                        nn = FacingNormal(filtered, dir);
+                    }
                     return nn;
                 };
                 if (s.mode == RenderMode::kDvr) {
