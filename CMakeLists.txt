@@ -88,7 +88,7 @@ volart_embed_kernels(TARGET volart
             render/gradient render/npr_strokes render/occupancy render/raycast render/raycast_packets
             render/splat
             render/step_table
-    HEADERS image/repaint_layout.h image/tones.clh common/bspline.clh common/ink.clh
+    HEADERS image/repaint_layout.h image/pixels.clh common/bspline.clh common/ink.clh
             common/control.clh common/cvg.clh common/lanes.clh common/noise.clh common/packet.clh
             common/pow.clh common/procedure.clh common/random.clh common/shading.clh common/transfer.clh
             common/volume.clh render/hypertexture.clh render/march.clh render/march_dvr.clh

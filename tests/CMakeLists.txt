@@ -67,6 +67,7 @@ volart_add_test(NAME test_pipeline LABEL pipeline SLOW SOURCES
 
 volart_add_test(NAME test_image LABEL kernel SOURCES image/test_depth_curvature.cpp
     image/test_image_filters.cpp image/test_outline.cpp image/test_repaint.cpp)
+volart_add_lanes_runs(test_image)
 
 add_subdirectory(io)
 volart_add_test(NAME test_distance LABEL kernel SOURCES distance/test_edt.cpp)

@@ -46,16 +46,15 @@ void BlurInto(ImageBuffers& image, BufferKind kind, float sigma, const Buffer& o
     const Buffer& data = image.Get(kind);
     const Buffer temp = ctx.Allocate(data.bytes());
     const int channels = BufferChannels(kind);
+    const int lanes = ctx.filter_lanes();
     for (int axis = 0; axis < 2; ++axis) {
-        const std::string options = " -DAXIS=" + std::to_string(axis) + " -DRADIUS=" +
-                                    std::to_string(radius) + " -DCHANNELS=" +
-                                    std::to_string(channels);
+        const std::string options =
+            " -DAXIS=" + std::to_string(axis) + " -DRADIUS=" + std::to_string(radius) +
+            " -DCHANNELS=" + std::to_string(channels) + " -DLANES=" + std::to_string(lanes);
         detail::Kernel(ctx, "image/blur", "blur_pass", options)
             .Args(axis == 0 ? data : temp, cl_int(image.width()), cl_int(image.height()), w,
                   axis == 0 ? temp : out)
-            // 16 floats a work-item (blur.cl's RUN float4 sums); work-groups along a row
-            .Launch2D((std::size_t(image.width() * channels) + 15) / 16,
-                      std::size_t(image.height()), 16, 1);
+            .LaunchRows({image.width() * channels, image.height(), 1}, lanes);
     }
 }
 
@@ -74,10 +73,12 @@ void ApplySobel(ImageBuffers& image, const Sobel& s) {
                                                "' has " + std::to_string(BufferChannels(s.buffer)) +
                                                " channels; sobel takes buffers of 1 to 4");
     image.Add(BufferKind::kEdge);
-    detail::Kernel(image.context(), "image/sobel", "sobel", ChannelOptions(s.buffer))
+    const int lanes = image.context().filter_lanes();
+    detail::Kernel(image.context(), "image/sobel", "sobel",
+                   ChannelOptions(s.buffer) + " -DLANES=" + std::to_string(lanes))
         .Args(image.Get(s.buffer), cl_int(image.width()), cl_int(image.height()),
               image.Get(BufferKind::kEdge))
-        .Launch2D(std::size_t(image.width()), std::size_t(image.height()), 8, 8);
+        .LaunchRows({image.width(), image.height(), 1}, lanes);
 }
 
 void ApplyUnsharp(ImageBuffers& image, const Unsharp& u) {
@@ -102,11 +103,17 @@ void ApplyAdjust(ImageBuffers& image, const Adjust& a) {
     Require(in(a.saturation, 0, 10), "adjust: saturation must be 0 to 10");
     Require(in(a.gamma, 0.1f, 10), "adjust: gamma must be 0.1 to 10");
     RequireBuffer(image, a.buffer, "adjust");
-    const int pixels = image.width() * image.height();
-    detail::Kernel(image.context(), "image/adjust", "adjust", ChannelOptions(a.buffer))
+    // Colour as pixels (saturation mixes R, G and B; A is left); any other buffer's floats are
+    // all tones, adjusted alike: one float a "pixel".
+    const bool colour = a.buffer == BufferKind::kColor;
+    const int pixels = image.width() * image.height() * (colour ? 1 : BufferChannels(a.buffer));
+    const int lanes = image.context().filter_lanes();
+    detail::Kernel(image.context(), "image/adjust", "adjust",
+                   std::string(colour ? " -DCHANNELS=4" : " -DCHANNELS=1") +
+                       " -DLANES=" + std::to_string(lanes))
         .Args(image.Get(a.buffer), cl_int(pixels), a.brightness, a.contrast, a.saturation,
               1.0f / a.gamma)
-        .Launch1D(std::size_t(pixels), 64);
+        .LaunchRows({pixels, 1, 1}, lanes);
 }
 
 void ApplyPosterize(ImageBuffers& image, const Posterize& p) {

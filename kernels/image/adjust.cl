@@ -1,18 +1,30 @@
-// Colour adjustments of a pixel's tones (image/tones.clh): contrast about mid-grey and brightness,
-// then (colour) saturation about the luminance, then gamma on positive values, by tones_pow
-// (image/tones.clh: PoCL's pow, and its exp2 and log2 on vectors, are calls).
-// include/volart/image_passes.hpp (Adjust) documents it.
-#include "image/tones.clh"
+// Colour adjustments of tones: contrast about mid-grey and brightness, then (colour) saturation
+// about the luminance, then gamma on positive values by pixels_pow (PoCL's pow, and its exp2 and
+// log2 on vectors, are calls). CHANNELS (a build option) is 4 for colour, whose R, G and B are
+// tones and A coverage, or 1 for any other buffer, every float a tone. LANES pixels a work-item
+// (image/pixels.clh), the buffer one row of `pixels`. include/volart/image_passes.hpp (Adjust).
+#include "image/pixels.clh"
 
 __kernel void adjust(__global float* buffer, int pixels, float brightness, float contrast,
                      float saturation, float inv_gamma) {
-    const int i = get_global_id(0);
-    if (i >= pixels) return;
-    tones v = (TONES_AT(buffer, i) - 0.5f) * contrast + 0.5f + brightness;
-#if CHANNELS == 4
-    const float l = dot(v, (float3)(0.2126f, 0.7152f, 0.0722f));
-    v = l + saturation * (v - l);
+    const int x = (int)get_global_id(0) * LANES;
+    if (x >= pixels) return;
+    VFloat4 c = pixels_channels(pixels_load(buffer, 0, x, CHANNELS, pixels), CHANNELS);
+    c.x = (c.x - 0.5f) * contrast + 0.5f + brightness;
+#if CHANNELS == 1
+    c.x = VSELECT(c.x, pixels_pow(c.x, inv_gamma), c.x > 0.0f);
+#else
+    c.y = (c.y - 0.5f) * contrast + 0.5f + brightness;
+    c.z = (c.z - 0.5f) * contrast + 0.5f + brightness;
+    const vfloat l = 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z;
+    c.x = l + saturation * (c.x - l);
+    c.y = l + saturation * (c.y - l);
+    c.z = l + saturation * (c.z - l);
+    const PixelsTones3 t = PIXELS_TONES3(c.x, c.y, c.z);
+    const PixelsTones3 g = t > 0.0f ? pixels_pow3(t, inv_gamma) : t;
+    c.x = pixels_tone(g, 0);
+    c.y = pixels_tone(g, 1);
+    c.z = pixels_tone(g, 2);
 #endif
-    const tones g = tones_pow(v, inv_gamma);
-    TONES_STORE(v > 0.0f ? g : v, buffer, i);
+    pixels_store(pixels_floats(c, CHANNELS), buffer, 0, x, CHANNELS, pixels);
 }

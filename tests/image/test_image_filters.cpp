@@ -11,11 +11,13 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-// Random colour, shade and normal buffers; some tones beyond [0, 1] and one NaN.
+// Random colour, shade, normal and curvature (5 channels) buffers; some tones beyond [0, 1] and
+// one NaN.
 ImageBuffers RandomImage(Context& ctx, std::mt19937& rng, int w, int h) {
     ImageBuffers img(ctx, w, h);
     std::uniform_real_distribution<float> u(-0.2f, 1.2f);
-    for (BufferKind k : {BufferKind::kColor, BufferKind::kShade, BufferKind::kNormal}) {
+    for (BufferKind k :
+         {BufferKind::kColor, BufferKind::kShade, BufferKind::kNormal, BufferKind::kCurvature}) {
         std::vector<float> v(std::size_t(w) * h * BufferChannels(k));
         for (auto& x : v) x = u(rng);
         if (k == BufferKind::kShade) v[v.size() / 2] = NAN;
@@ -107,6 +109,13 @@ TEST_CASE("image filters match the reference on random images", "[kernel]") {
                            !(std::isnan(got[i]) && std::isnan(want[i]));
                 CHECK(off <= got.size() / 500);
             }
+        }
+        // Adjust takes buffers of any channels: curvature's five are all tones.
+        for (BufferKind k : {BufferKind::kColor, BufferKind::kShade, BufferKind::kNormal,
+                             BufferKind::kCurvature}) {
+            const int tones = k == BufferKind::kColor ? 3 : BufferChannels(k);
+            ImageBuffers img = RandomImage(ctx, rng, w, h);
+            INFO("buffer " << BufferName(k));
             {
                 Adjust a{k, float(rng() % 1000) / 1000.0f - 0.5f,
                          2.0f * float(rng() % 1000) / 1000.0f, 2.0f * float(rng() % 1000) / 1000.0f,

@@ -150,7 +150,7 @@ inline void Unsharpened(int w, int h, int channels, int tones, std::vector<float
 // Contrast and brightness, saturation (colour), gamma on positives.
 inline void Adjusted(std::vector<float>& v, int channels, int tones, const Adjust& a) {
     for (std::size_t p = 0; p < v.size() / std::size_t(channels); ++p) {
-        double t[3];
+        std::vector<double> t(std::size_t(tones), 0.0);
         for (int c = 0; c < tones; ++c)
             t[c] = (v[p * channels + c] - 0.5) * a.contrast + 0.5 + a.brightness;
         if (channels == 4) {  // colour
