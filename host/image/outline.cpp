@@ -29,27 +29,25 @@ void ApplyOutline(ImageBuffers& image, const Outline& o) {
             "needs the 'id' buffer (render it, or set ids to false)");
     const Buffer& depth = image.Get(BufferKind::kDepth);
     const Buffer& id = o.ids ? image.Get(BufferKind::kId) : depth;
-    const float cos_crease = float(std::cos(double(o.crease_angle) * 3.14159265358979323846 / 180.0));
-    // Tiles of the work-groups' size, so that skipping one is the same for its whole group.
-    constexpr int kTile = 8;
-    const std::string options = " -DTILE=" + std::to_string(kTile);
-    const int tiles_x = (image.width() + kTile - 1) / kTile;
-    const int tiles_y = (image.height() + kTile - 1) / kTile;
+    const float cos_crease =
+        float(std::cos(double(o.crease_angle) * 3.14159265358979323846 / 180.0));
     Context& ctx = image.context();
-    const Buffer maybe = ctx.Allocate(std::size_t(tiles_x) * std::size_t(tiles_y));
     const float crease = o.crease_angle >= 180.0f ? -2.0f : cos_crease;
-    detail::Kernel(ctx, "image/outline", "outline_tiles", options)
-        .Args(depth, image.Get(BufferKind::kNormal), id, cl_int(o.ids ? 1 : 0),
-              cl_int(image.width()), cl_int(image.height()), o.depth_jump, crease,
-              cl_int(std::max(o.width, o.far > o.near ? o.width_far : 1)), cl_int(tiles_x),
-              cl_int(tiles_y), maybe)
-        .Launch2D(std::size_t(tiles_x), std::size_t(tiles_y), 8, 8);
+    const int lanes = ctx.filter_lanes();
+    const int reach = std::max(o.width, o.far > o.near ? o.width_far : 1);
+    const std::string options =
+        " -DLANES=" + std::to_string(lanes) + " -DREACH=" + std::to_string(reach);
+    const glm::ivec3 size{image.width(), image.height(), 1};
+    const Buffer planes = ctx.Allocate(image.Get(BufferKind::kNormal).bytes());
+    detail::Kernel(ctx, "image/outline", "outline_planes", options)
+        .Args(image.Get(BufferKind::kNormal), cl_int(image.width()), cl_int(image.height()), planes)
+        .LaunchRows(size, lanes);
     detail::Kernel(ctx, "image/outline", "outline", options)
-        .Args(depth, image.Get(BufferKind::kNormal), id, cl_int(o.ids ? 1 : 0),
-              cl_int(image.width()), cl_int(image.height()), o.depth_jump, crease, cl_int(o.width),
+        .Args(depth, planes, id, cl_int(o.ids ? 1 : 0), cl_int(image.width()),
+              cl_int(image.height()), o.depth_jump, crease, cl_int(o.width),
               detail::Float4(o.color, o.darkness), o.near, o.far, cl_int(o.width_far),
-              o.darkness_far, maybe, cl_int(tiles_x), image.Add(BufferKind::kColor))
-        .Launch2D(std::size_t(image.width()), std::size_t(image.height()), kTile, kTile);
+              o.darkness_far, image.Add(BufferKind::kColor))
+        .LaunchRows(size, lanes);
 }
 
 }  // namespace volart

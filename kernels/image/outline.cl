@@ -5,82 +5,112 @@
 // side of a depth jump draws, so a line is `radius` pixels wide. The line colour goes over the
 // colour buffer in place (only depth, normal and id are read around the pixel). Include/volart/
 // image_passes.hpp documents the parameters; tests/reference/image_ref.hpp is the reference.
-// Which TILE x TILE tiles may hold a line (1) and which cannot (0): over the tile and the reach
-// of its discs (`reach`, the widest radius), every depth finite and within `depth_jump` of the
-// least (so no neighbour lies behind another by more), one id (with ids), and every normal within
-// an angle of the first that, doubled, stays under the crease angle (with the normals' least
-// length squared, a bound on any two normals' dot product). Margins of 1e-4 keep the test on the
-// safe side of float rounding: a tile it passes is tested pixel by pixel, exactly. Most of a
-// picture is smooth surface, whose tiles the outline then skips whole.
-__kernel void outline_tiles(__global const float* depth, __global const float* normal,
-                            __global const float* id, int use_ids, int width, int height,
-                            float depth_jump, float cos_crease, int reach, int tiles_x, int tiles_y,
-                            __global uchar* maybe) {
-    const int tx = get_global_id(0), ty = get_global_id(1);
-    if (tx >= tiles_x || ty >= tiles_y) return;
-    const int x0 = max(tx * TILE - reach, 0), x1 = min(tx * TILE + TILE - 1 + reach, width - 1);
-    const int y0 = max(ty * TILE - reach, 0), y1 = min(ty * TILE + TILE - 1 + reach, height - 1);
-    const size_t first = (size_t)y0 * (size_t)width + (size_t)x0;
-    const float3 n0 = normalize(vload3(first, normal));
-    const float id0 = id[first];
-    float z_lo = INFINITY, z_hi = -INFINITY, cos_lo = 1.0f, len2_lo = INFINITY;
-    bool finite = true, one_id = true;
-    for (int y = y0; y <= y1; ++y) {
-        for (int x = x0; x <= x1; ++x) {
-            const size_t q = (size_t)y * (size_t)width + (size_t)x;
-            const float z = depth[q];
-            const float3 n = vload3(q, normal);
-            const float len2 = dot(n, n);
-            finite = finite && isfinite(z) && len2 > 0.0f;
-            z_lo = fmin(z_lo, z);
-            z_hi = fmax(z_hi, z);
-            len2_lo = fmin(len2_lo, len2);
-            cos_lo = fmin(cos_lo, dot(n * rsqrt(len2), n0));
-            one_id = one_id && (!use_ids || id[q] == id0);
-        }
-    }
-    const bool flat = z_hi - z_lo < depth_jump * z_lo * (1.0f - 1e-4f);
-    const bool smooth =
-        cos_crease < -1.0f ||
-        (cos_lo > 0.0f &&
-         len2_lo * (1.0f - 1e-4f) * (2.0f * cos_lo * cos_lo - 1.0f) > cos_crease + 1e-4f);
-    maybe[ty * tiles_x + tx] = !(finite && flat && one_id && smooth);
+//
+// LANES pixels of a row a work-item (image/pixels.clh), every neighbour of the widest disc tested
+// for all of them without branches. The normals are first taken apart into planes (outline_planes)
+// so that a neighbour's are three vector loads: taken apart at each neighbour, as the first packet
+// version did, a 7-pixel disc ran 1.3 times slower than one work-item a pixel. Most packets hold no
+// line and never touch the colour. (A first pass that proved 8 x 8 tiles free of lines cost as
+// much as this whole pass: one work-item a tile read its neighbours through gathers.)
+#include "image/pixels.clh"
+
+// The normals' x, y and z as three planes of `pixels` floats.
+__kernel void outline_planes(__global const float* normal, int width, int height,
+                             __global float* planes) {
+    const int x = (int)get_global_id(0) * LANES, y = get_global_id(1);
+    if (x >= width || y >= height) return;
+    const size_t row = (size_t)y * (size_t)width, pixels = (size_t)width * (size_t)height;
+    const VFloat4 n = pixels_channels(pixels_load(normal, 3 * row, x, 3, width), 3);
+    pixels_store_channel(n.x, planes, row, x, width);
+    pixels_store_channel(n.y, planes + pixels, row, x, width);
+    pixels_store_channel(n.z, planes + 2 * pixels, row, x, width);
 }
 
-__kernel void outline(__global const float* depth, __global const float* normal,
+// Whether neighbour (dx, dy) puts each lane's pixel on a line, for a disc of radius squared r2
+// (per lane). `inside`: the neighbours lie on the row, read without clamps (a constant where
+// this inlines).
+VOLART_INLINE vint outline_neighbour(__global const float* depth, __global const float* planes,
+                                     __global const float* id, int use_ids, int width,
+                                     size_t pixels, float depth_jump, float cos_crease, int x,
+                                     size_t qrow, int dx, int dy, vfloat z, vfloat n_x, vfloat n_y,
+                                     vfloat n_z, vfloat own_id, vfloat r2, const bool inside) {
+    const int qx = x + dx;
+#define OUTLINE_AT(p) \
+    (inside ? pixels_load_inside(p, qrow, qx, 1, 0) : pixels_load_channel(p, qrow, qx, width))
+    const vfloat zq = OUTLINE_AT(depth);
+    vint crease = (vint)0;
+    if (cos_crease >= -1.0f) {  // -2: no creases
+        const vfloat d = n_x * OUTLINE_AT(planes) + n_y * OUTLINE_AT(planes + pixels) +
+                         n_z * OUTLINE_AT(planes + 2 * pixels);
+        crease = d < cos_crease;
+    }
+    if (use_ids) crease = crease | (OUTLINE_AT(id) != own_id);
+#undef OUTLINE_AT
+    vint in_disc = (float)(dx * dx + dy * dy) <= r2;
+    if (!inside) {
+        const vfloat qcolumn = VLANE + (float)qx;
+        in_disc = in_disc & qcolumn >= 0.0f & qcolumn < (float)width;
+    }
+    const vint behind = !(fabs(zq) < INFINITY) | zq - z > depth_jump * z;
+    return in_disc & (behind | (zq >= z & crease));
+}
+
+__kernel void outline(__global const float* depth, __global const float* planes,
                       __global const float* id, int use_ids, int width, int height,
                       float depth_jump, float cos_crease, int radius, float4 line, float near,
-                      float far, int radius_far, float darkness_far, __global const uchar* maybe,
-                      int tiles_x, __global float* color) {
-    const int x = get_global_id(0), y = get_global_id(1);
+                      float far, int radius_far, float darkness_far, __global float* color) {
+    const int x = (int)get_global_id(0) * LANES, y = get_global_id(1);
     if (x >= width || y >= height) return;
-    if (!maybe[(y / TILE) * tiles_x + x / TILE]) return;  // the same for the work-group
-    const size_t p = (size_t)y * (size_t)width + (size_t)x;
-    const float z = depth[p];
-    if (!isfinite(z)) return;  // lines lie on objects
-    const float3 n = vload3(p, normal);
-    const float own_id = use_ids ? id[p] : 0.0f;
-    // Width and darkness by distance (far > near), else the same everywhere.
-    const float t = far > near ? clamp((z - near) / (far - near), 0.0f, 1.0f) : 0.0f;
-    const int r = (int)round((float)radius + t * (float)(radius_far - radius));
-    const float darkness = line.w + t * (darkness_far - line.w);
-    bool on_line = false;
-    for (int dy = -r; dy <= r && !on_line; ++dy) {
-        for (int dx = -r; dx <= r && !on_line; ++dx) {
-            if ((dx == 0 && dy == 0) || dx * dx + dy * dy > r * r) continue;
-            const int qx = x + dx, qy = y + dy;
-            if (qx < 0 || qy < 0 || qx >= width || qy >= height) continue;
-            const size_t q = (size_t)qy * (size_t)width + (size_t)qx;
-            const float zq = depth[q];
-            if (!isfinite(zq) || zq - z > depth_jump * z) {
-                on_line = true;
-            } else if (zq >= z) {
-                on_line = dot(n, vload3(q, normal)) < cos_crease || (use_ids && id[q] != own_id);
+    const size_t row = (size_t)y * (size_t)width, pixels = (size_t)width * (size_t)height;
+    const vfloat z = pixels_load_channel(depth, row, x, width);
+    const vfloat n_x = pixels_load_channel(planes, row, x, width);
+    const vfloat n_y = pixels_load_channel(planes + pixels, row, x, width);
+    const vfloat n_z = pixels_load_channel(planes + 2 * pixels, row, x, width);
+    const vfloat own_id = use_ids ? pixels_load_channel(id, row, x, width) : 0.0f;
+    // Width and darkness by distance (far > near), else the same everywhere; the disc's radius
+    // squared per pixel.
+    const vfloat t = far > near ? clamp((z - near) / (far - near), 0.0f, 1.0f) : 0.0f;
+    const vfloat r = round((float)radius + t * (float)(radius_far - radius));
+    const vfloat r2 = r * r;
+    // Every neighbour of the widest disc (REACH, a build option), the pixel itself aside. Where
+    // they all lie on the row, the loops unroll into loads at constant offsets; the packets at
+    // the rows' ends clamp lane by lane, in plain loops (unrolled too, width 8 took PoCL 27 s to
+    // build, not 12).
+    vint on_line = (vint)0;
+    if (x >= REACH && x + LANES + REACH <= width) {
+#pragma unroll
+        for (int dy = -REACH; dy <= REACH; ++dy) {
+            const int qy = y + dy;
+            if (qy < 0 || qy >= height) continue;
+#pragma unroll
+            for (int dx = -REACH; dx <= REACH; ++dx) {
+                if ((dx == 0 && dy == 0) || dx * dx + dy * dy > REACH * REACH) continue;
+                on_line = on_line | outline_neighbour(depth, planes, id, use_ids, width, pixels,
+                                                      depth_jump, cos_crease, x,
+                                                      (size_t)qy * (size_t)width, dx, dy, z, n_x,
+                                                      n_y, n_z, own_id, r2, true);
+            }
+        }
+    } else {
+#pragma unroll 1
+        for (int dy = max(-REACH, -y); dy <= min(REACH, height - 1 - y); ++dy) {
+#pragma unroll 1
+            for (int dx = -REACH; dx <= REACH; ++dx) {
+                if ((dx == 0 && dy == 0) || dx * dx + dy * dy > REACH * REACH) continue;
+                on_line = on_line | outline_neighbour(depth, planes, id, use_ids, width, pixels,
+                                                      depth_jump, cos_crease, x,
+                                                      (size_t)(y + dy) * (size_t)width, dx, dy, z,
+                                                      n_x, n_y, n_z, own_id, r2, false);
             }
         }
     }
-    if (!on_line) return;
-    const float4 c = vload4(p, color);
-    vstore4((float4)(c.xyz + (line.xyz - c.xyz) * darkness, c.w + (1.0f - c.w) * darkness), p,
-            color);
+    on_line = on_line & fabs(z) < INFINITY;  // lines lie on objects
+    if (!VANY(on_line)) return;
+    const vfloat darkness = line.w + t * (darkness_far - line.w);
+    VFloat4 c = pixels_channels(pixels_load(color, 4 * row, x, 4, width), 4);
+    c.x = VSELECT(c.x, c.x + (line.x - c.x) * darkness, on_line);
+    c.y = VSELECT(c.y, c.y + (line.y - c.y) * darkness, on_line);
+    c.z = VSELECT(c.z, c.z + (line.z - c.z) * darkness, on_line);
+    c.w = VSELECT(c.w, c.w + (1.0f - c.w) * darkness, on_line);
+    pixels_store(pixels_floats(c, 4), color, 4 * row, x, 4, width);
 }

@@ -45,5 +45,5 @@ __kernel void sobel(__global const float* in, int width, int height, __global fl
     const vfloat e = x >= 1 && x + LANES + 1 <= width
                          ? sobel_edge(in, up, mid, down, x, width, true)
                          : sobel_edge(in, up, mid, down, x, width, false);
-    VSTORE_CHANNEL(e, edge, (size_t)y * (size_t)width, x, width);
+    pixels_store_channel(e, edge, (size_t)y * (size_t)width, x, width);
 }
