@@ -124,6 +124,10 @@ int main(int argc, char** argv) try {
          [&] {
              ApplyAdjust(img, Adjust{BufferKind::kColor, 0.1f, 1.2f, 0.8f, 1.1f});
          }},
+        {"adjust_gamma1", 4.0 * 4 * 2,
+         [&] {
+             ApplyAdjust(img, Adjust{BufferKind::kColor, 0.1f, 1.2f, 0.8f, 1.0f});
+         }},
         {"unsharp_sigma1.5", 4.0 * 4 * (2 * 2 + 3), [&] { ApplyUnsharp(img, Unsharp{}); }},
     };
     for (const Pass& p : passes) {

@@ -119,13 +119,31 @@ TEST_CASE("image filters match the reference on random images", "[kernel]") {
             {
                 Adjust a{k, float(rng() % 1000) / 1000.0f - 0.5f,
                          2.0f * float(rng() % 1000) / 1000.0f, 2.0f * float(rng() % 1000) / 1000.0f,
-                         0.3f + 2.0f * float(rng() % 1000) / 1000.0f};
+                         rng() % 4 == 0 ? 1.0f : 0.3f + 2.0f * float(rng() % 1000) / 1000.0f};
                 INFO("adjust " << a.brightness << " " << a.contrast << " " << a.saturation << " "
                                << a.gamma);
                 auto want = img.Download(k);
-                ref::Adjusted(want, BufferChannels(k), tones, a);
+                std::vector<double> before;
+                ref::Adjusted(want, BufferChannels(k), tones, a, &before);
                 ApplyAdjust(img, a);
-                VOLART_CHECK_CLOSE(img.Download(k), want, (test::Tolerance{1e-5, 1e-5}));
+                // The kernel's tone before the gamma carries the rounding of its float sums (a
+                // few ulps of terms up to 2: kToneError), which the gamma turns into a relative
+                // error 1/gamma times as large as the tone's own: near 0 that dominates (seed
+                // 4062604437: a tone of 1.5e-6 came out 0.7 % off).
+                constexpr double kToneError = 1e-6;
+                const auto got = img.Download(k);
+                std::size_t off = 0, first = 0;
+                for (std::size_t i = 0; i < got.size(); ++i) {
+                    const double magnified =
+                        before[i] > 0 ? std::abs(want[i]) / a.gamma * kToneError / before[i] : 0;
+                    const bool close = std::abs(double(got[i]) - want[i]) <=
+                                           1e-5 * (1 + std::abs(want[i])) + magnified ||
+                                       (std::isnan(got[i]) && std::isnan(want[i]));
+                    if (!close && off++ == 0) first = i;
+                }
+                INFO(off << " floats off; first at " << first << ": got " << got[first] << ", want "
+                         << want[first] << ", tone before the gamma " << before[first]);
+                CHECK(off == 0);
             }
         }
     }

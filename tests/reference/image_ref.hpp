@@ -148,7 +148,11 @@ inline void Unsharpened(int w, int h, int channels, int tones, std::vector<float
 }
 
 // Contrast and brightness, saturation (colour), gamma on positives.
-inline void Adjusted(std::vector<float>& v, int channels, int tones, const Adjust& a) {
+// `before_gamma`, when given, gets each float's value before the gamma (the value itself where
+// no gamma applies), from which a test bounds the float rounding that the gamma magnifies.
+inline void Adjusted(std::vector<float>& v, int channels, int tones, const Adjust& a,
+                     std::vector<double>* before_gamma = nullptr) {
+    if (before_gamma) before_gamma->assign(v.begin(), v.end());
     for (std::size_t p = 0; p < v.size() / std::size_t(channels); ++p) {
         std::vector<double> t(std::size_t(tones), 0.0);
         for (int c = 0; c < tones; ++c)
@@ -157,8 +161,10 @@ inline void Adjusted(std::vector<float>& v, int channels, int tones, const Adjus
             const double l = 0.2126 * t[0] + 0.7152 * t[1] + 0.0722 * t[2];
             for (int c = 0; c < 3; ++c) t[c] = l + a.saturation * (t[c] - l);
         }
-        for (int c = 0; c < tones; ++c)
+        for (int c = 0; c < tones; ++c) {
+            if (before_gamma) (*before_gamma)[p * channels + c] = t[c];
             v[p * channels + c] = float(t[c] > 0 ? std::pow(t[c], 1.0 / a.gamma) : t[c]);
+        }
     }
 }
 
