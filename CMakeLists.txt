@@ -134,10 +134,10 @@ endif()
 # The command line, exercised as a user runs it: exit codes and messages.
 if(VOLART_BUILD_TESTS)
     set(cli_env "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache")
-    set(shared_data "${PROJECT_SOURCE_DIR}/../shared/data")
-    add_test(NAME cli_info_cthead COMMAND volart_cli info "${shared_data}/cthead.nrrd")
+    set(data_dir "${PROJECT_SOURCE_DIR}/data")
+    add_test(NAME cli_info_cthead COMMAND volart_cli info "${data_dir}/cthead.nrrd")
     set_tests_properties(cli_info_cthead PROPERTIES
-        PASS_REGULAR_EXPRESSION "sizes: +256 256 113.*type: +short.*spacing: +1 1 2.*encoding: +raw.*range: +0 \\.\\. 3272")
+        PASS_REGULAR_EXPRESSION "sizes: +256 256 113.*type: +short.*spacing: +1 1 2.*encoding: +gzip.*range: +0 \\.\\. 3272")
     # A multi-channel file: the names, then one stats line per channel.
     add_test(NAME cli_info_channels COMMAND volart_cli info
              "${PROJECT_SOURCE_DIR}/tests/io/data/two_channels.nrrd")

@@ -1,6 +1,6 @@
 # Usage examples and benchmarks, built by default. Each benchmark has a tiny CTest smoke run
 # (label "benchmark") so that it cannot rot.
-set(default_ct "${PROJECT_SOURCE_DIR}/../shared/data/cthead.nrrd")
+set(default_ct "${PROJECT_SOURCE_DIR}/data/cthead.nrrd")
 
 add_executable(minimal_render minimal_render.cpp)
 target_link_libraries(minimal_render PRIVATE volart volart_warnings)

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Side-by-side benchmark: volart's ray caster against VTK's vtkFixedPointVolumeRayCastMapper.
 
-Both render the CT head (../shared/data/cthead.nrrd, 256x256x113, spacing 1 1 2) at 512x512 with
+Both render the CT head (data/cthead.nrrd, 256x256x113, spacing 1 1 2) at 512x512 with
 the same transfer function (colour and opacity points), camera, sample distance (0.5), lights and
 material, on two threads. The two are run alternately, round after round, so that load on this
 shared machine hits both alike; the script prints each median and the ratio, and writes both
@@ -12,6 +12,7 @@ It installs Debian's python3-vtk9, python3-numpy and xvfb if they are missing (a
 are peers for this comparison only, never build dependencies.
 """
 import argparse
+import gzip
 import os
 import re
 import shutil
@@ -36,7 +37,8 @@ def ensure_packages():
 
 
 def read_nrrd(path):
-    """The shared NRRDs: attached header ending at the first empty line, raw little-endian."""
+    """The sample NRRDs (data/): attached header ending at the first empty line, raw or gzip
+    little-endian."""
     import numpy as np
     with open(path, "rb") as f:
         data = f.read()
@@ -47,8 +49,10 @@ def read_nrrd(path):
     sizes = [int(v) for v in fields["sizes"].split()]
     spacing = [float(v) for v in fields.get("spacings", "1 1 1").split()]
     types = {"short": "<i2", "int16": "<i2", "unsigned char": "u1", "uchar": "u1", "uint8": "u1"}
-    assert fields["encoding"] == "raw", "this script reads raw NRRD only"
-    voxels = np.frombuffer(data[end:], dtype=types[fields["type"]])
+    encoding = fields["encoding"].strip()
+    assert encoding in ("raw", "gzip", "gz"), "this script reads raw or gzip NRRD only"
+    body = data[end:] if encoding == "raw" else gzip.decompress(data[end:])
+    voxels = np.frombuffer(body, dtype=types[fields["type"]])
     return voxels.reshape(sizes[::-1]), sizes, spacing
 
 
@@ -188,7 +192,7 @@ def main():
     parser.add_argument("--rounds", type=int, default=4)
     parser.add_argument("--frames", type=int, default=5)
     parser.add_argument("--bench", default=os.path.join(ROOT, "build/examples/bench_render"))
-    parser.add_argument("--volume", default=os.path.join(ROOT, "../shared/data/cthead.nrrd"))
+    parser.add_argument("--volume", default=os.path.join(ROOT, "data/cthead.nrrd"))
     args = parser.parse_args()
     ensure_packages()
     if not os.path.exists(args.bench):

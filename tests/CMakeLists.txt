@@ -15,7 +15,7 @@ function(volart_add_test)
                                               OpenCL::OpenCL volart_warnings)
     target_compile_options(${ARG_NAME} PRIVATE -Wno-deprecated-declarations -Wno-ignored-attributes)
     target_compile_definitions(${ARG_NAME} PRIVATE
-        VOLART_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+        VOLART_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
         VOLART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     if(ARG_SLOW)
         volart_discover_tests(${ARG_NAME} ${ARG_LABEL} SLOW)
@@ -75,7 +75,7 @@ volart_add_test(NAME test_distance LABEL kernel SOURCES distance/test_edt.cpp)
 # volart distance, as a user runs it: the CT head (1 x 1 x 2), an iso-value with no surface, and
 # usage errors.
 set(distance_env "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache")
-set(distance_ct "${PROJECT_SOURCE_DIR}/../shared/data/cthead.nrrd")
+set(distance_ct "${PROJECT_SOURCE_DIR}/data/cthead.nrrd")
 file(MAKE_DIRECTORY "${PROJECT_BINARY_DIR}/cli-out")
 add_test(NAME cli_distance_cthead
          COMMAND volart_cli distance "${distance_ct}" --iso 1000 --signed

@@ -12,7 +12,7 @@ target_include_directories(test_io PRIVATE
     ${PROJECT_SOURCE_DIR}/host/io  # internal headers under test (atomic_file.hpp)
 )
 target_compile_definitions(test_io PRIVATE
-    VOLART_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+    VOLART_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
     VOLART_TEEM_UNU="${TEEM_UNU}"
 )
 target_link_libraries(test_io PRIVATE volart_io volart_test_main Catch2::Catch2 volart_warnings)

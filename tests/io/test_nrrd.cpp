@@ -26,7 +26,7 @@ using test::MessageContains;
 using test::Replace;
 using test::TempDir;
 
-const fs::path kSharedData = VOLART_SHARED_DATA;
+const fs::path kData = VOLART_DATA_DIR;
 
 // The 24 int16 voxels 0, 1, ... 23 as little-endian bytes, the data of kShortHeader.
 std::string ShortData() {
@@ -141,7 +141,8 @@ TEST_CASE("WriteNrrd rejects inconsistent volumes and leaves no file on failure"
     CHECK(fs::is_empty(dir.path()));
 }
 
-TEST_CASE("Shared datasets read with the documented sizes, types and ranges", "[io][nrrd][data]") {
+TEST_CASE("The sample datasets (data/) read with the documented sizes, types and ranges",
+          "[io][nrrd][data]") {
     struct Expected {
         const char* name;
         glm::ivec3 size;
@@ -152,13 +153,13 @@ TEST_CASE("Shared datasets read with the documented sizes, types and ranges", "[
     };
     const Expected datasets[] = {
         // Means (379.54, 22.35, 44.61) as computed by unu project.
-        {"cthead.nrrd", {256, 256, 113}, VoxelType::kInt16, {1, 1, 2}, "raw", 0, 3272, 370, 390},
-        {"engine.nrrd", {256, 256, 128}, VoxelType::kUInt8, {1, 1, 1}, "raw", 0, 255, 21, 24},
+        {"cthead.nrrd", {256, 256, 113}, VoxelType::kInt16, {1, 1, 2}, "gzip", 0, 3272, 370, 390},
+        {"engine.nrrd", {256, 256, 128}, VoxelType::kUInt8, {1, 1, 1}, "gzip", 0, 255, 21, 24},
         {"colin27_t1.nrrd", {181, 217, 181}, VoxelType::kUInt8, {1, 1, 1}, "gzip", 0, 254, 43, 46},
     };
     for (const Expected& want : datasets) {
         INFO(want.name);
-        const NrrdFile file = ReadNrrd(kSharedData / want.name);
+        const NrrdFile file = ReadNrrd(kData / want.name);
         CHECK(file.volume.geometry.size == want.size);
         CHECK(file.volume.type == want.type);
         CHECK(file.volume.geometry.spacing == want.spacing);
@@ -172,7 +173,7 @@ TEST_CASE("Shared datasets read with the documented sizes, types and ranges", "[
         CHECK(stats.nan_count == 0);
         CHECK(stats.mean > want.mean_low);
         CHECK(stats.mean < want.mean_high);
-        CHECK(ReadVolumeFile(kSharedData / want.name).data == file.volume.data);
+        CHECK(ReadVolumeFile(kData / want.name).data == file.volume.data);
     }
 }
 

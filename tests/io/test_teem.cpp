@@ -26,7 +26,7 @@ using test::Quote;
 using test::TempDir;
 
 const std::string kUnu = VOLART_TEEM_UNU;
-const fs::path kSharedData = VOLART_SHARED_DATA;
+const fs::path kData = VOLART_DATA_DIR;
 
 // Runs `command` in `dir` and requires it to succeed; returns its standard output.
 std::string RunIn(const TempDir& dir, const std::string& command) {
@@ -275,14 +275,13 @@ TEST_CASE("Teem: volumes joined by unu join -a 0 -incr read back as channels",
                            test::MessageContains({"joined.nrrd", "field 'kinds'", "axis 0"}));
 }
 
-TEST_CASE("Teem: unu and ReadNrrd agree on the shared datasets", "[io][nrrd][teem][data]") {
+TEST_CASE("Teem: unu and ReadNrrd agree on the sample datasets (data/)", "[io][nrrd][teem][data]") {
     TempDir dir;
     for (const char* name : {"cthead.nrrd", "engine.nrrd", "colin27_t1.nrrd"}) {
         INFO(name);
-        RunIn(dir, kUnu + " save -f nrrd -e raw -en little -i " + Quote(kSharedData / name) +
+        RunIn(dir, kUnu + " save -f nrrd -e raw -en little -i " + Quote(kData / name) +
                        " -o plain.nhdr");
-        CHECK(test::ReadFile(dir / "plain.raw") ==
-              AsString(ReadNrrd(kSharedData / name).volume.data));
+        CHECK(test::ReadFile(dir / "plain.raw") == AsString(ReadNrrd(kData / name).volume.data));
     }
 }
 

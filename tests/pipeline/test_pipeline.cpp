@@ -13,7 +13,7 @@ using namespace volart;
 namespace {
 
 std::filesystem::path SharedData(const char* name) {
-    return std::filesystem::path(VOLART_SHARED_DATA) / name;
+    return std::filesystem::path(VOLART_DATA_DIR) / name;
 }
 
 double Coverage(const ImageBuffers& img) {
