@@ -16,6 +16,7 @@ find_package(OpenCL REQUIRED)
 find_package(glm CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(BZip2 REQUIRED)  # NRRD's encoding: bzip2, as Teem reads it
 find_package(OpenImageIO CONFIG REQUIRED)
 # Debian 12's OpenImageIO config lists /usr/include/opencv4 although OpenCV is no dependency; CMake then
 # refuses to generate ("includes non-existent path"). Drop that entry (shared/design/environment.md).

@@ -9,5 +9,5 @@ add_library(volart_io STATIC
     raw.cpp
 )
 target_include_directories(volart_io PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(volart_io PUBLIC glm::glm PRIVATE ZLIB::ZLIB volart_warnings)
+target_link_libraries(volart_io PUBLIC glm::glm PRIVATE ZLIB::ZLIB BZip2::BZip2 volart_warnings)
 set_target_properties(volart_io PROPERTIES POSITION_INDEPENDENT_CODE ON)

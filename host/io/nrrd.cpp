@@ -4,6 +4,7 @@
 // is consistent, the size it implies is within bounds and the data on disk can hold it does it
 // allocate the voxels and read (raw, gzip or ascii) straight into them. Channels are read
 // interleaved, as stored, and separated afterwards.
+#include <bzlib.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -46,10 +47,6 @@ constexpr std::size_t kMaxLineBytes = std::size_t(1) << 20;
 // An attached header longer than this has lost its terminating empty line.
 constexpr std::uint64_t kMaxHeaderBytes = std::uint64_t(16) << 20;
 constexpr std::size_t kChunkBytes = std::size_t(1) << 20;
-// Deflate cannot compress better than about 1032:1, so a shorter gzip stream is certainly
-// truncated; checking this first keeps a tiny corrupt file from making us allocate what its header
-// claims.
-constexpr std::uint64_t kMaxDeflateRatio = 1032;
 constexpr std::size_t kMaxAsciiToken = 128;
 
 constexpr std::string_view kWhitespace = " \t\r\n\v\f";
@@ -268,7 +265,7 @@ constexpr std::string_view kScalarKinds[] = {"domain", "space", "time", "stub",
                                              "scalar", "none",  "???"};
 constexpr std::string_view kCenterNames[] = {"cell", "node", "none", "???"};
 
-enum class Encoding { kRaw, kGzip, kAscii };
+enum class Encoding { kRaw, kGzip, kBzip2, kAscii };
 
 struct Field {
     std::string value;
@@ -277,52 +274,138 @@ struct Field {
 
 enum class LineEnd { kNewline, kEndOfFile };
 
-// Inflates a gzip (or zlib) stream read from `in`, across concatenated gzip members, and checks
-// that it ends properly (so the CRC is verified). Errors name `file` and `where`.
-class GzipStream {
-  public:
-    GzipStream(std::streambuf& in, fs::path file, std::string where)
-        : in_(in), file_(std::move(file)), where_(std::move(where)), buffer_(kChunkBytes) {
-        if (inflateInit2(&stream_, 15 + 32) != Z_OK) Fail("cannot initialise zlib");
-    }
-    ~GzipStream() { inflateEnd(&stream_); }
-    GzipStream(const GzipStream&) = delete;
-    GzipStream& operator=(const GzipStream&) = delete;
+// The two codecs of compressed NRRD data behind one interface for DecompressStream: Step
+// decompresses from `in` into `out`, advancing both, and says whether a stream ended (kEnd) or
+// what is wrong with the data; Restart begins the next of concatenated streams, which start with
+// kMagic.
+enum class CodecStep { kMore, kEnd, kError };
 
-    // Inflates up to `want` bytes into `out`; fewer only when the stream has ended.
+class GzipCodec {
+  public:
+    static constexpr std::string_view kName = "gzip";
+    static constexpr std::string_view kMagic = "\x1f\x8b";
+    // Deflate cannot compress better than about 1032:1, so a shorter stream is certainly
+    // truncated; checking this first keeps a tiny corrupt file from making us allocate what its
+    // header claims.
+    static constexpr std::uint64_t kMaxRatio = 1032;
+    GzipCodec() : ok_(inflateInit2(&stream_, 15 + 32) == Z_OK) {}  // 32: gzip or zlib wrapper
+    ~GzipCodec() { inflateEnd(&stream_); }
+    GzipCodec(const GzipCodec&) = delete;
+    GzipCodec& operator=(const GzipCodec&) = delete;
+    bool ok() const { return ok_; }
+    void Restart() { inflateReset(&stream_); }
+    CodecStep Step(const std::byte*& in, std::size_t& in_bytes, std::byte*& out,
+                   std::size_t& out_bytes, std::string& error) {
+        stream_.next_in = reinterpret_cast<Bytef*>(const_cast<std::byte*>(in));
+        stream_.avail_in = uInt(std::min<std::size_t>(in_bytes, UINT_MAX / 2));
+        stream_.next_out = reinterpret_cast<Bytef*>(out);
+        stream_.avail_out = uInt(std::min<std::size_t>(out_bytes, UINT_MAX / 2));
+        const uInt in_before = stream_.avail_in, out_before = stream_.avail_out;
+        const int status = inflate(&stream_, Z_NO_FLUSH);
+        in += in_before - stream_.avail_in;
+        in_bytes -= in_before - stream_.avail_in;
+        out += out_before - stream_.avail_out;
+        out_bytes -= out_before - stream_.avail_out;
+        if (status == Z_STREAM_END) return CodecStep::kEnd;
+        if (status == Z_OK || status == Z_BUF_ERROR) return CodecStep::kMore;
+        error = stream_.msg ? stream_.msg : zError(status);
+        return CodecStep::kError;
+    }
+
+  private:
+    z_stream stream_{};
+    bool ok_;
+};
+
+// libbz2 (Debian's libbz2-dev), as Teem reads 'encoding: bzip2'.
+class Bzip2Codec {
+  public:
+    static constexpr std::string_view kName = "bzip2";
+    static constexpr std::string_view kMagic = "BZh";
+    // 200 MB of zeros compress 1.18 million to 1 (python3's bz2, level 9); no data does much
+    // better (runs of 255 bytes become 5, then a block of 900 kB a few dozen bytes).
+    static constexpr std::uint64_t kMaxRatio = 2000000;
+    Bzip2Codec() : ok_(BZ2_bzDecompressInit(&stream_, 0, 0) == BZ_OK) {}
+    ~Bzip2Codec() {
+        if (ok_) BZ2_bzDecompressEnd(&stream_);
+    }
+    Bzip2Codec(const Bzip2Codec&) = delete;
+    Bzip2Codec& operator=(const Bzip2Codec&) = delete;
+    bool ok() const { return ok_; }
+    void Restart() {
+        BZ2_bzDecompressEnd(&stream_);
+        stream_ = bz_stream{};
+        ok_ = BZ2_bzDecompressInit(&stream_, 0, 0) == BZ_OK;
+    }
+    CodecStep Step(const std::byte*& in, std::size_t& in_bytes, std::byte*& out,
+                   std::size_t& out_bytes, std::string& error) {
+        if (!ok_) {
+            error = "cannot initialise libbz2";
+            return CodecStep::kError;
+        }
+        stream_.next_in = reinterpret_cast<char*>(const_cast<std::byte*>(in));
+        stream_.avail_in = unsigned(std::min<std::size_t>(in_bytes, UINT_MAX / 2));
+        stream_.next_out = reinterpret_cast<char*>(out);
+        stream_.avail_out = unsigned(std::min<std::size_t>(out_bytes, UINT_MAX / 2));
+        const unsigned in_before = stream_.avail_in, out_before = stream_.avail_out;
+        const int status = BZ2_bzDecompress(&stream_);
+        in += in_before - stream_.avail_in;
+        in_bytes -= in_before - stream_.avail_in;
+        out += out_before - stream_.avail_out;
+        out_bytes -= out_before - stream_.avail_out;
+        if (status == BZ_STREAM_END) return CodecStep::kEnd;
+        if (status == BZ_OK) return CodecStep::kMore;
+        error = status == BZ_DATA_ERROR_MAGIC ? "not bzip2 data (no 'BZh' signature)"
+                : status == BZ_MEM_ERROR      ? "out of memory"
+                                              : "the data fails its checks";
+        return CodecStep::kError;
+    }
+
+  private:
+    bz_stream stream_{};
+    bool ok_;
+};
+
+// Decompresses a stream read from `in` with Codec, across concatenated streams (as gzip and
+// bzip2 themselves do), and checks that it ends properly (so the checksums are verified).
+// Errors name `file` and `where`.
+template <class Codec>
+class DecompressStream {
+  public:
+    DecompressStream(std::streambuf& in, fs::path file, std::string where)
+        : source_(in), file_(std::move(file)), where_(std::move(where)), buffer_(kChunkBytes) {
+        if (!codec_.ok()) Fail("cannot initialise the " + std::string(Codec::kName) + " decoder");
+    }
+
+    // Decompresses up to `want` bytes into `out`; fewer only when the data has ended.
     std::size_t Read(std::byte* out, std::size_t want) {
-        std::size_t produced = 0;
-        while (produced < want && !ended_) {
-            if (stream_.avail_in == 0 && !input_done_) Refill();
-            if (member_ended_) {
-                // Another gzip member continues the data; anything else after the last member is
-                // ignored, as gzip itself does.
-                if (stream_.avail_in < 2 && !input_done_) Refill();
-                if (stream_.avail_in >= 2 && stream_.next_in[0] == 0x1f &&
-                    stream_.next_in[1] == 0x8b) {
-                    inflateReset(&stream_);
-                    member_ended_ = false;
+        std::byte* const start = out;
+        while (want > 0 && !ended_) {
+            if (pending_ == 0 && !input_done_) Refill();
+            if (stream_ended_) {
+                // Another stream continues the data; anything else after the last is ignored.
+                if (pending_ < Codec::kMagic.size() && !input_done_) Refill();
+                if (pending_ >= Codec::kMagic.size() &&
+                    std::memcmp(next_, Codec::kMagic.data(), Codec::kMagic.size()) == 0) {
+                    codec_.Restart();
+                    stream_ended_ = false;
                     continue;
                 }
                 ended_ = true;
                 break;
             }
-            if (stream_.avail_in == 0 && input_done_) {
-                Fail("the gzip stream is truncated: the file ends before the stream does");
+            if (pending_ == 0 && input_done_) {
+                Fail("the " + std::string(Codec::kName) +
+                     " stream is truncated: the file ends before the stream does");
             }
-            const uInt space = uInt(std::min<std::size_t>(want - produced, UINT_MAX / 2));
-            stream_.next_out = reinterpret_cast<Bytef*>(out + produced);
-            stream_.avail_out = space;
-            const int status = inflate(&stream_, Z_NO_FLUSH);
-            produced += space - stream_.avail_out;
-            if (status == Z_STREAM_END) {
-                member_ended_ = true;
-            } else if (status != Z_OK && status != Z_BUF_ERROR) {
-                Fail(std::string("the gzip data is corrupt: ") +
-                     (stream_.msg ? stream_.msg : zError(status)));
+            std::string error;
+            const CodecStep step = codec_.Step(next_, pending_, out, want, error);
+            if (step == CodecStep::kEnd) stream_ended_ = true;
+            if (step == CodecStep::kError) {
+                Fail("the " + std::string(Codec::kName) + " data is corrupt: " + error);
             }
         }
-        return produced;
+        return std::size_t(out - start);
     }
 
   private:
@@ -331,22 +414,24 @@ class GzipStream {
     }
 
     void Refill() {
-        if (stream_.avail_in > 0) std::memmove(buffer_.data(), stream_.next_in, stream_.avail_in);
+        if (pending_ > 0) std::memmove(buffer_.data(), next_, pending_);
         const std::streamsize got =
-            in_.sgetn(reinterpret_cast<char*>(buffer_.data()) + stream_.avail_in,
-                      std::streamsize(buffer_.size() - stream_.avail_in));
+            source_.sgetn(reinterpret_cast<char*>(buffer_.data()) + pending_,
+                          std::streamsize(buffer_.size() - pending_));
         if (got <= 0) input_done_ = true;
-        stream_.next_in = buffer_.data();
-        stream_.avail_in += uInt(std::max<std::streamsize>(got, 0));
+        next_ = buffer_.data();
+        pending_ += std::size_t(std::max<std::streamsize>(got, 0));
     }
 
-    std::streambuf& in_;
+    std::streambuf& source_;
     fs::path file_;
     std::string where_;
-    std::vector<Bytef> buffer_;
-    z_stream stream_{};
+    std::vector<std::byte> buffer_;
+    Codec codec_;
+    const std::byte* next_ = nullptr;  // the input not yet decompressed
+    std::size_t pending_ = 0;
     bool input_done_ = false;
-    bool member_ended_ = false;
+    bool stream_ended_ = false;
     bool ended_ = false;
 };
 
@@ -621,11 +706,13 @@ class NrrdReader {
             encoding_ = Encoding::kRaw;
         } else if (name == "gzip" || name == "gz") {
             encoding_ = Encoding::kGzip;
+        } else if (name == "bzip2" || name == "bz2") {
+            encoding_ = Encoding::kBzip2;
         } else if (name == "ascii" || name == "text" || name == "txt") {
             encoding_ = Encoding::kAscii;
-        } else if (name == "hex" || name == "bzip2" || name == "bz2") {
+        } else if (name == "hex") {
             FailUnsupported("encoding",
-                            "'" + text + "' is not supported (raw, gzip and ascii are)");
+                            "'" + text + "' is not supported (raw, gzip, bzip2 and ascii are)");
         } else {
             FailField("encoding", "unknown encoding '" + Printable(text) + "'");
         }
@@ -649,10 +736,10 @@ class NrrdReader {
 
         if (Find("line skip")) line_skip_ = ParseIntField("line skip", 0);
         if (Find("byte skip")) byte_skip_ = ParseIntField("byte skip", -1);
-        if (byte_skip_ == -1 && encoding_ != Encoding::kRaw) {
+        if (byte_skip_ == -1 && encoding_ == Encoding::kAscii) {
             FailUnsupported("byte skip",
-                            "-1 (data at the end of the file) is supported only "
-                            "with encoding 'raw'");
+                            "-1 (data at the end of the file) is supported with encodings raw, "
+                            "gzip and bzip2, not ascii");
         }
 
         if (const Field* data_file = Find("data file")) {
@@ -722,7 +809,9 @@ class NrrdReader {
     // Decides which axes are the grid's: all of a 1- to 3-D file's; of a 4-D file's, the last
     // three, and the first must be marked as holding channels (a kind that is not a domain, or the
     // space direction "none"), since NRRD files of other tools put time or vector components
-    // there too, in either order.
+    // there too, in either order. A 4-D file whose first axis is not so marked but whose last is,
+    // with one sample (a scalar volume with a time or component axis, as pynrrd's and ITK's
+    // files have), is the first three axes' one channel.
     void InterpretAxisKinds() {
         // As written (for messages) and lowercase (for comparisons).
         std::vector<std::string> written(std::size_t(dimension_), "???");
@@ -733,34 +822,48 @@ class NrrdReader {
         std::vector<std::string> kinds;
         for (const std::string& kind : written) kinds.push_back(Lower(kind));
         if (dimension_ == 4) {
-            const bool maybe_spatial = kinds[0] == "domain" || kinds[0] == "space" ||
-                                       kinds[0] == "time" || kinds[0] == "???" ||
-                                       kinds[0] == "none";
             const Field* directions = Find("space directions");
             const std::vector<std::string_view> vectors =
                 directions ? SplitVectors(directions->value) : std::vector<std::string_view>{};
-            const bool directed = !vectors.empty() && Lower(vectors[0]) != "none";
-            if (maybe_spatial && (!directions || directed)) {
+            // Whether axis a may be spatial: a spatial kind (or none), and a direction unless
+            // the file gives none.
+            const auto maybe_spatial = [&](std::size_t a) {
+                const std::string& k = kinds[a];
+                const bool spatial_kind =
+                    k == "domain" || k == "space" || k == "time" || k == "???" || k == "none";
+                const bool directed = a < vectors.size() && Lower(vectors[a]) != "none";
+                return spatial_kind && (!directions || directed);
+            };
+            if (maybe_spatial(0) && !maybe_spatial(3) && sizes_[3] == 1) {
+                channel_axis_ = 3;
+            } else if (maybe_spatial(0)) {
                 FailUnsupported("kinds",
                                 "axis 0 of a 4-D file must hold the channels and be marked as "
                                 "not spatial, by a kind such as 'list' (kinds: list domain domain "
                                 "domain) or the space direction 'none'; its kind is '" +
-                                    Printable(written[0]) + "'");
+                                    Printable(written[0]) + "'" +
+                                    (maybe_spatial(3) ? ""
+                                                      : " (axis 3 is marked so, but has " +
+                                                            std::to_string(sizes_[3]) +
+                                                            " samples: only one may follow the "
+                                                            "grid)"));
+            } else {
+                const bool directed = !vectors.empty() && Lower(vectors[0]) != "none";
+                if (directed) {
+                    FailField("space directions",
+                              "axis 0 has kind '" + Printable(written[0]) +
+                                  "', which is not spatial, but the space direction '" +
+                                  Printable(vectors[0]) + "' (a non-spatial axis has 'none')");
+                }
+                channel_axis_ = 0;
             }
-            if (!maybe_spatial && directed) {
-                FailField("space directions",
-                          "axis 0 has kind '" + Printable(written[0]) +
-                              "', which is not spatial, but the space direction '" +
-                              Printable(vectors[0]) + "' (a non-spatial axis has 'none')");
-            }
-            if (sizes_[0] > std::uint64_t(kMaxNrrdChannels)) {
-                FailUnsupported("sizes", std::to_string(sizes_[0]) +
+            if (channel_count() > std::uint64_t(kMaxNrrdChannels)) {
+                FailUnsupported("sizes", std::to_string(channel_count()) +
                                              " channels on axis 0; at most " +
                                              std::to_string(kMaxNrrdChannels) + " are supported");
             }
-            first_spatial_ = 1;
         }
-        for (int i = first_spatial_; i < dimension_; ++i) {
+        for (int i = spatial_begin(); i < spatial_end(); ++i) {
             if (std::find(std::begin(kScalarKinds), std::end(kScalarKinds),
                           kinds[std::size_t(i)]) == std::end(kScalarKinds)) {
                 FailUnsupported("kinds",
@@ -772,14 +875,15 @@ class NrrdReader {
             }
         }
         VolumeGeometry& geometry = result_.volume.geometry;
-        for (int i = first_spatial_; i < dimension_; ++i) {
-            geometry.size[i - first_spatial_] = int(sizes_[std::size_t(i)]);
+        for (int i = spatial_begin(); i < spatial_end(); ++i) {
+            geometry.size[i - spatial_begin()] = int(sizes_[std::size_t(i)]);
         }
     }
 
-    // The channel names of a 4-D file, from the key/value kChannelsKey or else numbered.
+    // The channel names of a 4-D file with channels on axis 0, from the key/value kChannelsKey or
+    // else numbered; any other file's one channel is geo.
     void InterpretChannelNames() {
-        if (dimension_ < 4) {
+        if (channel_axis_ != 0) {
             channel_names_ = {"geo"};
             return;
         }
@@ -791,14 +895,14 @@ class NrrdReader {
             value = &text;
         }
         if (!value) {
-            for (std::uint64_t c = 0; c < sizes_[0]; ++c) {
+            for (std::uint64_t c = 0; c < channel_count(); ++c) {
                 channel_names_.push_back("channel" + std::to_string(c));
             }
             return;
         }
         std::optional<std::vector<std::string>> names = ParseQuotedStrings(*value);
-        if (!names || names->size() != sizes_[0]) {
-            Fail(where, "expected " + std::to_string(sizes_[0]) +
+        if (!names || names->size() != channel_count()) {
+            Fail(where, "expected " + std::to_string(channel_count()) +
                             " quoted channel names (one per sample of axis 0), got '" +
                             Printable(*value) + "'");
         }
@@ -910,8 +1014,8 @@ class NrrdReader {
                 FailField("space directions",
                           "needs field 'space' or 'space dimension' to give the vector length");
             }
-            if (space_dimension < dimension_ - first_spatial_) {
-                FailField("space directions", std::to_string(dimension_ - first_spatial_) +
+            if (space_dimension < spatial_end() - spatial_begin()) {
+                FailField("space directions", std::to_string(spatial_end() - spatial_begin()) +
                                                   " axes cannot be independent in a " +
                                                   std::to_string(space_dimension) + "-D space");
             }
@@ -922,7 +1026,7 @@ class NrrdReader {
                                                   "'");
             }
             // The channel axis has direction "none" (InterpretAxisKinds checked it).
-            for (int i = first_spatial_; i < dimension_; ++i) {
+            for (int i = spatial_begin(); i < spatial_end(); ++i) {
                 if (Lower(vectors[std::size_t(i)]) == "none") {
                     FailUnsupported("space directions",
                                     "axis " + std::to_string(i) +
@@ -944,13 +1048,13 @@ class NrrdReader {
                                               " has both a spacing and a space direction; NRRD "
                                               "allows only one");
                 }
-                columns[i - first_spatial_] = *v;
+                columns[i - spatial_begin()] = *v;
             }
             CompleteAxes(columns);
         } else {
-            for (int i = first_spatial_; i < dimension_; ++i) {
+            for (int i = spatial_begin(); i < spatial_end(); ++i) {
                 const double s = spacings[std::size_t(i)];
-                const int a = i - first_spatial_;
+                const int a = i - spatial_begin();
                 if (!std::isnan(s)) columns[a][a] = s;  // negative spacing: the axis runs backwards
             }
         }
@@ -1066,7 +1170,10 @@ class NrrdReader {
                 ReadRawData(*in, available);
                 break;
             case Encoding::kGzip:
-                ReadGzipData(*in, available);
+                ReadCompressedData<GzipCodec>(*in, available);
+                break;
+            case Encoding::kBzip2:
+                ReadCompressedData<Bzip2Codec>(*in, available);
                 break;
             case Encoding::kAscii:
                 ReadAsciiData(*in, available);
@@ -1123,38 +1230,59 @@ class NrrdReader {
         }
     }
 
-    void ReadGzipData(std::streambuf& in, std::uint64_t available) {
-        const std::uint64_t skip = std::uint64_t(byte_skip_);
+    // Compressed data: the byte skip counts decompressed bytes, and -1 takes the data from the
+    // end of the decompressed stream (as Teem does).
+    template <class Codec>
+    void ReadCompressedData(std::streambuf& in, std::uint64_t available) {
+        const std::string name(Codec::kName);
+        const std::uint64_t skip = std::uint64_t(std::max<std::int64_t>(byte_skip_, 0));
         const std::uint64_t needed = skip + data_bytes_;
-        if (needed > 1024 && available < (needed - 1024) / kMaxDeflateRatio) {
-            Fail(DataWhere(), "truncated: " + std::to_string(available) +
-                                  " bytes of gzip data cannot hold the " +
-                                  std::to_string(skip + data_bytes_) + " bytes that " +
-                                  SizesText() + (skip ? " after the byte skip" : ""));
+        if (needed > 1024 && available < (needed - 1024) / Codec::kMaxRatio) {
+            Fail(DataWhere(), "truncated: " + std::to_string(available) + " bytes of " + name +
+                                  " data cannot hold the " + std::to_string(needed) +
+                                  " bytes that " + SizesText() +
+                                  (skip ? " after the byte skip" : ""));
         }
-        GzipStream gzip(in, path_, DataWhere());
+        DecompressStream<Codec> stream(in, path_, DataWhere());
+        result_.volume.data.resize(data_bytes_);
+        std::byte* const data = result_.volume.data.data();
+        if (byte_skip_ == -1) {
+            // The data's bytes as a ring, overwritten until the stream ends, then turned so
+            // that its oldest byte comes first.
+            std::uint64_t total = 0;
+            for (std::size_t got = 1; got > 0; total += got) {
+                const std::size_t at = std::size_t(total % data_bytes_);
+                got = stream.Read(
+                    data + at, std::size_t(std::min<std::uint64_t>(data_bytes_ - at, kChunkBytes)));
+            }
+            if (total < data_bytes_) {
+                Fail(DataWhere(), "truncated: the " + name + " data holds " +
+                                      std::to_string(total) + " bytes, but " + SizesText());
+            }
+            std::rotate(data, data + total % data_bytes_, data + data_bytes_);
+            return;
+        }
         std::vector<std::byte> scratch(
             std::min<std::uint64_t>(std::max<std::uint64_t>(skip, 1), kChunkBytes));
         for (std::uint64_t skipped = 0; skipped < skip;) {
             const std::size_t got =
-                gzip.Read(scratch.data(),
-                          std::size_t(std::min<std::uint64_t>(skip - skipped, scratch.size())));
+                stream.Read(scratch.data(),
+                            std::size_t(std::min<std::uint64_t>(skip - skipped, scratch.size())));
             if (got == 0) {
-                FailField("byte skip", "skips " + std::to_string(skip) +
-                                           " bytes, but the gzip data holds only " +
-                                           std::to_string(skipped));
+                FailField("byte skip", "skips " + std::to_string(skip) + " bytes, but the " + name +
+                                           " data holds only " + std::to_string(skipped));
             }
             skipped += got;
         }
-        result_.volume.data.resize(data_bytes_);
-        const std::size_t got = gzip.Read(result_.volume.data.data(), data_bytes_);
+        const std::size_t got = stream.Read(data, data_bytes_);
         if (got < data_bytes_) {
-            Fail(DataWhere(), "truncated: the gzip data holds " + std::to_string(got) +
+            Fail(DataWhere(), "truncated: the " + name + " data holds " + std::to_string(got) +
                                   " bytes, but " + SizesText());
         }
-        if (gzip.Read(scratch.data(), 1) != 0) {
-            Fail(DataWhere(), "too long: the gzip data holds more than " +
-                                  std::to_string(data_bytes_) + " bytes, but " + SizesText());
+        if (stream.Read(scratch.data(), 1) != 0) {
+            Fail(DataWhere(), "too long: the " + name + " data holds more than " +
+                                  std::to_string(data_bytes_) + " bytes, but " + SizesText() +
+                                  " (for data at the end of the stream use 'byte skip: -1')");
         }
     }
 
@@ -1270,7 +1398,12 @@ class NrrdReader {
     fs::path data_path_;  // empty for attached data
 
     Dimensions dimensions_;
-    int first_spatial_ = 0;  // 1 when axis 0 holds channels
+    int channel_axis_ = -1;  // 0 or 3 in a 4-D file
+    int spatial_begin() const { return channel_axis_ == 0 ? 1 : 0; }
+    int spatial_end() const { return channel_axis_ == 3 ? 3 : dimension_; }
+    std::uint64_t channel_count() const {
+        return channel_axis_ < 0 ? 1 : sizes_[std::size_t(channel_axis_)];
+    }
     std::vector<std::string> channel_names_;
 };
 

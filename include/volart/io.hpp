@@ -35,15 +35,17 @@ struct NrrdFile {
     NrrdHeader header;
 };
 
-// Reads a NRRD volume (attached or detached header, raw, gzip or ascii, either endianness, 1 to 3
-// dimensions; 1-D and 2-D data get size 1 on the missing axes). Spacing and axes come from
-// `space directions` (column lengths and directions) or else from `spacings` (nan means 1; a
-// negative spacing flips its axis); the origin from `space origin`.
-// Throws IoError on anything malformed, inconsistent or truncated (including data longer than the
-// header describes, unless `byte skip: -1`), and Unsupported on valid NRRD features this reader
-// does not handle (hex and bzip2 encodings, 64-bit and block types, more than 3 dimensions,
-// non-scalar axis kinds, 4-D spaces, multi-file data); a 4-D file is Unsupported here and is
-// read by ReadNrrdChannels.
+// Reads a NRRD volume (attached or detached header, raw, gzip, bzip2 or ascii, either endianness,
+// 1 to 3 dimensions; 1-D and 2-D data get size 1 on the missing axes). The byte skip of
+// compressed data counts decompressed bytes, and `byte skip: -1` takes the data from the end of
+// the file or, compressed, of the decompressed stream (as Teem does for gzip). Spacing and axes
+// come from `space directions` (column lengths and directions) or else from `spacings` (nan means
+// 1; a negative spacing flips its axis); the origin from `space origin`. Throws IoError on anything
+// malformed, inconsistent or truncated (including data longer than the header describes, unless
+// `byte skip: -1`), and Unsupported on valid NRRD features this reader does not handle (hex
+// encoding, 64-bit and block types, more than 3 dimensions, non-scalar axis kinds, 4-D spaces,
+// multi-file data, byte skip -1 with ascii); a 4-D file is Unsupported here and is read by
+// ReadNrrdChannels.
 NrrdFile ReadNrrd(const std::filesystem::path& path);
 
 // The most channels a multi-channel NRRD file may have.
@@ -55,11 +57,14 @@ inline constexpr int kMaxNrrdChannels = 64;
 // WriteNrrdChannels writes "list") or by the space direction "none"; the other three axes give the
 // grid as in ReadNrrd. The names come from the key/value "volart channels" (one quoted name per
 // channel, as WriteNrrdChannels writes it); without it they are "channel0", "channel1", ...
+// A 4-D file whose first axis is not so marked but whose last axis is, with one sample (a scalar
+// volume with a time or component axis, as pynrrd and ITK write), is the first three axes'
+// channel "geo".
 // If `header` is not null it receives the header fields.
 // Throws what ReadNrrd throws, and also IoError for a channel name list that is malformed, has
 // the wrong count, or repeats or has an invalid name, or a non-spatial first axis with a space
-// direction; Unsupported for a 4-D file whose first axis is not marked non-spatial or that has
-// more than kMaxNrrdChannels channels.
+// direction; Unsupported for a 4-D file whose first axis is not marked non-spatial (unless its
+// last is, with one sample) or that has more than kMaxNrrdChannels channels.
 std::vector<std::pair<std::string, HostVolume>> ReadNrrdChannels(const std::filesystem::path& path,
                                                                  NrrdHeader* header = nullptr);
 

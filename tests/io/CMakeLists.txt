@@ -15,6 +15,7 @@ target_compile_definitions(test_io PRIVATE
     VOLART_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
     VOLART_TEEM_UNU="${TEEM_UNU}"
 )
-target_link_libraries(test_io PRIVATE volart_io volart_test_main Catch2::Catch2 volart_warnings)
+target_link_libraries(test_io PRIVATE volart_io volart_test_main Catch2::Catch2 BZip2::BZip2
+                                      volart_warnings)
 # [error] cases get the label "error", [slow] ones "slow", the rest "io" (tests/CMakeLists.txt).
 volart_discover_tests(test_io io)

@@ -2,6 +2,8 @@
 // encoding and byte order; the shared real datasets; hand-written headers exercising the NRRD
 // features the reader supports; and malformed, inconsistent or unsupported files, each of which
 // must fail with an error naming the file and the field.
+#include <bzlib.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -486,42 +488,62 @@ TEST_CASE("Truncated, overlong and mismatched raw data", "[io][nrrd][error]") {
                               {"field 'line skip'", "1 of the 3"});
 }
 
-TEST_CASE("Truncated, corrupt and overlong gzip data", "[io][nrrd][error]") {
+// The volume's data compressed by bzip2 (libbz2, which volart_io reads it with), as an attached
+// NRRD.
+std::string Bzip2Nrrd(const HostVolume& volume) {
+    std::string data = AsString(volume.data);
+    std::string packed(data.size() + data.size() / 100 + 600, '\0');
+    unsigned packed_size = unsigned(packed.size());
+    REQUIRE(BZ2_bzBuffToBuffCompress(packed.data(), &packed_size, data.data(),
+                                     unsigned(data.size()), 9, 0, 0) == BZ_OK);
+    const glm::ivec3 s = volume.geometry.size;
+    return "NRRD0004\ntype: short\ndimension: 3\nsizes: " + std::to_string(s.x) + " " +
+           std::to_string(s.y) + " " + std::to_string(s.z) +
+           "\nendian: little\nencoding: bzip2\n\n" + packed.substr(0, packed_size);
+}
+
+TEST_CASE("Truncated, corrupt and overlong gzip and bzip2 data", "[io][nrrd][error]") {
     TempDir dir;
     const HostVolume volume = test::RandomVolume(VoxelType::kInt16, {2, 3, 4}, 3);
-    WriteNrrd(dir / "good.nrrd", volume, NrrdEncoding::kGzip);
-    const std::string good = test::ReadFile(dir / "good.nrrd");
-    const std::size_t data_at = good.find("\n\n") + 2;
-    REQUIRE(AsString(ReadNrrd(dir / "good.nrrd").volume.data) == AsString(volume.data));
+    WriteNrrd(dir / "gzip.nrrd", volume, NrrdEncoding::kGzip);
+    test::WriteFile(dir / "bzip2.nrrd", Bzip2Nrrd(volume));
+    for (const std::string codec : {"gzip", "bzip2"}) {
+        INFO(codec);
+        const std::string good = test::ReadFile(dir / (codec + ".nrrd"));
+        const std::size_t data_at = good.find("\n\n") + 2;
+        REQUIRE(AsString(ReadNrrd(dir / (codec + ".nrrd")).volume.data) == AsString(volume.data));
 
-    for (std::size_t cut : {std::size_t(0), std::size_t(1), std::size_t(10),
-                            good.size() - data_at - 4, good.size() - data_at - 1}) {
-        INFO("gzip bytes kept: " << cut);
-        test::WriteFile(dir / "cut.nrrd", good.substr(0, data_at + cut));
-        RequireReadError<IoError>(dir / "cut.nrrd", {"gzip", "truncated"});
+        for (std::size_t cut : {std::size_t(0), std::size_t(1), std::size_t(10),
+                                good.size() - data_at - 4, good.size() - data_at - 1}) {
+            INFO(codec << " bytes kept: " << cut);
+            test::WriteFile(dir / "cut.nrrd", good.substr(0, data_at + cut));
+            RequireReadError<IoError>(dir / "cut.nrrd", {codec, "truncated"});
+        }
+        std::string corrupt = good;
+        corrupt[data_at] = 'X';  // the magic
+        test::WriteFile(dir / "magic.nrrd", corrupt);
+        RequireReadError<IoError>(dir / "magic.nrrd", {codec, "corrupt"});
+        corrupt = good;
+        // gzip's CRC, bzip2's stream CRC (a flip in the middle of bzip2 may hit bits that do not
+        // change the output, such as the code lengths of symbols that never occur).
+        corrupt[good.size() - (codec == "gzip" ? 6 : 3)] ^= 0x55;
+        test::WriteFile(dir / "crc.nrrd", corrupt);
+        RequireReadError<IoError>(dir / "crc.nrrd", {codec, "corrupt"});
+
+        test::WriteFile(dir / "more.nrrd", Replace(good, "sizes: 2 3 4", "sizes: 2 3 3"));
+        RequireReadError<IoError>(dir / "more.nrrd",
+                                  {codec, "too long", "more than 36 bytes", "sizes"});
+        test::WriteFile(dir / "less.nrrd", Replace(good, "sizes: 2 3 4", "sizes: 2 3 5"));
+        RequireReadError<IoError>(dir / "less.nrrd", {codec, "truncated", "48 bytes", "sizes"});
+
+        // Concatenated members or streams are one stream; junk after the last is ignored, as
+        // gzip and bzip2 do.
+        const std::string member = good.substr(data_at);
+        const std::string header = Replace(good.substr(0, data_at), "sizes: 2 3 4", "sizes: 2 3 8");
+        test::WriteFile(dir / "twice.nrrd", header + member + member + "junk");
+        CHECK(AsString(ReadNrrd(dir / "twice.nrrd").volume.data) ==
+              AsString(volume.data) + AsString(volume.data));
     }
-    std::string corrupt = good;
-    corrupt[data_at] = 'X';  // the gzip magic
-    test::WriteFile(dir / "magic.nrrd", corrupt);
-    RequireReadError<IoError>(dir / "magic.nrrd", {"gzip", "corrupt"});
-    corrupt = good;
-    corrupt[good.size() - 6] ^= 0x55;  // the CRC
-    test::WriteFile(dir / "crc.nrrd", corrupt);
-    RequireReadError<IoError>(dir / "crc.nrrd", {"gzip", "corrupt"});
-
-    test::WriteFile(dir / "more.nrrd", Replace(good, "sizes: 2 3 4", "sizes: 2 3 3"));
-    RequireReadError<IoError>(dir / "more.nrrd",
-                              {"gzip", "too long", "more than 36 bytes", "sizes"});
-    test::WriteFile(dir / "less.nrrd", Replace(good, "sizes: 2 3 4", "sizes: 2 3 5"));
-    RequireReadError<IoError>(dir / "less.nrrd", {"gzip", "truncated", "48 bytes", "sizes"});
-
-    // Concatenated gzip members are one stream; junk after the last member is ignored, as gzip
-    // does.
-    const std::string member = good.substr(data_at);
-    const std::string header = Replace(good.substr(0, data_at), "sizes: 2 3 4", "sizes: 2 3 8");
-    test::WriteFile(dir / "twice.nrrd", header + member + member + "junk");
-    CHECK(AsString(ReadNrrd(dir / "twice.nrrd").volume.data) ==
-          AsString(volume.data) + AsString(volume.data));
 }
 
 TEST_CASE("Huge sizes fail before anything is allocated", "[io][nrrd][error]") {
@@ -632,9 +654,8 @@ TEST_CASE("Valid NRRD features this reader does not support are Unsupported", "[
         {"dimension: 3\nsizes: 2 3 4",
          "dimension: 4\nsizes: 2 3 4 1",
          {"field 'dimension'", "4-D"}},
-        {"encoding: raw", "encoding: bzip2", {"field 'encoding'", "bzip2"}},
         {"encoding: raw", "encoding: hex", {"field 'encoding'", "hex"}},
-        {"encoding: raw", "encoding: gzip\nbyte skip: -1", {"field 'byte skip'", "raw"}},
+        {"encoding: raw", "encoding: ascii\nbyte skip: -1", {"field 'byte skip'", "ascii"}},
         {"", "kinds: RGB-color domain domain", {"field 'kinds'", "axis 0", "RGB-color"}},
         {"",
          "space: RAS\nspace directions: none (0,1,0) (0,0,1)",

@@ -318,9 +318,9 @@ TEST_CASE("ReadNrrdChannels: truncated data, too many channels, bad names, spati
 
     const Case unsupported[] = {
         // A spatial first axis: the channels last (as 3D Slicer's sequences), or not marked.
-        {"kinds: list domain domain domain",
-         "kinds: domain domain domain list",
-         {"field 'kinds'", "axis 0", "'domain'", "list"}},
+        {"sizes: 2 3 2 1\nkinds: list domain domain domain",
+         "sizes: 1 3 2 2\nkinds: domain domain domain list",
+         {"field 'kinds'", "axis 0", "'domain'", "axis 3", "2 samples"}},
         {"kinds: list domain domain domain\n", "", {"field 'kinds'", "axis 0", "'\?\?\?'"}},
         {"kinds: list domain domain domain",
          "kinds: space space space space",

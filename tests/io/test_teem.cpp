@@ -1,8 +1,9 @@
 // Cross-checks against Teem, the reference NRRD implementation (its `unu` tool): files that unu
-// makes (attached and detached, every type, raw, gzip and ascii, both byte orders, space geometry)
-// must read back to the voxels and geometry they were made from, and files WriteNrrd makes must
-// give unu the same voxels, value range and geometry. The same for multi-channel files: unu slices
-// single channels out of what WriteNrrdChannels writes, and what unu joins ReadNrrdChannels reads.
+// makes (attached and detached, every type, raw, gzip, bzip2 and ascii, both byte orders, space
+// geometry, byte skips) must read back to the voxels and geometry they were made from, and files
+// WriteNrrd makes must give unu the same voxels, value range and geometry. The same for
+// multi-channel files: unu slices single channels out of what WriteNrrdChannels writes, and what
+// unu joins ReadNrrdChannels reads.
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -89,7 +90,7 @@ TEST_CASE("Teem: attached files made by unu read back exactly", "[io][nrrd][teem
     const glm::ivec3 size{5, 3, 7};
     std::uint32_t seed = 100;
     for (VoxelType type : test::kAllVoxelTypes) {
-        for (const char* encoding : {"raw", "gzip"}) {
+        for (const char* encoding : {"raw", "gzip", "bzip2"}) {
             for (Endian endian : {Endian::kLittle, Endian::kBig}) {
                 ++seed;
                 INFO(VoxelTypeName(type) << " " << encoding << " " << UnuEndian(endian));
@@ -146,6 +147,77 @@ TEST_CASE("Teem: detached headers made by unu make -h", "[io][nrrd][teem]") {
     // The same data through unu's own reader: it must agree with ours on every voxel.
     RunIn(dir, kUnu + " save -f nrrd -e raw -en little -i gz.nhdr -o again.nhdr");
     CHECK(test::ReadFile(dir / "again.raw") == AsString(volume.data));
+}
+
+// Compressed data after bytes to skip, by count or (byte skip -1) as the stream's last bytes,
+// which Teem counts in the decompressed stream; pynrrd's suite has such a file
+// (BallBinary30x30x30_gz_byteskip_minus_one.nrrd). Teem (Debian 12's 1.12.0~2016) reads bzip2 data
+// with byte skip -1 from the stream's start, skipping nothing (its bzip2 reader does not handle
+// -1); volart takes the last bytes, as with gzip, so unu is compared there only where it skips.
+TEST_CASE("Teem: byte skips in gzip and bzip2 data", "[io][nrrd][teem]") {
+    TempDir dir;
+    const HostVolume volume = test::RandomVolume(VoxelType::kInt16, {7, 5, 3}, 11);
+    const std::string data = AsString(volume.data);
+    std::uint32_t seed = 1;
+    for (const char* tool : {"gzip", "bzip2"}) {
+        // More junk than a chunk of kChunkBytes (1 MiB) once: the ring of byte skip -1 turns.
+        for (std::size_t junk : {std::size_t(0), std::size_t(13), std::size_t(1) << 21}) {
+            INFO(tool << ", " << junk << " bytes before the data");
+            std::mt19937 random(seed++);
+            std::string prefix(junk, '\0');
+            for (char& c : prefix) c = char(random());
+            test::WriteFile(dir / "data.bin", prefix + data);
+            RunIn(dir, std::string(tool) + " -c data.bin > data.z");
+            const std::string fields =
+                "NRRD0004\ntype: short\ndimension: 3\nsizes: 7 5 3\n"
+                "endian: little\nencoding: " +
+                std::string(tool) + "\ndata file: data.z\n";
+            for (const std::string& skip : {std::to_string(junk), std::string("-1")}) {
+                INFO("byte skip: " << skip);
+                test::WriteFile(dir / "skip.nhdr", fields + "byte skip: " + skip + "\n");
+                CHECK(AsString(ReadNrrd(dir / "skip.nhdr").volume.data) == data);
+                if (std::string(tool) == "bzip2" && skip == "-1") continue;
+                RunIn(dir, kUnu + " save -f nrrd -e raw -en little -i skip.nhdr -o plain.nhdr");
+                CHECK(test::ReadFile(dir / "plain.raw") == data);
+            }
+        }
+    }
+    // Fewer decompressed bytes than the data, with byte skip -1.
+    test::WriteFile(dir / "data.bin", data.substr(1));
+    RunIn(dir, "gzip -c data.bin > data.z");
+    test::WriteFile(dir / "short.nhdr",
+                    "NRRD0004\ntype: short\ndimension: 3\nsizes: 7 5 3\nendian: little\n"
+                    "encoding: gzip\nbyte skip: -1\ndata file: data.z\n");
+    REQUIRE_THROWS_MATCHES(ReadNrrd(dir / "short.nhdr"), IoError,
+                           test::MessageContains({"data.z", "truncated", "209 bytes", "sizes"}));
+}
+
+// pynrrd's test_simple4d_raw.nrrd: a 4-D file of one sample, its last axis not spatial (by its
+// space direction there, by its kind here too).
+TEST_CASE("Teem: a 4-D file whose last axis is one non-spatial sample", "[io][nrrd][teem]") {
+    TempDir dir;
+    const HostVolume volume = RandomValues(VoxelType::kDouble, {3, 2, 4}, 21);
+    const std::pair<std::string, glm::vec3> files[] = {
+        {"NRRD0005\ntype: double\ndimension: 4\nspace: right-anterior-superior\n"
+         "sizes: 3 2 4 1\nspace directions: (1.5,0,0) (0,1.5,0) (0,0,1) none\n",
+         {1.5f, 1.5f, 1.0f}},
+        {"NRRD0004\ntype: double\ndimension: 4\nsizes: 3 2 4 1\n"
+         "kinds: domain domain domain list\nspacings: 0.5 1 2 nan\n",
+         {0.5f, 1.0f, 2.0f}},
+    };
+    for (const auto& [header, spacing] : files) {
+        INFO(header);
+        test::WriteFile(dir / "four.nrrd",
+                        header + "endian: little\nencoding: raw\n\n" + AsString(volume.data));
+        const auto channels = ReadNrrdChannels(dir / "four.nrrd");
+        REQUIRE(channels.size() == 1);
+        CHECK(channels[0].first == "geo");
+        CHECK(channels[0].second.geometry.size == glm::ivec3(3, 2, 4));
+        CHECK(channels[0].second.geometry.spacing == spacing);
+        CHECK(channels[0].second.data == volume.data);
+        RunIn(dir, kUnu + " save -f nrrd -e raw -en little -i four.nrrd -o plain.nhdr");
+        CHECK(test::ReadFile(dir / "plain.raw") == AsString(volume.data));
+    }
 }
 
 TEST_CASE("Teem: unu reads what WriteNrrd writes", "[io][nrrd][teem]") {
