@@ -98,11 +98,12 @@ volart_embed_kernels(TARGET volart
 )
 # kernels/ too: the parameter layouts shared with OpenCL C include each other as the kernels do
 # ("render/render_layout.h").
-target_include_directories(volart PUBLIC ${PROJECT_SOURCE_DIR}/include
-                           PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/kernels)
+target_include_directories(volart
+    PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+    PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/kernels)
 target_link_libraries(volart
     PUBLIC volart_io glm::glm ${CMAKE_DL_LIBS}
-    PRIVATE OpenCL::OpenCL nlohmann_json::nlohmann_json volart_warnings)
+    PRIVATE OpenCL::OpenCL nlohmann_json::nlohmann_json $<BUILD_INTERFACE:volart_warnings>)
 # PNG and EXR through OpenImageIO in a module loaded on first use (host/image_io/image_file.hpp
 # says why): this build's path and the installed one are where volart looks after
 # VOLART_IMAGE_MODULE and the running executable's folder.
@@ -114,7 +115,8 @@ include(GNUInstallDirs)
 target_compile_definitions(volart PRIVATE
     VOLART_IMAGE_MODULE_NAME="$<TARGET_FILE_NAME:volart_image_io>"
     VOLART_IMAGE_MODULE_BUILD="$<TARGET_FILE:volart_image_io>"
-    VOLART_IMAGE_MODULE_INSTALL="${CMAKE_INSTALL_FULL_LIBDIR}/volart/$<TARGET_FILE_NAME:volart_image_io>")
+    VOLART_IMAGE_MODULE_INSTALL="${CMAKE_INSTALL_FULL_LIBDIR}/volart/$<TARGET_FILE_NAME:volart_image_io>"
+    VOLART_IMAGE_MODULE_RELATIVE="${CMAKE_INSTALL_LIBDIR}/volart/$<TARGET_FILE_NAME:volart_image_io>")
 add_dependencies(volart volart_image_io)
 # The OpenCL C++ bindings warn about their own deprecated 1.x entry points.
 target_compile_options(volart PRIVATE -Wno-deprecated-declarations -Wno-ignored-attributes)
@@ -123,6 +125,27 @@ add_executable(volart_cli host/cli/main.cpp)
 set_target_properties(volart_cli PROPERTIES OUTPUT_NAME volart)
 target_include_directories(volart_cli PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(volart_cli PRIVATE volart volart_warnings)
+
+# `cmake --install build --prefix P`: the libraries, headers, CLI, image module and a CMake package,
+# so that find_package(volart CONFIG REQUIRED) and target_link_libraries(app PRIVATE volart::volart)
+# work (tests/package builds an outside project against it). The libraries are static: the package
+# finds what they link (volartConfig.cmake.in).
+include(CMakePackageConfigHelpers)
+install(TARGETS volart volart_io EXPORT volartTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS volart_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS volart_image_io LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/volart)
+install(DIRECTORY include/volart DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(volart_package_dir ${CMAKE_INSTALL_LIBDIR}/cmake/volart)
+install(EXPORT volartTargets NAMESPACE volart:: DESTINATION ${volart_package_dir})
+configure_package_config_file(cmake/volartConfig.cmake.in
+                              ${PROJECT_BINARY_DIR}/volartConfig.cmake
+                              INSTALL_DESTINATION ${volart_package_dir})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/volartConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/volartConfig.cmake ${PROJECT_BINARY_DIR}/volartConfigVersion.cmake
+        DESTINATION ${volart_package_dir})
 
 if(VOLART_BUILD_EXAMPLES)
     add_subdirectory(examples)
@@ -144,6 +167,12 @@ if(VOLART_BUILD_TESTS)
              "${PROJECT_SOURCE_DIR}/tests/io/data/two_channels.nrrd")
     set_tests_properties(cli_info_channels PROPERTIES
         PASS_REGULAR_EXPRESSION "channels: +geo opacity\n.*sizes: +2 2 1 .*spacing: +0.5 0.5 2.*geo: +range 0 \\.\\. 3, mean 1\\.5\nopacity: +range 0\\.25 \\.\\. 1, mean 0\\.625\n")
+    # The CMake package, as a user's project finds it after `cmake --install`.
+    add_test(NAME package_outside_project
+             COMMAND bash "${PROJECT_SOURCE_DIR}/tests/package/build_outside.sh" "${PROJECT_BINARY_DIR}"
+                     "${PROJECT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/data/cthead.nrrd")
+    set_tests_properties(package_outside_project PROPERTIES LABELS pipeline ENVIRONMENT "${cli_env}"
+                         PASS_REGULAR_EXPRESSION "outside project built and run against")
     add_test(NAME cli_render_default COMMAND volart_cli render -o "${PROJECT_BINARY_DIR}/cli-out")
     set_tests_properties(cli_render_default PROPERTIES
         PASS_REGULAR_EXPRESSION "device: .*wrote .*default\\.png.*wrote .*default\\.exr")

@@ -17,15 +17,19 @@ struct ImageModule {
     ReadImageFn read = nullptr;
 };
 
-// Where the module may be, in order: VOLART_IMAGE_MODULE, beside the running executable (an
-// installed or copied tool), this build's own (tests and examples in the build tree), the
-// installed library folder.
+// Where the module may be, in order: VOLART_IMAGE_MODULE, beside the running executable (a
+// copied tool), where an installed tool's prefix keeps it (bin/../lib/volart, so that an install
+// under another prefix than the configured one still finds it), this build's own (tests and
+// examples in the build tree), the configured install's library folder.
 std::vector<std::string> Candidates() {
     std::vector<std::string> paths;
     if (const char* env = std::getenv("VOLART_IMAGE_MODULE")) return {env};
     std::error_code ec;
     const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-    if (!ec) paths.push_back((exe.parent_path() / VOLART_IMAGE_MODULE_NAME).string());
+    if (!ec) {
+        paths.push_back((exe.parent_path() / VOLART_IMAGE_MODULE_NAME).string());
+        paths.push_back((exe.parent_path().parent_path() / VOLART_IMAGE_MODULE_RELATIVE).string());
+    }
     paths.push_back(VOLART_IMAGE_MODULE_BUILD);
     paths.push_back(VOLART_IMAGE_MODULE_INSTALL);
     return paths;
