@@ -440,8 +440,8 @@ class NrrdReader {
     // kVolume reads 1- to 3-D files; kChannels also 4-D files with channels on the first axis.
     enum Dimensions { kVolume, kChannels };
 
-    NrrdReader(const fs::path& path, Dimensions dimensions)
-        : path_(path), dimensions_(dimensions) {}
+    NrrdReader(const fs::path& path, Dimensions dimensions, const NrrdReadOptions& options)
+        : path_(path), dimensions_(dimensions), options_(options) {}
 
     // The volume has the grid's geometry; for a 4-D file its data holds every channel,
     // interleaved as in the file.
@@ -698,6 +698,21 @@ class NrrdReader {
         data_bytes_ = *bytes;
     }
 
+    // NrrdReadOptions::confine_data_files: the data file, symbolic links resolved, lies in the
+    // header's folder or below it.
+    void RequireInHeaderFolder(const std::string& written) const {
+        std::error_code folder_error, data_error;
+        const fs::path folder =
+            fs::weakly_canonical(fs::absolute(path_, folder_error).parent_path(), folder_error);
+        const fs::path data = fs::weakly_canonical(fs::absolute(data_path_), data_error);
+        const fs::path inside = data.lexically_relative(folder);
+        if (folder_error || data_error || inside.empty() || *inside.begin() == "..") {
+            FailField("data file", "'" + Printable(written) + "' (" + data.string() +
+                                       ") lies outside the header's folder " + folder.string() +
+                                       ", where reading is confined (confine_data_files)");
+        }
+    }
+
     void InterpretEncoding() {
         const std::string& text = Require("encoding");
         result_.header.encoding = text;
@@ -757,6 +772,7 @@ class NrrdReader {
             data_path_ =
                 (name.is_absolute() ? name : path_.parent_path() / name).lexically_normal();
             result_.header.data_file = data_path_;
+            if (options_.confine_data_files) RequireInHeaderFolder(data_file->value);
         }
     }
 
@@ -1398,6 +1414,7 @@ class NrrdReader {
     fs::path data_path_;  // empty for attached data
 
     Dimensions dimensions_;
+    NrrdReadOptions options_;
     int channel_axis_ = -1;  // 0 or 3 in a 4-D file
     int spatial_begin() const { return channel_axis_ == 0 ? 1 : 0; }
     int spatial_end() const { return channel_axis_ == 3 ? 3 : dimension_; }
@@ -1574,13 +1591,14 @@ void WriteNrrdFile(const fs::path& path, const std::string& header,
 
 }  // namespace
 
-NrrdFile ReadNrrd(const std::filesystem::path& path) {
-    return NrrdReader(path, NrrdReader::kVolume).Read();
+NrrdFile ReadNrrd(const std::filesystem::path& path, const NrrdReadOptions& options) {
+    return NrrdReader(path, NrrdReader::kVolume, options).Read();
 }
 
 std::vector<std::pair<std::string, HostVolume>> ReadNrrdChannels(const std::filesystem::path& path,
-                                                                 NrrdHeader* header) {
-    NrrdReader reader(path, NrrdReader::kChannels);
+                                                                 NrrdHeader* header,
+                                                                 const NrrdReadOptions& options) {
+    NrrdReader reader(path, NrrdReader::kChannels, options);
     NrrdFile file = reader.Read();
     if (header) *header = std::move(file.header);
     const std::vector<std::string>& names = reader.channel_names();

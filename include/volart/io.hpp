@@ -46,7 +46,16 @@ struct NrrdFile {
 // encoding, 64-bit and block types, more than 3 dimensions, non-scalar axis kinds, 4-D spaces,
 // multi-file data, byte skip -1 with ascii); a 4-D file is Unsupported here and is read by
 // ReadNrrdChannels.
-NrrdFile ReadNrrd(const std::filesystem::path& path);
+// How the NRRD readers treat what a header points to.
+struct NrrdReadOptions {
+    // A detached header's `data file` may be any path: absolute, or climbing out of the header's
+    // folder with "..", as NRRD allows. Set this where headers come from others (a service, a
+    // batch job over uploads): the data file, with symbolic links resolved, must then lie in the
+    // header's folder or below it, else IoError names the field and both paths.
+    bool confine_data_files = false;
+};
+
+NrrdFile ReadNrrd(const std::filesystem::path& path, const NrrdReadOptions& options = {});
 
 // The most channels a multi-channel NRRD file may have.
 inline constexpr int kMaxNrrdChannels = 64;
@@ -65,8 +74,9 @@ inline constexpr int kMaxNrrdChannels = 64;
 // the wrong count, or repeats or has an invalid name, or a non-spatial first axis with a space
 // direction; Unsupported for a 4-D file whose first axis is not marked non-spatial (unless its
 // last is, with one sample) or that has more than kMaxNrrdChannels channels.
-std::vector<std::pair<std::string, HostVolume>> ReadNrrdChannels(const std::filesystem::path& path,
-                                                                 NrrdHeader* header = nullptr);
+std::vector<std::pair<std::string, HostVolume>> ReadNrrdChannels(
+    const std::filesystem::path& path, NrrdHeader* header = nullptr,
+    const NrrdReadOptions& options = {});
 
 // Writes `volume` as NRRD0004 with an attached header. Geometry is written as `spacings` when
 // origin and axes are the defaults, else as `space dimension: 3`, `space directions` and `space

@@ -360,6 +360,41 @@ TEST_CASE("Space directions and origin give spacing, axes and origin", "[io][nrr
     CHECK(g.axes[0] == glm::vec3(0.0f, 0.0f, 1.0f));
 }
 
+// NrrdReadOptions::confine_data_files, for headers from others: data files in the header's folder
+// or below it only, symbolic links resolved; by default anything NRRD allows.
+TEST_CASE("Detached headers confined to their folder", "[io][nrrd][error]") {
+    TempDir dir;
+    fs::create_directories(dir / "headers" / "data");
+    const std::string data = ShortData();
+    test::WriteFile(dir / "headers" / "data" / "in.raw", data);
+    test::WriteFile(dir / "out.raw", data);
+    fs::create_symlink(dir / "out.raw", dir / "headers" / "link.raw");
+    const NrrdReadOptions confined{true};
+    const auto header = [&](const std::string& name, const std::string& file) {
+        return MakeNrrd(dir, "headers/" + name, kShortHeader + "data file: " + file + "\n", "");
+    };
+    // Inside: relative, through "..", and absolute.
+    for (const std::string& inside :
+         {std::string("data/in.raw"), std::string("data/../data/in.raw"),
+          (dir / "headers" / "data" / "in.raw").string()}) {
+        INFO(inside);
+        CHECK(AsString(ReadNrrd(header("in.nhdr", inside), confined).volume.data) == data);
+    }
+    // Outside: climbing out, absolute elsewhere, a link inside that points out.
+    for (const std::string& outside :
+         {std::string("../out.raw"), (dir / "out.raw").string(), std::string("link.raw")}) {
+        INFO(outside);
+        const fs::path path = header("out.nhdr", outside);
+        CHECK(AsString(ReadNrrd(path).volume.data) == data);
+        REQUIRE_THROWS_MATCHES(
+            ReadNrrd(path, confined), IoError,
+            MessageContains({"out.nhdr", "field 'data file'", outside,
+                             "outside the header's folder", "confine_data_files"}));
+        REQUIRE_THROWS_MATCHES(ReadNrrdChannels(path, nullptr, confined), IoError,
+                               MessageContains({"outside the header's folder"}));
+    }
+}
+
 TEST_CASE("Detached headers: data file, line skip, byte skip, gzip", "[io][nrrd]") {
     TempDir dir;
     fs::create_directories(dir / "data");
