@@ -76,6 +76,8 @@ add_library(volart
     host/render/occupancy.cpp
     host/render/raycast.cpp
     host/render/render_filters.cpp
+    host/scene/animation.cpp
+    host/scene/camera_spec.cpp
     host/scene/image_parse.cpp
     host/scene/model_parse.cpp
     host/scene/render_parse.cpp
@@ -121,7 +123,7 @@ add_dependencies(volart volart_image_io)
 # The OpenCL C++ bindings warn about their own deprecated 1.x entry points.
 target_compile_options(volart PRIVATE -Wno-deprecated-declarations -Wno-ignored-attributes)
 
-add_executable(volart_cli host/cli/main.cpp)
+add_executable(volart_cli host/cli/main.cpp host/cli/animate.cpp)
 set_target_properties(volart_cli PROPERTIES OUTPUT_NAME volart)
 target_include_directories(volart_cli PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(volart_cli PRIVATE volart volart_warnings)

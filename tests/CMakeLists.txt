@@ -63,7 +63,8 @@ volart_add_test(NAME test_render LABEL kernel SOURCES
 target_link_libraries(test_render PRIVATE OpenImageIO::OpenImageIO)
 volart_add_lanes_runs(test_render)
 volart_add_test(NAME test_pipeline LABEL pipeline SLOW SOURCES
-    pipeline/test_pipeline.cpp pipeline/test_scene.cpp pipeline/test_scene_model.cpp)
+    pipeline/test_animation.cpp pipeline/test_pipeline.cpp pipeline/test_scene.cpp
+    pipeline/test_scene_model.cpp)
 
 volart_add_test(NAME test_image LABEL kernel SOURCES image/test_depth_curvature.cpp
     image/test_image_filters.cpp image/test_outline.cpp image/test_repaint.cpp)
@@ -105,3 +106,31 @@ add_test(NAME cli_image_needs_buffers
          COMMAND sh -c "'$<TARGET_FILE:volart_cli>' render -o '${image_out}' >/dev/null && '$<TARGET_FILE:volart_cli>' image '${PROJECT_SOURCE_DIR}/examples/image_stages/stipple.json' '${image_out}/default.png' -o '${image_out}'")
 set_tests_properties(cli_image_needs_buffers PROPERTIES LABELS error ENVIRONMENT "${distance_env}"
                      PASS_REGULAR_EXPRESSION "default\\.png: image\\[0\\]: repaint: needs the 'depth' buffer \\(it has: color\\)")
+
+# volart animate, as a user or a scheduler runs it: two halves as two processes equal one run,
+# an interrupted run resumes; --video without ffmpeg is refused before any frame is rendered; and,
+# where ffmpeg is installed (./quickstart test installs it), the frames encoded as a GIF.
+set(animate_scene "${PROJECT_SOURCE_DIR}/tests/pipeline/data/animated_blobs.json")
+set(animate_out "${PROJECT_BINARY_DIR}/cli-out/animate")
+add_test(NAME cli_animate_shared
+         COMMAND sh "${PROJECT_SOURCE_DIR}/tests/pipeline/animate_shared.sh"
+                 "$<TARGET_FILE:volart_cli>" "${animate_scene}" "${animate_out}/shared")
+set_tests_properties(cli_animate_shared PROPERTIES LABELS pipeline ENVIRONMENT "${distance_env}"
+                     PASS_REGULAR_EXPRESSION "halves and resume match one run")
+add_test(NAME cli_animate_video_needs_ffmpeg
+         COMMAND ${CMAKE_COMMAND} -E env PATH=/nonexistent
+                 "$<TARGET_FILE:volart_cli>" animate "${animate_scene}"
+                 -o "${animate_out}/no-ffmpeg" --video "${animate_out}/no-ffmpeg.mp4")
+set_tests_properties(cli_animate_video_needs_ffmpeg PROPERTIES LABELS error
+                     ENVIRONMENT "${distance_env}" PASS_REGULAR_EXPRESSION
+                     "--video needs ffmpeg, which is not on the PATH \\(Debian: apt-get install ffmpeg\\)")
+find_program(FFPROBE ffprobe)
+if(FFPROBE)
+    add_test(NAME cli_animate_video
+             COMMAND sh -c "rm -f '${animate_out}/blobs.gif' && '$<TARGET_FILE:volart_cli>' animate '${animate_scene}' -o '${animate_out}/video' --video '${animate_out}/blobs.gif' --quiet && '${FFPROBE}' -v error -count_frames -show_entries stream=nb_read_frames,width,height -of csv=p=0 '${animate_out}/blobs.gif'")
+    set_tests_properties(cli_animate_video PROPERTIES LABELS pipeline ENVIRONMENT "${distance_env}"
+                         PASS_REGULAR_EXPRESSION "^96,80,8\n$")
+else()
+    message(STATUS "ffprobe not found: the test of volart animate --video is left out "
+                   "(./quickstart test installs ffmpeg)")
+endif()

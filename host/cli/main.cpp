@@ -1,9 +1,9 @@
 // The volart command line: a thin layer over the library. Its commands: render (a scene, or the
-// default one), image (an image stage over an EXR written earlier), model (a scene's modelling
-// part, written as a multi-channel NRRD), info (describe a volume file, per channel for
-// multi-channel files), generate (materialise an expression or a procedure), distance (the
-// distance volume of a file) and devices (list the OpenCL platforms and devices); kUsage below
-// gives their arguments.
+// default one), animate (a scene's frames, host/cli/animate.cpp), image (an image stage over an EXR
+// written earlier), model (a scene's modelling part, written as a multi-channel NRRD), info
+// (describe a volume file, per channel for multi-channel files), generate (materialise an
+// expression or a procedure), distance (the distance volume of a file) and devices (list the OpenCL
+// platforms and devices); kUsage below gives their arguments.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "host/cli/commands.hpp"
 #include "volart/context.hpp"
 #include "volart/distance.hpp"
 #include "volart/error.hpp"
@@ -34,6 +35,15 @@ constexpr const char* kUsage = R"(usage:
       does, and optionally its "output" key (docs/scene-format.md). Writes OUTDIR/<name>.png and
       OUTDIR/<name>.exr, <name> the output's or IN_PASSES (the two files' names without their
       extensions).
+  volart animate SCENE.json -o DIR [--frames RANGE] [--video OUT.mp4|OUT.gif] [--overwrite]
+                 [--quiet] [--device SELECTOR]
+      Render the frames of a scene's "animation" (a turntable, camera keys, keyframed parameters:
+      docs/animation.md) as DIR/<name>_0000.png, .exr, ... Frames already written whole are
+      skipped, so an interrupted run resumes (--overwrite renders them again). --frames renders
+      part of the sequence: A, A-B, A-B:S (every S-th) or A-:S (to the end), so that several
+      processes or machines share it. --video encodes every frame of the sequence with ffmpeg
+      (which must be installed) once they are all written. Progress goes to the terminal (a bar),
+      or one line a frame when the output is not a terminal; --quiet prints only errors.
   volart render --print-default
       Print the default scene's JSON (a starting point for your own scenes).
   volart model [SCENE.json] -o OUT.nrrd [--object NAME] [--raw] [--device SELECTOR]
@@ -69,9 +79,7 @@ device name. The default is the first GPU, else the CPU.
 --verbose (any command; or VOLART_VERBOSE=1) shows the OpenCL compiler's warnings.
 )";
 
-struct UsageError : std::runtime_error {
-    using std::runtime_error::runtime_error;
-};
+using volart::cli::UsageError;
 
 std::string Gib(std::uint64_t bytes) {
     char buf[32];
@@ -481,6 +489,7 @@ int main(int argc, char** argv) {
         args.erase(args.begin());
         if (command == "render") return Render(args);
         if (command == "image") return Image(args);
+        if (command == "animate") return volart::cli::Animate(args);
         if (command == "info") return Info(args);
         if (command == "devices") return Devices();
         if (command == "distance") return Distance(args);

@@ -419,6 +419,7 @@ struct Traits<Hypertexture> {
         p.Require(std::isfinite(h.displacement) && h.displacement >= 0,
                   "displacement must be finite and >= 0");
         p.Require(Finite(h.up) && glm::length(h.up) > 1e-12f, "up must be non-zero");
+        p.Require(std::isfinite(h.phase), "phase must be finite");
         p.Require(Finite(h.color_inner) && Finite(h.color_outer), "colours must be finite");
         // The grown box is marched sample by sample beyond the grid: keep it bounded.
         const float margin = h.reach * (1 + h.amplitude) + h.displacement;
@@ -443,7 +444,7 @@ struct Traits<Hypertexture> {
         p.Put(glm::normalize(h.up), kind);
         p.Put(h.color_inner, h.noise_gain);
         p.Put(h.color_outer, float(h.octaves));
-        p.Put(p.ctx().voxel);
+        p.Put(p.ctx().voxel, h.phase);
         return "sf_hypertexture(P, s, dir, " + p.Block() + ", " + slot + "_c0);";
     }
 };

@@ -3,13 +3,13 @@
 #pragma once
 
 #include <cmath>
+#include <filesystem>
+#include <glm/glm.hpp>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <glm/glm.hpp>
 
 #include "volart/error.hpp"
 
@@ -161,5 +161,13 @@ const Kind& TypedEntry(const Node& n, const std::vector<Kind>& kinds, const char
     n.Object(keys);
     return *kind;
 }
+
+// Parses JSON text. A syntax error, or a number no double holds (1e400), is an InvalidArgument
+// naming `origin` and, for the number, the key path where it stands (nlohmann reports neither
+// the path nor, for the number, the JSON it broke).
+json ParseJson(const std::string& text, const std::string& origin);
+
+// A text file's contents; IoError naming the file and `what` it is if it cannot be read.
+std::string ReadTextFile(const std::filesystem::path& path, const char* what);
 
 }  // namespace volart::detail

@@ -90,7 +90,8 @@ struct Kind {
 
 const std::vector<Kind>& Kinds() {
     static const std::vector<Kind> kKinds = {
-        {"depth_cue", {"near", "far", "amount", "desaturation", "exponent", "color"},
+        {"depth_cue",
+         {"near", "far", "amount", "desaturation", "exponent", "color"},
          [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              DepthCue f;
              if (auto v = n.Get("near")) f.near = v->Float(0, 1e9);
@@ -101,7 +102,8 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("color")) f.color = v->Color();
              return f;
          }},
-        {"boundary", {"constant", "scale", "exponent", "gradient_scale"},
+        {"boundary",
+         {"constant", "scale", "exponent", "gradient_scale"},
          [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              BoundaryEnhance f;
              if (auto v = n.Get("constant")) f.constant = v->Float(0, 1e6);
@@ -110,7 +112,8 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("gradient_scale")) f.gradient_scale = v->Float(0, 1e9);
              return f;
          }},
-        {"silhouette", {"constant", "scale", "exponent"},
+        {"silhouette",
+         {"constant", "scale", "exponent"},
          [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              SilhouetteEnhance f;
              if (auto v = n.Get("constant")) f.constant = v->Float(0, 1e6);
@@ -118,7 +121,8 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("exponent")) f.exponent = v->Float(0, 100);
              return f;
          }},
-        {"oriented_fade", {"direction", "amount", "exponent"},
+        {"oriented_fade",
+         {"direction", "amount", "exponent"},
          [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              OrientedFade f;
              f.direction = OptionalVec(n, "direction");
@@ -126,7 +130,8 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("exponent")) f.exponent = v->Float(0, 100);
              return f;
          }},
-        {"distance_color", {"color", "near", "far", "scale", "exponent"},
+        {"distance_color",
+         {"color", "near", "far", "scale", "exponent"},
          [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              DistanceColor f;
              if (auto v = n.Get("color")) f.color = v->Color();
@@ -136,7 +141,8 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("exponent")) f.exponent = v->Float(0, 100);
              return f;
          }},
-        {"tone", {"warm", "cool", "alpha", "beta"},
+        {"tone",
+         {"warm", "cool", "alpha", "beta"},
          [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              ToneShading f;
              if (auto v = n.Get("warm")) f.warm = v->Color();
@@ -145,14 +151,16 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("beta")) f.beta = v->Float(0, 10);
              return f;
          }},
-        {"control", {"control", "target", "amount", "into"},
+        {"control",
+         {"control", "target", "amount", "into"},
          [](const Node& n, const Resolve& resolve, RenderAttributes& a) -> RenderFilter {
              ControlScale f{resolve(n.At("control").String())};
              f.target = Target(n, a, &f.into);
              if (auto v = n.Get("amount")) f.amount = v->Float(0, 1);
              return f;
          }},
-        {"expression", {"expression", "parameters", "target", "amount", "into"},
+        {"expression",
+         {"expression", "parameters", "target", "amount", "into"},
          [](const Node& n, const Resolve&, RenderAttributes& a) -> RenderFilter {
              ExpressionScale f;
              const ParsedExpression e = ExpressionNames(n, a);
@@ -165,14 +173,15 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("amount")) f.amount = v->Float(0, 1);
              return f;
          }},
-        {"npr_shade", {"into"},
+        {"npr_shade",
+         {"into"},
          [](const Node& n, const Resolve&, RenderAttributes& a) -> RenderFilter {
              return NprIntensity{WrittenAttribute(n.At("into"), a)};
          }},
         {"texture",
          {"pattern", "target", "axis", "center", "period", "turbulence", "octaves", "expression",
-          "parameters", "color_a", "color_b", "paper", "ink", "density", "density_from",
-          "softness", "value_range"},
+          "parameters", "color_a", "color_b", "paper", "ink", "density", "density_from", "softness",
+          "value_range"},
          [](const Node& n, const Resolve&, RenderAttributes& a) -> RenderFilter {
              using Pattern = SolidTexture::Pattern;
              using Target = SolidTexture::Target;
@@ -209,7 +218,8 @@ const std::vector<Kind>& Kinds() {
              for (const char* k : {"paper", "ink", "density", "density_from", "softness"})
                  if (!ink && n.Has(k)) n.At(k).Fail("needs \"target\": \"ink\"");
              for (const char* k : {"color_a", "color_b"})
-                 if (f.target != Target::kColor && n.Has(k)) n.At(k).Fail("needs \"target\": \"color\"");
+                 if (f.target != Target::kColor && n.Has(k))
+                     n.At(k).Fail("needs \"target\": \"color\"");
              if (auto v = n.Get("color_a")) f.color_a = v->Color();
              if (auto v = n.Get("color_b")) f.color_b = v->Color();
              if (auto v = n.Get("paper")) f.color_a = v->Color();
@@ -223,7 +233,8 @@ const std::vector<Kind>& Kinds() {
              }
              return f;
          }},
-        {"tf2d", {"widgets", "value_range", "gradient_max", "value_bins", "gradient_bins"},
+        {"tf2d",
+         {"widgets", "value_range", "gradient_max", "value_bins", "gradient_bins"},
          [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              TransferFunction2D f;
              const glm::vec2 range = n.At("value_range").Vec<2>();
@@ -249,7 +260,7 @@ const std::vector<Kind>& Kinds() {
          }},
         {"hypertexture",
          {"kind", "distance", "reach", "frequency", "octaves", "lacunarity", "noise_gain",
-          "amplitude", "bias", "gain", "density", "displacement", "up", "color_inner",
+          "amplitude", "bias", "gain", "density", "displacement", "phase", "up", "color_inner",
           "color_outer"},
          [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              Hypertexture h;
@@ -267,6 +278,7 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("gain")) h.gain = v->Float(1e-3, 0.999);
              if (auto v = n.Get("density")) h.density = v->Float(0, 1);
              if (auto v = n.Get("displacement")) h.displacement = v->Float(0, 1e6);
+             if (auto v = n.Get("phase")) h.phase = v->Float(-1e6, 1e6);
              if (auto v = n.Get("up")) {
                  h.up = v->Vec<3>();
                  if (glm::length(h.up) == 0.0f) v->Fail("must be non-zero");
@@ -275,7 +287,8 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("color_outer")) h.color_outer = v->Color();
              return h;
          }},
-        {"clip_plane", {"point", "normal", "thickness"},
+        {"clip_plane",
+         {"point", "normal", "thickness"},
          [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              ClipPlane f;
              f.point = n.At("point").Vec<3>();
@@ -284,7 +297,8 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("thickness")) f.thickness = v->Float(0, 1e9);
              return f;
          }},
-        {"crop_box", {"min", "max", "thickness"},
+        {"crop_box",
+         {"min", "max", "thickness"},
          [](const Node& n, const Resolve&, RenderAttributes&) -> RenderFilter {
              CropBox f;
              f.min = n.At("min").Vec<3>();
@@ -292,19 +306,22 @@ const std::vector<Kind>& Kinds() {
              if (auto v = n.Get("thickness")) f.thickness = v->Float(0, 1e9);
              return f;
          }},
-        {"displace", {"control", "amount"},
+        {"displace",
+         {"control", "amount"},
          [](const Node& n, const Resolve& resolve, RenderAttributes&) -> RenderFilter {
              Displace f{resolve(n.At("control").String())};
              if (auto v = n.Get("amount")) f.amount = v->Float(-1e6, 1e6);
              return f;
          }},
-        {"normal_distort", {"control", "amount"},
+        {"normal_distort",
+         {"control", "amount"},
          [](const Node& n, const Resolve& resolve, RenderAttributes&) -> RenderFilter {
              NormalDistort f{resolve(n.At("control").String())};
              if (auto v = n.Get("amount")) f.amount = v->Float(-1e6, 1e6);
              return f;
          }},
-        {"bump", {"control", "amount", "step"},
+        {"bump",
+         {"control", "amount", "step"},
          [](const Node& n, const Resolve& resolve, RenderAttributes&) -> RenderFilter {
              Bump f{resolve(n.At("control").String())};
              if (auto v = n.Get("amount")) f.amount = v->Float(-1e6, 1e6);

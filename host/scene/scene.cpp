@@ -17,6 +17,7 @@
 #include "host/scene/json_node.hpp"
 #include "host/scene/model_parse.hpp"
 #include "host/scene/render_parse.hpp"
+#include "host/scene/scene_json.hpp"
 #include "volart/error.hpp"
 #include "volart/io.hpp"
 
@@ -563,9 +564,40 @@ const char* const kDefaultSceneJson = R"json({
 }
 )json";
 
-// Parses JSON text. A syntax error, or a number no double holds (1e400), is an InvalidArgument
-// naming `origin` and, for the number, the key path where it stands (nlohmann reports neither
-// the path nor, for the number, the JSON it broke).
+std::vector<ImagePass> ParseImagePasses(const Node& passes) {
+    std::vector<ImagePass> out;
+    for (const Node& pass : passes.Array()) out.push_back(detail::ParseImagePass(pass));
+    return out;
+}
+
+// The output key over `output`'s defaults.
+OutputSpec ParseOutput(const Node& o, OutputSpec output) {
+    o.Object({"name", "png", "exr", "buffer"});
+    if (auto v = o.Get("name")) {
+        output.name = v->String();
+        if (output.name.empty() || output.name.find_first_of("/\\") != std::string::npos)
+            v->Fail("expected a file name without folders");
+    }
+    if (auto v = o.Get("png")) output.png = v->Bool();
+    if (auto v = o.Get("exr")) output.exr = v->Bool();
+    if (!output.png && !output.exr) o.Fail("png and exr are both false: nothing to write");
+    if (auto v = o.Get("buffer")) {
+        try {
+            output.png_buffer = ParseBufferKind(v->String());
+        } catch (const InvalidArgument& e) {
+            v->Fail(e.what());
+        }
+        if (output.png_buffer != BufferKind::kColor && BufferChannels(output.png_buffer) != 1)
+            v->Fail(
+                "a PNG shows the colour or a one-channel buffer (shade, mask, id, ink, tone, ...)");
+    }
+    return output;
+}
+
+}  // namespace
+
+namespace detail {
+
 json ParseJson(const std::string& text, const std::string& origin) {
     struct Level {
         bool array;
@@ -604,36 +636,6 @@ json ParseJson(const std::string& text, const std::string& origin) {
     }
 }
 
-std::vector<ImagePass> ParseImagePasses(const Node& passes) {
-    std::vector<ImagePass> out;
-    for (const Node& pass : passes.Array()) out.push_back(detail::ParseImagePass(pass));
-    return out;
-}
-
-// The output key over `output`'s defaults.
-OutputSpec ParseOutput(const Node& o, OutputSpec output) {
-    o.Object({"name", "png", "exr", "buffer"});
-    if (auto v = o.Get("name")) {
-        output.name = v->String();
-        if (output.name.empty() || output.name.find_first_of("/\\") != std::string::npos)
-            v->Fail("expected a file name without folders");
-    }
-    if (auto v = o.Get("png")) output.png = v->Bool();
-    if (auto v = o.Get("exr")) output.exr = v->Bool();
-    if (!output.png && !output.exr) o.Fail("png and exr are both false: nothing to write");
-    if (auto v = o.Get("buffer")) {
-        try {
-            output.png_buffer = ParseBufferKind(v->String());
-        } catch (const InvalidArgument& e) {
-            v->Fail(e.what());
-        }
-        if (output.png_buffer != BufferKind::kColor && BufferChannels(output.png_buffer) != 1)
-            v->Fail(
-                "a PNG shows the colour or a one-channel buffer (shade, mask, id, ink, tone, ...)");
-    }
-    return output;
-}
-
 std::string ReadTextFile(const std::filesystem::path& path, const char* what) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw IoError(path.string() + ": cannot open the " + what);
@@ -643,10 +645,10 @@ std::string ReadTextFile(const std::filesystem::path& path, const char* what) {
     return text.str();
 }
 
-}  // namespace
+}  // namespace detail
 
 ImageStage ParseImageStage(const std::string& json_text, const std::string& origin) {
-    const json doc = ParseJson(json_text, origin);
+    const json doc = detail::ParseJson(json_text, origin);
     const Node root(doc, "", origin);
     root.Object({"image", "output"});
     ImageStage stage;
@@ -658,15 +660,21 @@ ImageStage ParseImageStage(const std::string& json_text, const std::string& orig
 }
 
 ImageStage LoadImageStage(const std::filesystem::path& path) {
-    return ParseImageStage(ReadTextFile(path, "image stage file"), path.filename().string());
+    return ParseImageStage(detail::ReadTextFile(path, "image stage file"),
+                           path.filename().string());
 }
 
 Scene ParseScene(const std::string& json_text, const std::filesystem::path& base_dir,
                  const std::string& origin) {
-    const json doc = ParseJson(json_text, origin);
+    return detail::ParseScene(detail::ParseJson(json_text, origin), base_dir, origin);
+}
+
+Scene detail::ParseScene(const json& doc, const std::filesystem::path& base_dir,
+                         const std::string& origin) {
     const Node root(doc, "", origin);
+    // "animation" is for volart animate (animation.cpp), which checks it; a render is the still.
     root.Object({"volumes", "transfer_functions", "controls", "macros", "objects", "render",
-                 "image", "camera", "lights", "ambient", "output"});
+                 "image", "camera", "lights", "ambient", "output", "animation"});
     Scene scene;
     for (const auto& [name, n] : root.At("volumes").Items())
         scene.volumes.emplace(name, ParseSource(n, base_dir));
@@ -746,12 +754,12 @@ Scene ParseScene(const std::string& json_text, const std::filesystem::path& base
 
 Procedure ParseProcedureJson(const std::string& text, const std::string& origin) {
     const bool bare = text.find('{') == std::string::npos;
-    const json doc = bare ? json{{"procedure", text}} : ParseJson(text, origin);
+    const json doc = bare ? json{{"procedure", text}} : detail::ParseJson(text, origin);
     return ParseProcedure(Node(doc, "", origin), {});
 }
 
 Scene LoadScene(const std::filesystem::path& path) {
-    return ParseScene(ReadTextFile(path, "scene file"), path.parent_path(),
+    return ParseScene(detail::ReadTextFile(path, "scene file"), path.parent_path(),
                       path.filename().string());
 }
 
@@ -814,8 +822,10 @@ class SceneBuilder {
         return g;
     }
 
-    // Renders object `name`: a deferred CVG object by evaluating its term per sample.
-    ImageBuffers Render(const std::string& name, const Camera& camera_spec, const Scene& scene) {
+    // Renders `frame.render_object` with `frame`'s view, render settings and image passes: a
+    // deferred CVG object by evaluating its term per sample.
+    ImageBuffers Render(const Scene& frame) {
+        const std::string& name = frame.render_object;
         const ObjectSpec& obj = scene_.objects.at(name);
         std::optional<CvgTree> term;
         const Volume* volume = nullptr;
@@ -826,38 +836,33 @@ class SceneBuilder {
         } else {
             volume = &Object(name);
         }
-        Camera camera = camera_spec;
-        if (scene.camera.framing) {
-            const Camera framed = Camera::Framing(
-                term ? term->WorldBounds() : volume->WorldBounds(), scene.camera.azimuth,
-                scene.camera.elevation, camera.fov_y, scene.camera.fill,
-                float(scene.settings.width) / float(scene.settings.height));
-            camera.eye = framed.eye;
-            camera.target = framed.target;
-            camera.up = framed.up;
-            camera.ortho_height = framed.ortho_height;
-        }
-        // The render filters, with the control volumes they name (stored ones read objects as
-        // built).
-        RenderSettings settings = scene.settings;
-        for (const RenderFilterSpec& f : scene.render_filters) {
-            settings.filters.push_back(
-                f.make([&](const std::string& name) { return Control(name, "", nullptr); }));
+        RenderSettings settings = frame.settings;
+        const Camera camera = frame.camera.View(term ? term->WorldBounds() : volume->WorldBounds(),
+                                                float(settings.width) / float(settings.height));
+        settings.lights = frame.camera.TurnLights(settings.lights, camera);
+        // The render filters, with the control volumes they name as the frame defines them
+        // (stored ones read objects as built).
+        for (const RenderFilterSpec& f : frame.render_filters) {
+            settings.filters.push_back(f.make([&](const std::string& control) {
+                return Control(frame.controls.at(control), "", nullptr);
+            }));
         }
         // The buffers the image passes read, and the PNG's, are rendered too.
-        std::vector<BufferKind> needed = {scene.output.png_buffer};
-        for (const ImagePass& pass : scene.image)
+        std::vector<BufferKind> needed = {frame.output.png_buffer};
+        for (const ImagePass& pass : frame.image)
             for (BufferKind k : detail::ImagePassBuffers(pass)) needed.push_back(k);
         for (BufferKind k : needed)
             if (MarchWrites(k) && std::find(settings.buffers.begin(), settings.buffers.end(), k) ==
                                       settings.buffers.end())
                 settings.buffers.push_back(k);
-        const DeviceTransferFunction* tf = scene.render_transfer_function.empty()
-                                               ? nullptr
-                                               : &Table(scene.render_transfer_function);
+        // The render's table is the frame's own (an animation may move its points); a table is
+        // one small upload.
+        std::optional<DeviceTransferFunction> tf;
+        if (!frame.render_transfer_function.empty())
+            tf.emplace(context_, frame.transfer_functions.at(frame.render_transfer_function));
         ImageBuffers image = term ? RenderCvg(*term, Grid(obj, *term), camera, settings)
-                                  : volart::Render(*volume, tf, camera, settings);
-        ApplyImagePasses(image, scene.image);
+                                  : volart::Render(*volume, tf ? &*tf : nullptr, camera, settings);
+        ApplyImagePasses(image, frame.image);
         return image;
     }
 
@@ -894,8 +899,7 @@ class SceneBuilder {
 
     // Control volume `name`; a stored one reads object `self` (`volume`, as it is now) if it names
     // it.
-    ControlVolume Control(const std::string& name, const std::string& self, Volume* volume) {
-        const ControlSpec& c = scene_.controls.at(name);
+    ControlVolume Control(const ControlSpec& c, const std::string& self, Volume* volume) {
         switch (c.kind) {
             case ControlVolume::Kind::kExpression:
                 return ControlVolume::Expressions(context_, c.expressions, c.parameters);
@@ -905,14 +909,16 @@ class SceneBuilder {
                 return ControlVolume::Stored(volume && c.object == self ? *volume : Object(c.object),
                                              c.channels, c.boundary);
         }
-        throw InvalidArgument("control volume '" + name + "': unknown kind");
+        throw InvalidArgument("control volume: unknown kind");
     }
 
     void Apply(Volume& volume, const std::string& self, const FilterSpec& f) {
         detail::ApplyModelFilter(
             volume, f,
             {[&](const std::string& name) -> const DeviceTransferFunction& { return Table(name); },
-             [&](const std::string& name) { return Control(name, self, &volume); }});
+             [&](const std::string& name) {
+                 return Control(scene_.controls.at(name), self, &volume);
+             }});
     }
 
     Context& context_;
@@ -934,9 +940,20 @@ Volume ModelScene(Context& context, const Scene& scene, const std::string& objec
 }
 
 ImageBuffers RenderScene(Context& context, const Scene& scene) {
-    SceneBuilder builder(context, scene);
-    return builder.Render(scene.render_object, scene.camera.camera, scene);
+    return SceneBuilder(context, scene).Render(scene);
 }
+
+struct SceneRenderer::Impl {
+    Impl(Context& context, Scene scene)
+        : modelling(std::move(scene)), builder(context, modelling) {}
+    Scene modelling;
+    SceneBuilder builder;  // reads `modelling`
+};
+
+SceneRenderer::SceneRenderer(Context& context, Scene modelling)
+    : impl_(std::make_unique<Impl>(context, std::move(modelling))) {}
+SceneRenderer::~SceneRenderer() = default;
+ImageBuffers SceneRenderer::Render(const Scene& scene) { return impl_->builder.Render(scene); }
 
 void ApplyImagePasses(ImageBuffers& image, const std::vector<ImagePass>& passes) {
     struct Apply {

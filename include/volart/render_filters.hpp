@@ -216,6 +216,8 @@ struct Hypertexture {
     float gain = 0.5f;               // Perlin's gain of the density (0.5: none)
     float density = 0.3f;            // opacity of one voxel of full density
     float displacement = 0.0f;       // kMelt: longest drip; kFire: tallest flame (world units)
+    float phase = 0.0f;  // the noise moved this far along `up` (world units): keyed over an
+                         // animation's frames, flames rise (melt's texture runs down when < 0)
     glm::vec3 up{0.0f, 0.0f, 1.0f};  // world up: drips fall against it, flames rise along it
     glm::vec3 color_inner{1.0f};     // colour at the surface
     glm::vec3 color_outer{1.0f};     // colour at the reach

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <variant>
@@ -106,6 +107,19 @@ struct CameraSpec {
     float azimuth = 0.0f;
     float elevation = 0.0f;
     float fill = 0.9f;
+    // A turntable's frame (include/volart/animation.hpp): the camera turns by `turn` degrees about
+    // the vertical axis through its target (+z when framing, else camera.up) and, when
+    // `lights_turn`, the lights with it, as if the object turned in front of a camera and lights
+    // fixed together. A framing camera keeps one distance over all the sequence's `turns` (the
+    // nearest from which the bounds fit at every one of them), so the object keeps its size.
+    float turn = 0.0f;
+    std::vector<float> turns;
+    bool lights_turn = true;
+
+    // The camera for an object with world bounds `bounds`, in a view of `aspect` = width / height.
+    Camera View(const Bounds& bounds, float aspect) const;
+    // `lights` as this frame sees them: turned with the camera about `view`'s target.
+    std::vector<Light> TurnLights(const std::vector<Light>& lights, const Camera& view) const;
 };
 
 struct OutputSpec {
@@ -159,6 +173,24 @@ Volume ModelScene(Context& context, const Scene& scene, const std::string& objec
 // Runs the scene's pipeline on the device: builds the rendered object and ray casts it. Nothing
 // returns to the host until the caller downloads or writes.
 ImageBuffers RenderScene(Context& context, const Scene& scene);
+
+// Renders scenes that share one modelling part, such as an animation's frames: the objects of
+// `modelling` (its volumes, controls, objects and the transfer functions of their filters) are
+// built on the first Render and kept. Each Render ray casts scene.render_object, built from
+// `modelling`, with `scene`'s camera, lights, render settings, render transfer function, render
+// filters (their control volumes as `scene` defines them) and image passes.
+class SceneRenderer {
+  public:
+    SceneRenderer(Context& context, Scene modelling);
+    ~SceneRenderer();
+    SceneRenderer(const SceneRenderer&) = delete;
+    SceneRenderer& operator=(const SceneRenderer&) = delete;
+    ImageBuffers Render(const Scene& scene);
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
 
 // Writes the scene's outputs into `directory` (created if missing); returns the paths written.
 std::vector<std::filesystem::path> WriteSceneOutputs(const Scene& scene, const ImageBuffers& images,

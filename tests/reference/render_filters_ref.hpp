@@ -112,18 +112,19 @@ inline double HypertextureDensity(const Hypertexture& h, const RefFilterContext&
         q *= double(h.frequency);
         return Fbm(q.x, q.y, q.z, h.octaves, h.lacunarity, h.noise_gain);
     };
+    const glm::dvec3 xn = x - up * double(h.phase);  // where the noise is read
     glm::dvec3 xs = x;
     if (h.kind == Hypertexture::Kind::kMelt) {
-        const double drip = 0.5 + 0.5 * fbm(x - glm::dot(x, up) * up);
+        const double drip = 0.5 + 0.5 * fbm(xn - glm::dot(xn, up) * up);
         xs = x + up * (disp * drip * drip);
     } else if (h.kind == Hypertexture::Kind::kFire) {
-        const glm::dvec3 q = x * double(h.frequency);
+        const glm::dvec3 q = xn * double(h.frequency);
         xs = x - up * (disp * Turbulence(q.x, q.y, q.z, h.octaves, h.lacunarity, h.noise_gain));
     }
     const double s = c.distance(xs) / h.reach;
     *ramp = s;
     if (s > 1.0 + h.amplitude) return 0.0;
-    return Gain(h.gain, Bias(h.bias, std::clamp(1.0 - s + h.amplitude * fbm(x), 0.0, 1.0)));
+    return Gain(h.gain, Bias(h.bias, std::clamp(1.0 - s + h.amplitude * fbm(xn), 0.0, 1.0)));
 }
 
 // The geometry filters: the point where the volume is read.

@@ -83,6 +83,7 @@ TEST_CASE("hypertextures match the CPU ray marcher", "[kernel]") {
             h.gain = 0.2f + 0.6f * u(rng);
             h.density = 0.1f + 0.5f * u(rng);
             h.displacement = kind == Hypertexture::Kind::kShell ? 0.0f : 1.0f + 3 * u(rng);
+            h.phase = rng() % 2 ? 0.0f : 20 * u(rng) - 10;  // an animation's: the noise moved
             h.color_inner = {u(rng), u(rng), u(rng)};
             h.color_outer = {u(rng), u(rng), u(rng)};
             s.filters = {h};
@@ -92,7 +93,8 @@ TEST_CASE("hypertextures match the CPU ray marcher", "[kernel]") {
             b.min -= m;
             b.max += m;
             const Camera cam = Camera::Framing(b, 360 * u(rng), 40 * u(rng) - 20);
-            INFO("kind " << int(kind) << " shading " << shading << " packets " << packets);
+            INFO("kind " << int(kind) << " phase " << h.phase << " shading " << shading
+                         << " packets " << packets);
             const ImageBuffers img = Render(v, &table, cam, s);
             const ref::RayImage want = ref::RayMarch(in, cam, s);
             std::vector<float> got_color = img.Download(BufferKind::kColor),
