@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 
@@ -25,6 +26,14 @@ std::optional<std::uint64_t> VolumeBytes(std::span<const std::uint64_t> sizes,
     }
     if (bytes > kMaxVolumeBytes) return std::nullopt;
     return bytes;
+}
+
+std::string Printable(std::string_view s) {
+    constexpr std::size_t kMax = 80;
+    std::string out;
+    for (char c : s.substr(0, kMax)) out += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+    if (s.size() > kMax) out += "...";
+    return out;
 }
 
 std::string MaxVolumeText() { return std::to_string(kMaxVolumeBytes >> 30) + " GiB"; }

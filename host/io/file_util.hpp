@@ -12,6 +12,7 @@
 #include <string>
 #include <string_view>
 
+#include "volart/error.hpp"
 #include "volart/io.hpp"
 
 namespace volart::io_detail {
@@ -30,8 +31,35 @@ std::string ErrnoText();
 std::optional<std::uint64_t> VolumeBytes(std::span<const std::uint64_t> sizes,
                                          std::size_t type_size);
 
+// `s` made safe to quote in a message: non-printable bytes become '?', long text is cut.
+std::string Printable(std::string_view s);
+
 // "64 GiB" style text for kMaxVolumeBytes in messages.
 std::string MaxVolumeText();
+
+// Calls f(T{}) with T the C++ type of `type`, so loops over voxels are typed once, not per voxel.
+template <class F>
+decltype(auto) VisitVoxelType(VoxelType type, F&& f) {
+    switch (type) {
+        case VoxelType::kInt8:
+            return f(std::int8_t{});
+        case VoxelType::kUInt8:
+            return f(std::uint8_t{});
+        case VoxelType::kInt16:
+            return f(std::int16_t{});
+        case VoxelType::kUInt16:
+            return f(std::uint16_t{});
+        case VoxelType::kInt32:
+            return f(std::int32_t{});
+        case VoxelType::kUInt32:
+            return f(std::uint32_t{});
+        case VoxelType::kFloat:
+            return f(float{});
+        case VoxelType::kDouble:
+            return f(double{});
+    }
+    throw InvalidArgument("invalid VoxelType " + std::to_string(int(type)));
+}
 
 bool IsNative(Endian endian);
 

@@ -6,34 +6,13 @@
 #include <cstring>
 #include <limits>
 
+#include "file_util.hpp"
 #include "volart/error.hpp"
 
 namespace volart {
 namespace {
 
-// Calls f(T{}) with T the C++ type of `type`, so loops over voxels are typed once, not per voxel.
-template <class F>
-decltype(auto) VisitVoxelType(VoxelType type, F&& f) {
-    switch (type) {
-        case VoxelType::kInt8:
-            return f(std::int8_t{});
-        case VoxelType::kUInt8:
-            return f(std::uint8_t{});
-        case VoxelType::kInt16:
-            return f(std::int16_t{});
-        case VoxelType::kUInt16:
-            return f(std::uint16_t{});
-        case VoxelType::kInt32:
-            return f(std::int32_t{});
-        case VoxelType::kUInt32:
-            return f(std::uint32_t{});
-        case VoxelType::kFloat:
-            return f(float{});
-        case VoxelType::kDouble:
-            return f(double{});
-    }
-    throw InvalidArgument("invalid VoxelType " + std::to_string(int(type)));
-}
+using io_detail::VisitVoxelType;
 
 template <class T>
 T Load(const std::byte* p) {

@@ -38,6 +38,7 @@ namespace fs = std::filesystem;
 using io_detail::ErrnoText;
 using io_detail::IsNative;
 using io_detail::MaxVolumeText;
+using io_detail::Printable;
 using io_detail::SwapBytes;
 using io_detail::ThrowIoError;
 using io_detail::VolumeBytes;
@@ -81,15 +82,6 @@ std::string Canonical(std::string_view s) {
         if (!out.empty()) out += ' ';
         out += Lower(word);
     }
-    return out;
-}
-
-// `s` made safe to quote in a message: non-printable bytes become '?', long text is cut.
-std::string Printable(std::string_view s) {
-    constexpr std::size_t kMax = 80;
-    std::string out;
-    for (char c : s.substr(0, kMax)) out += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
-    if (s.size() > kMax) out += "...";
     return out;
 }
 
