@@ -17,6 +17,8 @@ find_package(glm CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(BZip2 REQUIRED)  # NRRD's encoding: bzip2, as Teem reads it
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+find_package(NIFTI2 REQUIRED)  # NIfTI-1/2 volumes (cmake/FindNIFTI2.cmake says why a find module)
 find_package(OpenImageIO CONFIG REQUIRED)
 # Debian 12's OpenImageIO config lists /usr/include/opencv4 although OpenCV is no dependency; CMake then
 # refuses to generate ("includes non-existent path"). Drop that entry (shared/design/environment.md).
@@ -145,6 +147,7 @@ configure_package_config_file(cmake/volartConfig.cmake.in
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/volartConfigVersion.cmake
                                  COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/volartConfig.cmake ${PROJECT_BINARY_DIR}/volartConfigVersion.cmake
+              cmake/FindNIFTI2.cmake
         DESTINATION ${volart_package_dir})
 
 if(VOLART_BUILD_EXAMPLES)
@@ -167,6 +170,12 @@ if(VOLART_BUILD_TESTS)
              "${PROJECT_SOURCE_DIR}/tests/io/data/two_channels.nrrd")
     set_tests_properties(cli_info_channels PROPERTIES
         PASS_REGULAR_EXPRESSION "channels: +geo opacity\n.*sizes: +2 2 1 .*spacing: +0.5 0.5 2.*geo: +range 0 \\.\\. 3, mean 1\\.5\nopacity: +range 0\\.25 \\.\\. 1, mean 0\\.625\n")
+    # A NIfTI-1 file (nibabel wrote it: INT16, scl_slope 0.5, scl_inter 10, sform code 2 over a
+    # qform): sizes, the scaled type, the sform's placement and the scaled range.
+    add_test(NAME cli_info_nifti COMMAND volart_cli info
+             "${PROJECT_SOURCE_DIR}/tests/io/data/small_scaled.nii.gz")
+    set_tests_properties(cli_info_nifti PROPERTIES LABELS "io"
+        PASS_REGULAR_EXPRESSION "format: +NIfTI-1 \\(gzip\\)\nsizes: +4 3 2 .*type: +float \\(stored as INT16, scaled\\)\nscaling: +value \\* 0\\.5 \\+ 10\nspacing: +1\\.5 2 3\norigin: +10 -20 5\naxis 0: +0 1 0\naxis 1: +-1 0 0\n.*placement: +sform \\(sform_code 2, qform_code 1\\); world RAS\\+, units mm\n.*range: +7\\.5 \\.\\. 19\nmean: +13\\.25")
     # The CMake package, as a user's project finds it after `cmake --install`.
     add_test(NAME package_outside_project
              COMMAND bash "${PROJECT_SOURCE_DIR}/tests/package/build_outside.sh" "${PROJECT_BINARY_DIR}"

@@ -44,7 +44,8 @@ constexpr const char* kUsage = R"(usage:
       grid). Read it back with volart info, or unu slice -a 0 -p K for channel K.
   volart info FILE
       Print a volume's sizes, type, spacing, encoding, value range and mean (for a multi-channel
-      file, its channel names and the range and mean of each channel).
+      file, its channel names and the range and mean of each channel). NRRD (.nrrd, .nhdr) or
+      NIfTI (.nii, .nii.gz; then also its scaling and whether sform, qform or pixdim placed it).
   volart devices
       List the OpenCL platforms and devices.
   volart generate (--expr EXPR | --procedure PROCEDURE) --size X Y Z [--spacing SX SY SZ]
@@ -87,13 +88,61 @@ int Devices() {
     return 0;
 }
 
+void PrintGrid(const volart::VolumeGeometry& g, const std::string& type) {
+    std::printf("sizes:     %d %d %d (%zu voxels)\n", g.size.x, g.size.y, g.size.z, g.VoxelCount());
+    std::printf("type:      %s\n", type.c_str());
+}
+
+void PrintPlacement(const volart::VolumeGeometry& g) {
+    std::printf("spacing:   %g %g %g\n", g.spacing.x, g.spacing.y, g.spacing.z);
+    std::printf("origin:    %g %g %g\n", g.origin.x, g.origin.y, g.origin.z);
+    if (g.axes != glm::mat3(1.0f)) {
+        for (int a = 0; a < 3; ++a)
+            std::printf("axis %d:    %g %g %g\n", a, g.axes[a].x, g.axes[a].y, g.axes[a].z);
+    }
+}
+
+void PrintStats(const volart::HostVolume& volume) {
+    const volart::ValueStats st = volume.Stats();
+    std::printf("range:     %.9g .. %.9g\n", st.min, st.max);
+    std::printf("mean:      %.9g\n", st.mean);
+    if (st.nan_count) std::printf("NaN:       %zu voxels\n", st.nan_count);
+}
+
+const char* EndianName(volart::Endian endian) {
+    return endian == volart::Endian::kLittle ? "little" : "big";
+}
+
+int InfoNifti(const std::string& path) {
+    const volart::NiftiFile file = volart::ReadNifti(path);
+    const volart::NiftiHeader& h = file.header;
+    const volart::HostVolume& volume = file.volume;
+    std::printf("file:      %s\n", path.c_str());
+    std::printf("format:    NIfTI-%d (%s)\n", h.version, h.compressed ? "gzip" : "uncompressed");
+    std::string type = volart::VoxelTypeName(volume.type);
+    type += " (stored as " + h.datatype_name + (h.scaled ? ", scaled)" : ")");
+    PrintGrid(volume.geometry, type);
+    if (h.scaled) {
+        std::printf("scaling:   value * %.9g + %.9g\n", h.scl_slope, h.scl_inter);
+    } else {
+        std::printf("scaling:   none (scl_slope %.9g, scl_inter %.9g)\n", h.scl_slope, h.scl_inter);
+    }
+    PrintPlacement(volume.geometry);
+    std::printf("placement: %s (sform_code %d, qform_code %d); world RAS+, units %s\n",
+                h.placement.c_str(), h.sform_code, h.qform_code, h.spatial_units.c_str());
+    std::printf("endian:    %s\n", EndianName(h.endian));
+    PrintStats(volume);
+    if (!h.description.empty()) std::printf("descrip:   %s\n", h.description.c_str());
+    return 0;
+}
+
 int Info(const std::vector<std::string>& args) {
     if (args.size() != 1) throw UsageError("info takes exactly one FILE");
+    if (volart::IsNiftiPath(args[0])) return InfoNifti(args[0]);
     volart::NrrdHeader header;
     const auto channels = volart::ReadNrrdChannels(args[0], &header);
     const volart::HostVolume& first = channels.front().second;
     const bool multi_channel = header.dimension == 4;
-    const auto& g = first.geometry;
     std::printf("file:      %s\n", args[0].c_str());
     std::printf("format:    %s%s\n", header.magic.c_str(),
                 header.data_file.empty() ? " (attached header)" : " (detached header)");
@@ -103,16 +152,10 @@ int Info(const std::vector<std::string>& args) {
         for (const auto& [name, volume] : channels) names += " " + name;
         std::printf("channels: %s\n", names.c_str());
     }
-    std::printf("sizes:     %d %d %d (%zu voxels)\n", g.size.x, g.size.y, g.size.z, g.VoxelCount());
-    std::printf("type:      %s\n", volart::VoxelTypeName(first.type));
-    std::printf("spacing:   %g %g %g\n", g.spacing.x, g.spacing.y, g.spacing.z);
-    std::printf("origin:    %g %g %g\n", g.origin.x, g.origin.y, g.origin.z);
-    if (g.axes != glm::mat3(1.0f)) {
-        for (int a = 0; a < 3; ++a)
-            std::printf("axis %d:    %g %g %g\n", a, g.axes[a].x, g.axes[a].y, g.axes[a].z);
-    }
+    PrintGrid(first.geometry, volart::VoxelTypeName(first.type));
+    PrintPlacement(first.geometry);
     std::printf("encoding:  %s\n", header.encoding.c_str());
-    std::printf("endian:    %s\n", header.endian == volart::Endian::kLittle ? "little" : "big");
+    std::printf("endian:    %s\n", EndianName(header.endian));
     if (multi_channel) {
         // One line per channel, led by its name in the label column.
         for (const auto& [name, volume] : channels) {
@@ -123,10 +166,7 @@ int Info(const std::vector<std::string>& args) {
             std::printf("\n");
         }
     } else {
-        const volart::ValueStats st = first.Stats();
-        std::printf("range:     %.9g .. %.9g\n", st.min, st.max);
-        std::printf("mean:      %.9g\n", st.mean);
-        if (st.nan_count) std::printf("NaN:       %zu voxels\n", st.nan_count);
+        PrintStats(first);
     }
     for (const auto& c : header.comments) std::printf("comment:   %s\n", c.c_str());
     return 0;

@@ -5,11 +5,13 @@ add_library(volart_io STATIC
     atomic_file.cpp
     file_util.cpp
     host_volume.cpp
+    nifti.cpp
     nrrd.cpp
     raw.cpp
 )
 target_include_directories(volart_io PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                                             $<INSTALL_INTERFACE:include>)
 target_link_libraries(volart_io PUBLIC glm::glm
-                                PRIVATE ZLIB::ZLIB BZip2::BZip2 $<BUILD_INTERFACE:volart_warnings>)
+                                PRIVATE ZLIB::ZLIB BZip2::BZip2 NIFTI2::nifti2
+                                        $<BUILD_INTERFACE:volart_warnings>)
 set_target_properties(volart_io PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -70,9 +70,10 @@ HostVolume ReadVolumeFile(const std::filesystem::path& path) {
     std::transform(extension.begin(), extension.end(), extension.begin(),
                    [](unsigned char c) { return char(std::tolower(c)); });
     if (extension == ".nrrd" || extension == ".nhdr") return ReadNrrd(path).volume;
+    if (IsNiftiPath(path)) return ReadNifti(path).volume;
     io_detail::ThrowIoError(path, "unknown volume format '" + extension +
-                                      "': supported are .nrrd and .nhdr (NRRD); raw files need "
-                                      "a layout, use ReadRaw");
+                                      "': supported are .nrrd and .nhdr (NRRD), .nii and .nii.gz "
+                                      "(NIfTI); raw files need a layout, use ReadRaw");
 }
 
 }  // namespace volart

@@ -1,8 +1,10 @@
 // Volume file formats: NRRD (reader and writer, of single volumes and of multi-channel volume
-// objects) and headerless raw files. Every reader validates the header against the data before it
-// allocates the voxel array, and throws IoError naming the file and the field that is wrong.
+// objects), NIfTI-1 and NIfTI-2 (reader) and headerless raw files. Every reader validates the
+// header against the data before it allocates the voxel array, and throws IoError naming the file
+// and the field that is wrong.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <utility>
@@ -105,6 +107,57 @@ void WriteNrrdChannels(const std::filesystem::path& path,
                        NrrdEncoding encoding = NrrdEncoding::kRaw, Endian endian = Endian::kLittle,
                        const std::vector<std::string>& comments = {});
 
+// What a NIfTI header said besides the voxels, for `volart info`.
+struct NiftiHeader {
+    int version = 1;                  // 1 (348-byte header) or 2 (540-byte header)
+    bool compressed = false;          // gzip-compressed (.nii.gz)
+    Endian endian = Endian::kLittle;  // byte order of the header and the data
+    int dimension = 0;                // dim[0]: 1 to 7 (the sizes past 3 are all 1)
+    int datatype = 0;                 // the datatype code as stored
+    std::string datatype_name;        // its name as libnifti gives it: "INT16", "FLOAT32", ...
+    double scl_slope = 0.0;           // as stored (0 or NaN: no scaling)
+    double scl_inter = 0.0;           // as stored
+    bool scaled = false;              // the voxels are value * scl_slope + scl_inter
+    int qform_code = 0;               // as stored
+    int sform_code = 0;               // as stored
+    std::string placement;            // where the geometry came from: "sform", "qform" or
+                                      // "pixdim" (no transform: spacing only, origin 0)
+    std::string spatial_units;        // of xyzt_units, as libnifti names it ("mm", "Unknown")
+    std::int64_t vox_offset = 0;      // where the voxels start in the (decompressed) file
+    std::string description;          // the "descrip" field; empty if blank
+};
+
+struct NiftiFile {
+    HostVolume volume;
+    NiftiHeader header;
+};
+
+// True for names ending in ".nii" or ".nii.gz" (any case): what ReadVolumeFile reads as NIfTI.
+bool IsNiftiPath(const std::filesystem::path& path);
+
+// Reads a single-file NIfTI-1 or NIfTI-2 volume (magic "n+1" or "n+2"), uncompressed or gzip
+// (by content, whatever the name), either byte order, with 1 to 3 dimensions (higher ones must
+// have size 1; 1-D and 2-D data get size 1 on the missing axes). Types: UINT8, INT8, UINT16,
+// INT16, UINT32, INT32, FLOAT32, FLOAT64, read as the VoxelType of the same name; NaN and
+// infinite floats are kept (libnifti's own loader would zero them). With scl_slope neither 0 nor
+// NaN and (slope, inter) not (1, 0) the voxels become value * slope + inter, computed in double
+// and stored as float (as double for FLOAT64 data).
+// Placement (NIfTI's world is RAS+, in xyzt_units, usually mm; it is kept as is, like NRRD's
+// space, without any flip): the sform if sform_code > 0, else the qform if qform_code > 0, else
+// (NIfTI's method 1) spacing pixdim[1..3] with origin 0 and unit axes. The 4x4 maps to the
+// geometry as origin = its last column, spacing = the lengths of the first three columns, axes =
+// those columns normalised.
+// Throws IoError naming the file and the field for anything malformed, inconsistent or truncated:
+// not NIfTI (sizeof_hdr neither 348 nor 540, either byte order), a bad magic, dim[0] outside 1..7,
+// a size below 1, bitpix that contradicts the datatype, vox_offset inside the header, more than
+// the 64 GiB a volume may have, non-finite or non-positive pixdim where the placement needs it, a
+// bad quaternion, a non-finite or singular sform, an intercept that is not finite, data shorter
+// or longer than the header describes, corrupt gzip data. Throws Unsupported (naming the type or
+// field) for other datatypes (RGB24, RGBA32, complex, INT64, UINT64, FLOAT128, binary), more than
+// one volume (dim[4] > 1: a time series) or more than one value per voxel (dim[5..7] > 1), and
+// two-file headers (magic "ni1"/"ni2", with a separate .img).
+NiftiFile ReadNifti(const std::filesystem::path& path);
+
 // Layout of a headerless raw file.
 struct RawLayout {
     VoxelType type = VoxelType::kUInt8;
@@ -119,8 +172,9 @@ struct RawLayout {
 // voxels.
 HostVolume ReadRaw(const std::filesystem::path& path, const RawLayout& layout);
 
-// Reads a volume by extension: ".nrrd" and ".nhdr" are NRRD; anything else is an IoError that names
-// the supported formats (raw files need a layout: use ReadRaw).
+// Reads a volume by extension: ".nrrd" and ".nhdr" are NRRD, ".nii" and ".nii.gz" NIfTI
+// (ReadNifti); anything else is an IoError that names the supported formats (raw files need a
+// layout: use ReadRaw).
 HostVolume ReadVolumeFile(const std::filesystem::path& path);
 
 }  // namespace volart
