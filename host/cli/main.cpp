@@ -68,7 +68,7 @@ constexpr const char* kUsage = R"(usage:
         volart generate --expr 'turbulence(x/8, y/8, z/8, 6)' --size 64 64 64 -o t.nrrd
         volart generate --procedure '{"procedure": "torus", "major": 20, "minor": 6}'
                         --size 64 64 64 --origin -32 -32 -32 -o torus.nrrd
-  volart distance IN.nrrd --iso A [--signed] [--mode voxel|surface] -o OUT.nrrd
+  volart distance IN.nrrd|IN.nii[.gz] --iso A [--signed] [--mode voxel|surface] -o OUT.nrrd
                   [--device SELECTOR]
       Write the distance volume of IN (docs/distance.md) as a float NRRD with IN's geometry, in
       world units. Inside is X >= A. --mode surface (the default) measures to the iso-surface
@@ -495,10 +495,10 @@ int Distance(const std::vector<std::string>& args) {
     } catch (const volart::InvalidArgument& e) {
         throw UsageError(e.what());
     }
-    const volart::NrrdFile file = volart::ReadNrrd(in_path);
-    WarnIfNoSurface(file.volume.Stats(), file.volume.geometry.VoxelCount(), *iso, options);
+    const volart::HostVolume input = volart::ReadVolumeFile(in_path);  // NRRD or NIfTI
+    WarnIfNoSurface(input.Stats(), input.geometry.VoxelCount(), *iso, options);
     volart::Context context(device);
-    volart::Volume volume = volart::Volume::FromHost(context, file.volume);
+    volart::Volume volume = volart::Volume::FromHost(context, input);
     volart::DistanceVolume(volume, options, "geo", "distance");
     std::ostringstream command;
     command << "volart distance " << in_path << " --iso " << *iso << " --mode " << mode
