@@ -20,6 +20,7 @@ find_package(BZip2 REQUIRED)  # NRRD's encoding: bzip2, as Teem reads it
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 find_package(NIFTI2 REQUIRED)  # NIfTI-1/2 volumes (cmake/FindNIFTI2.cmake says why a find module)
 find_package(OpenImageIO CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)  # the command line's parsing, --help per command
 # Debian 12's OpenImageIO config lists /usr/include/opencv4 although OpenCV is no dependency; CMake then
 # refuses to generate ("includes non-existent path"). Drop that entry (shared/design/environment.md).
 foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
@@ -128,7 +129,8 @@ target_compile_options(volart PRIVATE -Wno-deprecated-declarations -Wno-ignored-
 add_executable(volart_cli host/cli/main.cpp host/cli/animate.cpp)
 set_target_properties(volart_cli PROPERTIES OUTPUT_NAME volart)
 target_include_directories(volart_cli PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(volart_cli PRIVATE volart volart_warnings)
+target_link_libraries(volart_cli PRIVATE volart CLI11::CLI11 volart_warnings)
+target_compile_definitions(volart_cli PRIVATE VOLART_VERSION="${PROJECT_VERSION}")
 
 # `cmake --install build --prefix P`: the libraries, headers, CLI, image module and a CMake package,
 # so that find_package(volart CONFIG REQUIRED) and target_link_libraries(app PRIVATE volart::volart)
@@ -200,6 +202,18 @@ if(VOLART_BUILD_TESTS)
         PASS_REGULAR_EXPRESSION "volart: error: .*PNG and EXR files need volart's image module.*VOLART_IMAGE_MODULE.*no-such-module\\.so")
     add_test(NAME cli_usage_error COMMAND volart_cli render --bogus)
     set_tests_properties(cli_usage_error PROPERTIES WILL_FAIL TRUE)
+    # Every command has its --help (exit 0, its options and its own text); --version; a word
+    # that names no command is refused with the list of commands.
+    add_test(NAME cli_help_each_command
+             COMMAND sh -c "for c in render animate image model info devices generate distance; do '$<TARGET_FILE:volart_cli>' $c --help | grep -q \"^Usage: volart $c \\[OPTIONS\\]\" || { echo \"no help for $c\"; exit 1; }; done; echo all commands have help")
+    set_tests_properties(cli_help_each_command PROPERTIES LABELS "pipeline"
+                         PASS_REGULAR_EXPRESSION "all commands have help")
+    add_test(NAME cli_version COMMAND volart_cli --version)
+    set_tests_properties(cli_version PROPERTIES LABELS "pipeline"
+                         PASS_REGULAR_EXPRESSION "^volart ${PROJECT_VERSION}\n$")
+    add_test(NAME cli_unknown_command COMMAND volart_cli rendr scene.json)
+    set_tests_properties(cli_unknown_command PROPERTIES LABELS "error" PASS_REGULAR_EXPRESSION
+                         "volart: unknown command 'rendr' \\(commands: render animate image")
     # With no OpenCL platform (ocl-icd finds no vendor file) the error names the package to install.
     file(MAKE_DIRECTORY "${PROJECT_BINARY_DIR}/no-opencl-vendors")
     add_test(NAME cli_no_opencl_platform COMMAND volart_cli devices)

@@ -127,7 +127,7 @@ set_tests_properties(cli_animate_video_needs_ffmpeg PROPERTIES LABELS error
 find_program(FFPROBE ffprobe)
 if(FFPROBE)
     add_test(NAME cli_animate_video
-             COMMAND sh -c "rm -f '${animate_out}/blobs.gif' && '$<TARGET_FILE:volart_cli>' animate '${animate_scene}' -o '${animate_out}/video' --video '${animate_out}/blobs.gif' --quiet && '${FFPROBE}' -v error -count_frames -show_entries stream=nb_read_frames,width,height -of csv=p=0 '${animate_out}/blobs.gif'")
+             COMMAND sh -c "rm -rf '${animate_out}/video' '${animate_out}/blobs.gif' && '$<TARGET_FILE:volart_cli>' animate '${animate_scene}' -o '${animate_out}/video' --video '${animate_out}/blobs.gif' --quiet && '${FFPROBE}' -v error -count_frames -show_entries stream=nb_read_frames,width,height -of csv=p=0 '${animate_out}/blobs.gif'")
     set_tests_properties(cli_animate_video PROPERTIES LABELS pipeline ENVIRONMENT "${distance_env}"
                          PASS_REGULAR_EXPRESSION "^96,80,8\n$")
 else()

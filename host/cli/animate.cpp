@@ -163,33 +163,10 @@ void EncodeVideo(const fs::path& ffmpeg, const fs::path& dir, const std::string&
 
 }  // namespace
 
-int Animate(const std::vector<std::string>& args) {
-    std::string scene_path, out_dir, device, frames_text, video_text;
-    bool quiet = false, overwrite = false;
-    for (std::size_t i = 0; i < args.size(); ++i) {
-        const std::string& a = args[i];
-        if (a == "-o" || a == "--output" || a == "--device" || a == "--frames" || a == "--video") {
-            if (i + 1 >= args.size()) throw UsageError(a + " needs a value");
-            (a == "--device"   ? device
-             : a == "--frames" ? frames_text
-             : a == "--video"  ? video_text
-                               : out_dir) = args[++i];
-        } else if (a == "--quiet" || a == "-q") {
-            quiet = true;
-        } else if (a == "--overwrite") {
-            overwrite = true;
-        } else if (!a.empty() && a[0] == '-') {
-            throw UsageError("unknown option '" + a + "'");
-        } else if (scene_path.empty()) {
-            scene_path = a;
-        } else {
-            throw UsageError("animate takes one scene file");
-        }
-    }
-    if (scene_path.empty())
-        throw UsageError("animate needs a scene file with an \"animation\" key");
-    if (out_dir.empty()) throw UsageError("animate needs -o DIR, the folder for the frames");
-    const Animation animation = Animation::Load(scene_path);
+int Animate(const AnimateOptions& o) {
+    const std::string &out_dir = o.out_dir, &frames_text = o.frames, &video_text = o.video;
+    const bool quiet = o.quiet;
+    const Animation animation = Animation::Load(o.scene);
     const FrameRange range = frames_text.empty()
                                  ? FrameRange{0, animation.frame_count() - 1, 1}
                                  : FrameRange::Parse(frames_text, animation.frame_count());
@@ -232,7 +209,7 @@ int Animate(const std::vector<std::string>& args) {
         });
     };
 
-    Context context(device);
+    Context context(o.device);
     if (!quiet)
         std::cout << "device: " << context.device().name << " (" << context.device().platform
                   << ")\n";
@@ -245,7 +222,7 @@ int Animate(const std::vector<std::string>& args) {
     double first_seconds = 0.0;
     for (int k : frames) {
         if (g_interrupted) break;
-        if (!overwrite && written(k)) {
+        if (!o.overwrite && written(k)) {
             ++skipped;
             progress.Frame(k, 0.0, true);
             continue;

@@ -3,7 +3,8 @@
 // written earlier), model (a scene's modelling part, written as a multi-channel NRRD), info
 // (describe a volume file, per channel for multi-channel files), generate (materialise an
 // expression or a procedure), distance (the distance volume of a file) and devices (list the OpenCL
-// platforms and devices); kUsage below gives their arguments.
+// platforms and devices); main() declares their arguments (CLI11), each with --help.
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -24,63 +25,8 @@
 
 namespace {
 
-constexpr const char* kUsage = R"(usage:
-  volart render [SCENE.json] [-o OUTDIR] [--device SELECTOR]
-      Render a scene file (paths in it are relative to the file), or the built-in default scene
-      when no file is given. Writes OUTDIR/<name>.png and OUTDIR/<name>.exr (OUTDIR defaults to
-      the current folder) and prints their paths and the device used.
-  volart image PASSES.json IN.exr [-o OUTDIR] [--device SELECTOR]
-      Run an image stage alone over the buffers of an EXR written earlier by volart render
-      (restyle without rendering again): PASSES.json holds the passes as a scene's "image" key
-      does, and optionally its "output" key (docs/scene-format.md). Writes OUTDIR/<name>.png and
-      OUTDIR/<name>.exr, <name> the output's or IN_PASSES (the two files' names without their
-      extensions).
-  volart animate SCENE.json -o DIR [--frames RANGE] [--video OUT.mp4|OUT.gif] [--overwrite]
-                 [--quiet] [--device SELECTOR]
-      Render the frames of a scene's "animation" (a turntable, camera keys, keyframed parameters:
-      docs/animation.md) as DIR/<name>_0000.png, .exr, ... Frames already written whole are
-      skipped, so an interrupted run resumes (--overwrite renders them again). --frames renders
-      part of the sequence: A, A-B, A-B:S (every S-th) or A-:S (to the end), so that several
-      processes or machines share it. --video encodes every frame of the sequence with ffmpeg
-      (which must be installed) once they are all written. Progress goes to the terminal (a bar),
-      or one line a frame when the output is not a terminal; --quiet prints only errors.
-  volart render --print-default
-      Print the default scene's JSON (a starting point for your own scenes).
-  volart model [SCENE.json] -o OUT.nrrd [--object NAME] [--raw] [--device SELECTOR]
-      Run the modelling part of a scene (sources, control volumes, filter chains, CVG) and write
-      the resulting volume object, the rendered one unless --object names another, with all its
-      channels as one gzip-compressed 4-D NRRD (--raw: uncompressed, faster to write; channel
-      axis first, names in the "volart channels" key; the object's transform is baked into the
-      grid). Read it back with volart info, or unu slice -a 0 -p K for channel K.
-  volart info FILE
-      Print a volume's sizes, type, spacing, encoding, value range and mean (for a multi-channel
-      file, its channel names and the range and mean of each channel). NRRD (.nrrd, .nhdr) or
-      NIfTI (.nii, .nii.gz; then also its scaling and whether sform, qform or pixdim placed it).
-  volart devices
-      List the OpenCL platforms and devices.
-  volart generate (--expr EXPR | --procedure PROCEDURE) --size X Y Z [--spacing SX SY SZ]
-                  [--origin OX OY OZ] [--param NAME=VALUE]... -o OUT.nrrd [--device SELECTOR]
-      Evaluate an expression (docs/expressions.md) or a procedure (docs/control-volumes.md) at
-      every voxel centre, x y z = origin + index * spacing (spacing 1 1 1 and origin 0 0 0 by
-      default), u v w = (index + 0.5) / size, and write it as a float NRRD. Each --param names a
-      parameter the expression may use. A procedure is written as in scene files, or by name alone
-      for its defaults. Examples:
-        volart generate --expr 'turbulence(x/8, y/8, z/8, 6)' --size 64 64 64 -o t.nrrd
-        volart generate --procedure '{"procedure": "torus", "major": 20, "minor": 6}'
-                        --size 64 64 64 --origin -32 -32 -32 -o torus.nrrd
-  volart distance IN.nrrd|IN.nii[.gz] --iso A [--signed] [--mode voxel|surface] -o OUT.nrrd
-                  [--device SELECTOR]
-      Write the distance volume of IN (docs/distance.md) as a float NRRD with IN's geometry, in
-      world units. Inside is X >= A. --mode surface (the default) measures to the iso-surface
-      X = A with sub-voxel accuracy, --mode voxel to the nearest inside voxel centre (0 inside,
-      as scipy.ndimage.distance_transform_edt). --signed makes inside negative.
-
-Device choice: --device or the VOLART_DEVICE environment variable: "cpu", "gpu", or part of a
-device name. The default is the first GPU, else the CPU.
---verbose (any command; or VOLART_VERBOSE=1) shows the OpenCL compiler's warnings.
-)";
-
-using volart::cli::UsageError;
+namespace cli = volart::cli;
+using cli::UsageError;
 
 std::string Gib(std::uint64_t bytes) {
     char buf[32];
@@ -144,14 +90,13 @@ int InfoNifti(const std::string& path) {
     return 0;
 }
 
-int Info(const std::vector<std::string>& args) {
-    if (args.size() != 1) throw UsageError("info takes exactly one FILE");
-    if (volart::IsNiftiPath(args[0])) return InfoNifti(args[0]);
+int Info(const std::string& path) {
+    if (volart::IsNiftiPath(path)) return InfoNifti(path);
     volart::NrrdHeader header;
-    const auto channels = volart::ReadNrrdChannels(args[0], &header);
+    const auto channels = volart::ReadNrrdChannels(path, &header);
     const volart::HostVolume& first = channels.front().second;
     const bool multi_channel = header.dimension == 4;
-    std::printf("file:      %s\n", args[0].c_str());
+    std::printf("file:      %s\n", path.c_str());
     std::printf("format:    %s%s\n", header.magic.c_str(),
                 header.data_file.empty() ? " (attached header)" : " (detached header)");
     if (!header.data_file.empty()) std::printf("data file: %s\n", header.data_file.c_str());
@@ -180,54 +125,28 @@ int Info(const std::vector<std::string>& args) {
     return 0;
 }
 
-int Render(const std::vector<std::string>& args) {
-    std::string scene_path, out_dir = ".", device;
-    for (std::size_t i = 0; i < args.size(); ++i) {
-        const std::string& a = args[i];
-        if (a == "-o" || a == "--output" || a == "--device") {
-            if (i + 1 >= args.size()) throw UsageError(a + " needs a value");
-            (a == "--device" ? device : out_dir) = args[++i];
-        } else if (a == "--print-default") {
-            std::cout << volart::DefaultSceneJson();
-            return 0;
-        } else if (!a.empty() && a[0] == '-') {
-            throw UsageError("unknown option '" + a + "'");
-        } else if (scene_path.empty()) {
-            scene_path = a;
-        } else {
-            throw UsageError("render takes one scene file");
-        }
+int Render(const cli::RenderOptions& o) {
+    if (o.print_default) {
+        std::cout << volart::DefaultSceneJson();
+        return 0;
     }
+    const std::string& scene_path = o.scene;
     const volart::Scene scene =
         scene_path.empty() ? volart::DefaultScene() : volart::LoadScene(scene_path);
-    volart::Context context(device);
+    volart::Context context(o.device);
     std::cout << "device: " << context.device().name << " (" << context.device().platform << ")\n";
     const volart::ImageBuffers images = volart::RenderScene(context, scene);
-    for (const auto& p : volart::WriteSceneOutputs(scene, images, out_dir))
+    for (const auto& p : volart::WriteSceneOutputs(scene, images, o.out_dir))
         std::cout << "wrote " << p.string() << "\n";
     return 0;
 }
 
-int Image(const std::vector<std::string>& args) {
-    std::vector<std::string> inputs;
-    std::string out_dir = ".", device;
-    for (std::size_t i = 0; i < args.size(); ++i) {
-        const std::string& a = args[i];
-        if (a == "-o" || a == "--output" || a == "--device") {
-            if (i + 1 >= args.size()) throw UsageError(a + " needs a value");
-            (a == "--device" ? device : out_dir) = args[++i];
-        } else if (!a.empty() && a[0] == '-') {
-            throw UsageError("unknown option '" + a + "'");
-        } else {
-            inputs.push_back(a);
-        }
-    }
-    if (inputs.size() != 2) throw UsageError("image takes a passes file and an EXR");
-    const std::filesystem::path passes_path = inputs[0], exr_path = inputs[1];
+int Image(const cli::ImageOptions& o) {
+    const std::filesystem::path passes_path = o.passes, exr_path = o.exr;
     volart::ImageStage stage = volart::LoadImageStage(passes_path);
     if (stage.output.name.empty())
         stage.output.name = exr_path.stem().string() + "_" + passes_path.stem().string();
-    volart::Context context(device);
+    volart::Context context(o.device);
     std::cout << "device: " << context.device().name << " (" << context.device().platform << ")\n";
     volart::ImageBuffers image = volart::ReadExr(context, exr_path);
     try {
@@ -239,7 +158,7 @@ int Image(const std::vector<std::string>& args) {
         throw volart::InvalidArgument(exr_path.string() + ": " + e.what() + " (it has:" + present +
                                       ")");
     }
-    for (const auto& p : volart::WriteOutputs(stage.output, image, out_dir))
+    for (const auto& p : volart::WriteOutputs(stage.output, image, o.out_dir))
         std::cout << "wrote " << p.string() << "\n";
     return 0;
 }
@@ -255,25 +174,11 @@ std::vector<std::string> ObjectChannelOrder(const volart::Volume& volume) {
     return order;
 }
 
-int Model(const std::vector<std::string>& args) {
-    std::string scene_path, out_path, object, device;
-    bool raw = false;
-    for (std::size_t i = 0; i < args.size(); ++i) {
-        const std::string& a = args[i];
-        if (a == "--raw") {
-            raw = true;
-        } else if (a == "-o" || a == "--output" || a == "--object" || a == "--device") {
-            if (i + 1 >= args.size()) throw UsageError(a + " needs a value");
-            (a == "--device" ? device : a == "--object" ? object : out_path) = args[++i];
-        } else if (!a.empty() && a[0] == '-') {
-            throw UsageError("unknown option '" + a + "'");
-        } else if (scene_path.empty()) {
-            scene_path = a;
-        } else {
-            throw UsageError("model takes one scene file");
-        }
-    }
-    if (out_path.empty()) throw UsageError("model needs -o OUT.nrrd");
+int Model(const cli::ModelOptions& o) {
+    const std::string& scene_path = o.scene;
+    const std::string& out_path = o.out_path;
+    std::string object = o.object;
+    const bool raw = o.raw;
     const volart::Scene scene =
         scene_path.empty() ? volart::DefaultScene() : volart::LoadScene(scene_path);
     if (object.empty()) object = scene.render_object;
@@ -283,7 +188,7 @@ int Model(const std::vector<std::string>& args) {
         throw UsageError("--object: no object named '" + object + "' (the scene has:" + names +
                          ")");
     }
-    volart::Context context(device);
+    volart::Context context(o.device);
     std::cout << "device: " << context.device().name << " (" << context.device().platform << ")\n";
     const volart::Volume volume = volart::ModelScene(context, scene, object);
     // The file's grid is the object's index -> world map (its transform baked into the space
@@ -312,14 +217,14 @@ int Model(const std::vector<std::string>& args) {
     return 0;
 }
 
-int Generate(const std::vector<std::string>& args) {
-    std::string text, procedure_text, out_path, device;
-    bool have_expr = false, have_size = false;
+int Generate(const cli::GenerateOptions& o) {
+    const bool have_expr = o.expr.has_value();
+    const std::string text = o.expr.value_or(""), procedure_text = o.procedure.value_or("");
+    const std::string& out_path = o.out_path;
     volart::VolumeGeometry geometry;
     std::vector<std::string> names;
     std::vector<float> values;
-    std::vector<std::string> param_texts;  // NAME=VALUE as given, for the file's comments
-    auto number = [](const std::string& option, const std::string& s) {
+    const auto number = [](const std::string& option, const std::string& s) {
         std::size_t used = 0;
         float v = 0.0f;
         try {
@@ -331,56 +236,30 @@ int Generate(const std::vector<std::string>& args) {
             throw UsageError(option + ": '" + s + "' is not a finite number");
         return v;
     };
-    auto three = [&](std::size_t& i, const std::string& option) {
-        if (i + 3 >= args.size()) throw UsageError(option + " needs 3 values");
+    const auto three = [&](const std::vector<std::string>& texts, const std::string& option) {
         glm::vec3 v;
-        for (int k = 0; k < 3; ++k) v[k] = number(option, args[++i]);
+        for (int k = 0; k < 3; ++k) v[k] = number(option, texts[std::size_t(k)]);
         return v;
     };
-    for (std::size_t i = 0; i < args.size(); ++i) {
-        const std::string& a = args[i];
-        if (a == "--size") {
-            const glm::vec3 v = three(i, a);
-            for (int k = 0; k < 3; ++k) {
-                if (v[k] != std::floor(v[k]) || v[k] < 1.0f || v[k] > 65536.0f)
-                    throw UsageError("--size needs 3 integers from 1 to 65536");
-                geometry.size[k] = int(v[k]);
-            }
-            have_size = true;
-        } else if (a == "--spacing") {
-            geometry.spacing = three(i, a);
-        } else if (a == "--origin") {
-            geometry.origin = three(i, a);
-        } else if (a == "--expr" || a == "--procedure" || a == "-o" || a == "--output" ||
-                   a == "--device" || a == "--param") {
-            if (i + 1 >= args.size()) throw UsageError(a + " needs a value");
-            const std::string& value = args[++i];
-            if (a == "--expr") {
-                text = value;
-                have_expr = true;
-            } else if (a == "--procedure") {
-                procedure_text = value;
-            } else if (a == "--device") {
-                device = value;
-            } else if (a == "--param") {
-                const std::size_t eq = value.find('=');
-                if (eq == std::string::npos || eq == 0)
-                    throw UsageError("--param needs NAME=VALUE, got '" + value + "'");
-                names.push_back(value.substr(0, eq));
-                param_texts.push_back(value);
-                values.push_back(number("--param " + names.back(), value.substr(eq + 1)));
-            } else {
-                out_path = value;
-            }
-        } else {
-            throw UsageError("generate: unknown argument '" + a + "'");
-        }
+    const glm::vec3 size = three(o.size, "--size");
+    for (int k = 0; k < 3; ++k) {
+        if (size[k] != std::floor(size[k]) || size[k] < 1.0f || size[k] > 65536.0f)
+            throw UsageError("--size needs 3 integers from 1 to 65536");
+        geometry.size[k] = int(size[k]);
     }
-    if (have_expr == !procedure_text.empty())
+    if (!o.spacing.empty()) geometry.spacing = three(o.spacing, "--spacing");
+    if (!o.origin.empty()) geometry.origin = three(o.origin, "--origin");
+    for (const std::string& p : o.params) {
+        const std::size_t eq = p.find('=');
+        if (eq == std::string::npos || eq == 0)
+            throw UsageError("--param needs NAME=VALUE, got '" + p + "'");
+        names.push_back(p.substr(0, eq));
+        values.push_back(number("--param " + names.back(), p.substr(eq + 1)));
+    }
+    const std::vector<std::string>& param_texts = o.params;  // for the file's comments
+    if (have_expr == o.procedure.has_value())
         throw UsageError("generate needs one of --expr EXPR and --procedure PROCEDURE");
-    if (!have_size) throw UsageError("generate needs --size X Y Z");
-    if (out_path.empty()) throw UsageError("generate needs -o OUT.nrrd");
-    if (!procedure_text.empty() && !names.empty())
+    if (o.procedure && !names.empty())
         throw UsageError("--param is for --expr; a procedure's parameters go in its JSON");
     std::optional<volart::Expression> expression;
     std::optional<volart::Procedure> procedure;
@@ -400,7 +279,7 @@ int Generate(const std::vector<std::string>& args) {
             throw volart::InvalidArgument(message);
         }
     }
-    volart::Context context(device);
+    volart::Context context(o.device);
     volart::Volume volume(context, geometry);
     std::vector<std::string> comments;
     if (expression) {
@@ -447,48 +326,20 @@ void WarnIfNoSurface(const volart::ValueStats& st, std::size_t voxels, float iso
               << ", there is no surface, and the result is " << value << " everywhere\n";
 }
 
-int Distance(const std::vector<std::string>& args) {
-    std::string in_path, out_path, device, mode = "surface";
-    std::optional<float> iso;
-    bool signed_distance = false;
-    for (std::size_t i = 0; i < args.size(); ++i) {
-        const std::string& a = args[i];
-        const auto value = [&]() -> const std::string& {
-            if (i + 1 >= args.size()) throw UsageError(a + " needs a value");
-            return args[++i];
-        };
-        if (a == "--iso") {
-            const std::string& text = value();
-            std::size_t used = 0;
-            try {
-                iso = std::stof(text, &used);
-            } catch (const std::exception&) {
-                used = 0;
-            }
-            if (used == 0 || used != text.size()) {
-                throw UsageError("--iso wants a number, got '" + text + "'");
-            }
-        } else if (a == "--mode") {
-            mode = value();
-        } else if (a == "--signed") {
-            signed_distance = true;
-        } else if (a == "-o" || a == "--output") {
-            out_path = value();
-        } else if (a == "--device") {
-            device = value();
-        } else if (!a.empty() && a[0] == '-') {
-            throw UsageError("unknown option '" + a + "'");
-        } else if (in_path.empty()) {
-            in_path = a;
-        } else {
-            throw UsageError("distance takes one input file");
-        }
+int Distance(const cli::DistanceOptions& o) {
+    const std::string &in_path = o.in_path, &out_path = o.out_path, &mode = o.mode;
+    const bool signed_distance = o.signed_distance;
+    float iso = 0.0f;
+    std::size_t used = 0;
+    try {
+        iso = std::stof(o.iso, &used);
+    } catch (const std::exception&) {
+        used = 0;
     }
-    if (in_path.empty()) throw UsageError("distance needs an input file");
-    if (!iso) throw UsageError("distance needs --iso A");
-    if (out_path.empty()) throw UsageError("distance needs -o OUT.nrrd");
+    if (used == 0 || used != o.iso.size())
+        throw UsageError("--iso wants a number, got '" + o.iso + "'");
     volart::DistanceOptions options;
-    options.iso = *iso;
+    options.iso = iso;
     options.signed_distance = signed_distance;
     try {
         options.mode = volart::ParseDistanceMode(mode);
@@ -496,12 +347,12 @@ int Distance(const std::vector<std::string>& args) {
         throw UsageError(e.what());
     }
     const volart::HostVolume input = volart::ReadVolumeFile(in_path);  // NRRD or NIfTI
-    WarnIfNoSurface(input.Stats(), input.geometry.VoxelCount(), *iso, options);
-    volart::Context context(device);
+    WarnIfNoSurface(input.Stats(), input.geometry.VoxelCount(), iso, options);
+    volart::Context context(o.device);
     volart::Volume volume = volart::Volume::FromHost(context, input);
     volart::DistanceVolume(volume, options, "geo", "distance");
     std::ostringstream command;
-    command << "volart distance " << in_path << " --iso " << *iso << " --mode " << mode
+    command << "volart distance " << in_path << " --iso " << iso << " --mode " << mode
             << (signed_distance ? " --signed" : "");
     const std::vector<std::string> comments{
         command.str(), "distances in world units (docs/distance.md); inside is X >= iso"};
@@ -512,32 +363,180 @@ int Distance(const std::vector<std::string>& args) {
     return 0;
 }
 
+// Help texts of the commands, beyond what their options say.
+constexpr const char* kRenderHelp =
+    R"(Render a scene file (paths in it are relative to the file), or the built-in default scene
+when no file is given. Writes OUTDIR/<name>.png and OUTDIR/<name>.exr and prints their paths and
+the device used. Scene files: docs/scene-format.md.)";
+constexpr const char* kAnimateHelp =
+    R"(Render the frames of a scene's "animation" key (a turntable, camera keys, keyed parameters:
+docs/animation.md) as DIR/<name>_0000.png, .exr, ... Frames already written whole are skipped, so
+an interrupted run resumes; --frames renders part of the sequence, so that several processes or
+machines share it; --video encodes the whole sequence with ffmpeg once all its frames are written.
+Progress goes to the terminal (a bar), or one line a frame when the output is not a terminal.)";
+constexpr const char* kImageHelp =
+    R"(Run an image stage alone over the buffers of an EXR written earlier by volart render (restyle
+without rendering again): PASSES.json holds the passes as a scene's "image" key does, and
+optionally its "output" key (docs/scene-format.md). Writes OUTDIR/<name>.png and .exr, <name> the
+output's or IN_PASSES (the two files' names without their extensions).)";
+constexpr const char* kModelHelp =
+    R"(Run the modelling part of a scene (sources, control volumes, filter chains, CVG) and write the
+resulting volume object, the rendered one unless --object names another, with all its channels
+as one gzip-compressed 4-D NRRD (channel axis first, names in the "volart channels" key; the
+object's transform is baked into the grid). Read it back with volart info, or unu slice -a 0 -p K
+for channel K.)";
+constexpr const char* kInfoHelp =
+    R"(Print a volume's sizes, type, spacing, encoding, value range and mean (for a multi-channel file,
+its channel names and the range and mean of each channel). NRRD (.nrrd, .nhdr) or NIfTI (.nii,
+.nii.gz; then also its scaling and whether sform, qform or pixdim placed it).)";
+constexpr const char* kGenerateHelp =
+    R"(Evaluate an expression (docs/expressions.md) or a procedure (docs/control-volumes.md) at every
+voxel centre, x y z = origin + index * spacing, u v w = (index + 0.5) / size, and write it as a
+float NRRD. A procedure is written as in scene files, or by name alone for its defaults. Examples:
+  volart generate --expr 'turbulence(x/8, y/8, z/8, 6)' --size 64 64 64 -o t.nrrd
+  volart generate --procedure '{"procedure": "torus", "major": 20, "minor": 6}'
+                  --size 64 64 64 --origin -32 -32 -32 -o torus.nrrd)";
+constexpr const char* kDistanceHelp =
+    R"(Write the distance volume of IN (docs/distance.md) as a float NRRD with IN's geometry, in world
+units. Inside is X >= A. --mode surface (the default) measures to the iso-surface X = A with
+sub-voxel accuracy, --mode voxel to the nearest inside voxel centre (0 inside, as
+scipy.ndimage.distance_transform_edt). --signed makes inside negative.)";
+constexpr const char* kDeviceHelp =
+    "device: \"cpu\", \"gpu\", or part of a device name (else VOLART_DEVICE; the default is the "
+    "first GPU, else the CPU)";
+
 }  // namespace
 
 int main(int argc, char** argv) {
-    std::vector<std::string> args(argv + 1, argv + argc);
-    if (const auto v = std::find(args.begin(), args.end(), "--verbose"); v != args.end()) {
-        args.erase(v);
-        setenv("VOLART_VERBOSE", "1", 1);
+    CLI::App app{"volart: artistic modelling and rendering of volume datasets (README.md)",
+                 "volart"};
+    app.set_version_flag("--version", "volart " VOLART_VERSION);
+    app.require_subcommand(1);
+    app.fallthrough();  // --verbose after the command too
+    bool verbose = false;
+    app.add_flag("--verbose", verbose,
+                 "show the OpenCL compiler's warnings (or VOLART_VERBOSE=1); a kernel that fails "
+                 "to build always shows its whole log");
+    app.footer("Run volart COMMAND --help for a command's options.");
+
+    cli::RenderOptions render;
+    CLI::App* render_cmd = app.add_subcommand("render", "render a scene (the default one if none)");
+    render_cmd->footer(kRenderHelp);
+    render_cmd->add_option("scene", render.scene, "scene file (JSON)");
+    render_cmd->add_option("-o,--output", render.out_dir, "output folder")->capture_default_str();
+    render_cmd->add_option("--device", render.device, kDeviceHelp);
+    render_cmd->add_flag("--print-default", render.print_default,
+                         "print the default scene's JSON (a start for your own scenes)");
+
+    cli::AnimateOptions animate;
+    CLI::App* animate_cmd = app.add_subcommand("animate", "render an animation's frames");
+    animate_cmd->footer(kAnimateHelp);
+    animate_cmd->add_option("scene", animate.scene, "scene file with an \"animation\" key")
+        ->required();
+    animate_cmd->add_option("-o,--output", animate.out_dir, "folder for the frames")->required();
+    animate_cmd->add_option("--frames", animate.frames,
+                            "part of the sequence: A, A-B, A-B:S (every S-th), A-:S (to the end)");
+    animate_cmd->add_option("--video", animate.video,
+                            "encode the frames with ffmpeg: .mp4, .mov, .mkv, .webm or .gif");
+    animate_cmd->add_flag("--overwrite", animate.overwrite, "render frames already written again");
+    animate_cmd->add_flag("-q,--quiet", animate.quiet, "print only errors");
+    animate_cmd->add_option("--device", animate.device, kDeviceHelp);
+
+    cli::ImageOptions image;
+    CLI::App* image_cmd =
+        app.add_subcommand("image", "restyle a render's EXR: run an image stage alone");
+    image_cmd->footer(kImageHelp);
+    image_cmd->add_option("passes", image.passes, "the passes (JSON)")->required();
+    image_cmd->add_option("exr", image.exr, "an EXR written by volart render")->required();
+    image_cmd->add_option("-o,--output", image.out_dir, "output folder")->capture_default_str();
+    image_cmd->add_option("--device", image.device, kDeviceHelp);
+
+    cli::ModelOptions model;
+    CLI::App* model_cmd =
+        app.add_subcommand("model", "run a scene's modelling part, write the object's channels");
+    model_cmd->footer(kModelHelp);
+    model_cmd->add_option("scene", model.scene, "scene file (the default scene if none)");
+    model_cmd->add_option("-o,--output", model.out_path, "the NRRD to write")->required();
+    model_cmd->add_option("--object", model.object, "the object (the rendered one if none)");
+    model_cmd->add_flag("--raw", model.raw, "uncompressed (faster to write)");
+    model_cmd->add_option("--device", model.device, kDeviceHelp);
+
+    std::string info_path;
+    CLI::App* info_cmd = app.add_subcommand("info", "describe a volume file");
+    info_cmd->footer(kInfoHelp);
+    info_cmd->add_option("file", info_path, "NRRD or NIfTI file")->required();
+
+    CLI::App* devices_cmd = app.add_subcommand("devices", "list the OpenCL platforms and devices");
+
+    cli::GenerateOptions generate;
+    CLI::App* generate_cmd =
+        app.add_subcommand("generate", "materialise an expression or a procedure");
+    generate_cmd->footer(kGenerateHelp);
+    CLI::Option* expr = generate_cmd->add_option("--expr", generate.expr, "an expression");
+    generate_cmd->add_option("--procedure", generate.procedure, "a procedure (JSON, or a name)")
+        ->excludes(expr);
+    generate_cmd->add_option("--size", generate.size, "voxels along x, y and z")
+        ->type_name("N")
+        ->expected(3)
+        ->required();
+    generate_cmd->add_option("--spacing", generate.spacing, "voxel spacing (default 1 1 1)")
+        ->type_name("F")
+        ->expected(3);
+    generate_cmd->add_option("--origin", generate.origin, "first voxel's centre (default 0 0 0)")
+        ->type_name("F")
+        ->expected(3);
+    generate_cmd->add_option("--param", generate.params, "NAME=VALUE, a parameter of --expr")
+        ->expected(1)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+    generate_cmd->add_option("-o,--output", generate.out_path, "the NRRD to write")->required();
+    generate_cmd->add_option("--device", generate.device, kDeviceHelp);
+
+    cli::DistanceOptions distance;
+    CLI::App* distance_cmd = app.add_subcommand("distance", "a volume's distance volume");
+    distance_cmd->footer(kDistanceHelp);
+    distance_cmd->add_option("input", distance.in_path, "NRRD or NIfTI file")->required();
+    distance_cmd->add_option("--iso", distance.iso, "the iso-value A: inside is X >= A")
+        ->required();
+    distance_cmd->add_flag("--signed", distance.signed_distance, "inside negative");
+    distance_cmd->add_option("--mode", distance.mode, "surface or voxel")->capture_default_str();
+    distance_cmd->add_option("-o,--output", distance.out_path, "the NRRD to write")->required();
+    distance_cmd->add_option("--device", distance.device, kDeviceHelp);
+
+    if (argc == 1) {
+        std::cout << app.help();
+        return 2;
+    }
+    // A word where the command goes that names none (CLI11 would only say one is required).
+    const std::vector<CLI::App*> commands = app.get_subcommands({});
+    if (argv[1][0] != '-' && std::none_of(commands.begin(), commands.end(),
+                                          [&](CLI::App* c) { return c->get_name() == argv[1]; })) {
+        std::string names;
+        for (const CLI::App* c : commands) names += " " + c->get_name();
+        std::cerr << "volart: unknown command '" << argv[1] << "' (commands:" << names << ")\n";
+        return 2;
     }
     try {
-        if (args.empty() || args[0] == "-h" || args[0] == "--help" || args[0] == "help") {
-            std::cout << kUsage;
-            return args.empty() ? 2 : 0;
-        }
-        const std::string command = args[0];
-        args.erase(args.begin());
-        if (command == "render") return Render(args);
-        if (command == "image") return Image(args);
-        if (command == "animate") return volart::cli::Animate(args);
-        if (command == "info") return Info(args);
-        if (command == "devices") return Devices();
-        if (command == "distance") return Distance(args);
-        if (command == "generate") return Generate(args);
-        if (command == "model") return Model(args);
-        throw UsageError("unknown command '" + command + "'");
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+        std::cerr << "volart: " << e.what() << "\n(volart --help lists the commands, volart "
+                  << "COMMAND --help a command's options)\n";
+        return 2;
+    }
+    if (verbose) setenv("VOLART_VERBOSE", "1", 1);
+    try {
+        if (*render_cmd) return Render(render);
+        if (*animate_cmd) return cli::Animate(animate);
+        if (*image_cmd) return Image(image);
+        if (*model_cmd) return Model(model);
+        if (*info_cmd) return Info(info_path);
+        if (*devices_cmd) return Devices();
+        if (*generate_cmd) return Generate(generate);
+        if (*distance_cmd) return Distance(distance);
+        return 2;  // require_subcommand(1) lets no other case through
     } catch (const UsageError& e) {
-        std::cerr << "volart: " << e.what() << "\n\n" << kUsage;
+        std::cerr << "volart: " << e.what()
+                  << "\n(volart COMMAND --help lists a command's options)\n";
         return 2;
     } catch (const std::exception& e) {
         std::cerr << "volart: error: " << e.what() << "\n";
