@@ -71,6 +71,7 @@ add_library(volart
     host/model/stroke.cpp
     host/model/transfer_function.cpp
     host/image_io/image_file.cpp
+    host/image_io/slice_stack.cpp
     host/render/camera.cpp
     host/render/image_buffers.cpp
     host/render/gradient.cpp

@@ -64,7 +64,8 @@ target_link_libraries(test_render PRIVATE OpenImageIO::OpenImageIO)
 volart_add_lanes_runs(test_render)
 volart_add_test(NAME test_pipeline LABEL pipeline SLOW SOURCES
     pipeline/test_animation.cpp pipeline/test_pipeline.cpp pipeline/test_scene.cpp
-    pipeline/test_scene_model.cpp)
+    pipeline/test_scene_model.cpp pipeline/test_slices.cpp)
+target_link_libraries(test_pipeline PRIVATE OpenImageIO::OpenImageIO)  # writes the slices it reads
 
 volart_add_test(NAME test_image LABEL kernel SOURCES image/test_depth_curvature.cpp
     image/test_image_filters.cpp image/test_outline.cpp image/test_repaint.cpp)

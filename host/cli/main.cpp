@@ -22,6 +22,7 @@
 #include "volart/expression.hpp"
 #include "volart/io.hpp"
 #include "volart/scene.hpp"
+#include "volart/slices.hpp"
 
 namespace {
 
@@ -90,8 +91,30 @@ int InfoNifti(const std::string& path) {
     return 0;
 }
 
+// A folder of slices, or a TIFF's pages (include/volart/slices.hpp).
+int InfoSlices(const std::string& path) {
+    const bool folder = std::filesystem::is_directory(path);
+    const volart::HostVolume volume = volart::ReadSliceStack(path);
+    std::printf("file:      %s\n", path.c_str());
+    if (folder) {
+        const auto files = volart::SliceFiles(path);
+        std::printf("format:    slice stack, %zu files (%s ... %s)\n", files.size(),
+                    files.front().filename().c_str(), files.back().filename().c_str());
+    } else {
+        std::printf("format:    image pages as slices\n");
+    }
+    PrintGrid(volume.geometry, volart::VoxelTypeName(volume.type));
+    std::printf("spacing:   none in the files: a scene gives it (\"slices\" sources)\n");
+    PrintStats(volume);
+    return 0;
+}
+
 int Info(const std::string& path) {
     if (volart::IsNiftiPath(path)) return InfoNifti(path);
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (std::filesystem::is_directory(path) || ext == ".tif" || ext == ".tiff")
+        return InfoSlices(path);
     volart::NrrdHeader header;
     const auto channels = volart::ReadNrrdChannels(path, &header);
     const volart::HostVolume& first = channels.front().second;
@@ -388,7 +411,8 @@ for channel K.)";
 constexpr const char* kInfoHelp =
     R"(Print a volume's sizes, type, spacing, encoding, value range and mean (for a multi-channel file,
 its channel names and the range and mean of each channel). NRRD (.nrrd, .nhdr) or NIfTI (.nii,
-.nii.gz; then also its scaling and whether sform, qform or pixdim placed it).)";
+.nii.gz; then also its scaling and whether sform, qform or pixdim placed it), or a stack of
+2-D slices: a folder of .tif, .tiff or .png files, or a multi-page TIFF.)";
 constexpr const char* kGenerateHelp =
     R"(Evaluate an expression (docs/expressions.md) or a procedure (docs/control-volumes.md) at every
 voxel centre, x y z = origin + index * spacing, u v w = (index + 0.5) / size, and write it as a
@@ -464,7 +488,8 @@ int main(int argc, char** argv) {
     std::string info_path;
     CLI::App* info_cmd = app.add_subcommand("info", "describe a volume file");
     info_cmd->footer(kInfoHelp);
-    info_cmd->add_option("file", info_path, "NRRD or NIfTI file")->required();
+    info_cmd->add_option("file", info_path, "NRRD or NIfTI file, TIFF stack or folder of slices")
+        ->required();
 
     CLI::App* devices_cmd = app.add_subcommand("devices", "list the OpenCL platforms and devices");
 

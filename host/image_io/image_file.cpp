@@ -15,6 +15,8 @@ namespace {
 struct ImageModule {
     WriteImageFn write = nullptr;
     ReadImageFn read = nullptr;
+    SliceInfoFn slice_info = nullptr;
+    ReadPagesFn read_pages = nullptr;
 };
 
 // Where the module may be, in order: VOLART_IMAGE_MODULE, beside the running executable (a
@@ -49,15 +51,25 @@ const ImageModule& Module() {
             }
             module.write = reinterpret_cast<WriteImageFn>(dlsym(handle, "volart_write_image"));
             module.read = reinterpret_cast<ReadImageFn>(dlsym(handle, "volart_read_image"));
-            if (module.write && module.read) return;
+            module.slice_info = reinterpret_cast<SliceInfoFn>(dlsym(handle, "volart_slice_info"));
+            module.read_pages = reinterpret_cast<ReadPagesFn>(dlsym(handle, "volart_read_pages"));
+            if (module.write && module.read && module.slice_info && module.read_pages) return;
             tried += "\n  " + path + ": not volart's image module (no volart_write_image)";
         }
-        failure = "PNG and EXR files need volart's image module " +
+        failure = "PNG and EXR files and image slices need volart's image module " +
                   std::string(VOLART_IMAGE_MODULE_NAME) +
                   " (OpenImageIO), found nowhere (set VOLART_IMAGE_MODULE to its path):" + tried;
     });
     if (!failure.empty()) throw IoError(failure);
     return module;
+}
+
+// The module's answer: nothing on success, else the reason, as InvalidArgument when the file's
+// content is the problem.
+void Check(const std::filesystem::path& path, const std::string& reason, bool invalid) {
+    if (reason.empty()) return;
+    if (invalid) throw InvalidArgument(path.string() + ": " + reason);
+    throw IoError(path.string() + ": " + reason);
 }
 
 }  // namespace
@@ -74,10 +86,23 @@ ImageFile ReadImageFile(const std::filesystem::path& path) {
     const ImageModule& m = Module();
     ImageFile image;
     bool invalid = false;
-    const std::string reason = m.read(path.string(), image, invalid);
-    if (reason.empty()) return image;
-    if (invalid) throw InvalidArgument(path.string() + ": " + reason);
-    throw IoError(path.string() + ": " + reason);
+    Check(path, m.read(path.string(), image, invalid), invalid);
+    return image;
+}
+
+SliceInfo ReadSliceInfo(const std::filesystem::path& path) {
+    SliceInfo info;
+    bool invalid = false;
+    const std::string reason = Module().slice_info(path.string(), info, invalid);
+    Check(path, reason, invalid);
+    return info;
+}
+
+void ReadSlicePages(const std::filesystem::path& path, const SliceInfo& info, int channel,
+                    std::byte* pixels) {
+    bool invalid = false;
+    const std::string reason = Module().read_pages(path.string(), info, channel, pixels, invalid);
+    Check(path, reason, invalid);
 }
 
 }  // namespace volart::detail

@@ -1,12 +1,15 @@
-// PNG and EXR files through OpenImageIO, which lives in a module loaded on first use
-// (libvolart_image_io.so, host/image_io/oiio_module.cpp): Debian's OpenImageIO brings 261 shared
-// libraries whose relocations took 0.36-0.45 s of every process's start-up, commands that write no
-// image included (docs/performance.md, "Where a whole volart distance run goes").
+// PNG and EXR files, and the 2-D slices of volume stacks, through OpenImageIO, which lives in a
+// module loaded on first use (libvolart_image_io.so, host/image_io/oiio_module.cpp): Debian's
+// OpenImageIO brings 261 shared libraries whose relocations took 0.36-0.45 s of every process's
+// start-up, commands that write no image included (docs/performance.md, "Where a whole volart
+// distance run goes").
 #pragma once
 
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include "volart/host_volume.hpp"
 
 namespace volart::detail {
 
@@ -32,10 +35,31 @@ void WriteImageFile(const std::filesystem::path& path, const ImageFile& image, b
 // read; InvalidArgument for a deep image or a data window that is not the display window.
 ImageFile ReadImageFile(const std::filesystem::path& path);
 
+// What a stack's image file holds (host/image_io/slice_stack.cpp): its first page's sizes,
+// channel count and pixel type (as the VoxelType that holds it exactly: half as float), and its
+// page count (TIFF pages are OpenImageIO's subimages).
+struct SliceInfo {
+    int width = 0, height = 0, channels = 0, pages = 0;
+    VoxelType type = VoxelType::kUInt8;
+};
+
+// IoError where the file cannot be read; InvalidArgument for a volume (3-D) image or a pixel type
+// no VoxelType holds.
+SliceInfo ReadSliceInfo(const std::filesystem::path& path);
+
+// Reads channel `channel` of every page of the file into `pixels`: page after page, rows top
+// first, `info`'s type. Every page must have `info`'s sizes and type (InvalidArgument naming the
+// page otherwise, or a channel it does not have).
+void ReadSlicePages(const std::filesystem::path& path, const SliceInfo& info, int channel,
+                    std::byte* pixels);
+
 // The module's entry points (C linkage, so that dlsym finds them; both sides are this build's).
 // Each returns an empty string on success, else the reason (no exception crosses the module's
 // edge); `invalid` says the reason is the file's content, not reading or writing it.
 using WriteImageFn = std::string (*)(const std::string& path, const ImageFile& image, bool png);
 using ReadImageFn = std::string (*)(const std::string& path, ImageFile& image, bool& invalid);
+using SliceInfoFn = std::string (*)(const std::string& path, SliceInfo& info, bool& invalid);
+using ReadPagesFn = std::string (*)(const std::string& path, const SliceInfo& info, int channel,
+                                    std::byte* pixels, bool& invalid);
 
 }  // namespace volart::detail

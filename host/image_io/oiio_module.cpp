@@ -1,4 +1,4 @@
-// The image module (host/image_io/image_file.hpp): OpenImageIO's writers and readers behind two C
+// The image module (host/image_io/image_file.hpp): OpenImageIO's writers and readers behind its C
 // entry points, built as libvolart_image_io.so and loaded by image_file.cpp on first use.
 #include <OpenImageIO/imageio.h>
 
@@ -6,11 +6,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>  // memcpy
+#include <optional>
 
 #include "host/image_io/image_file.hpp"
 #include "host/io/file_util.hpp"
 
+using volart::VoxelType;
 using volart::detail::ImageFile;
+using volart::detail::SliceInfo;
 
 extern "C" __attribute__((visibility("default"))) std::string volart_write_image(
     const std::string& path, const ImageFile& image, bool png) try {
@@ -97,6 +100,99 @@ extern "C" __attribute__((visibility("default"))) std::string volart_read_image(
     };
     vec3("volart:right", image.right);
     vec3("volart:up", image.up);
+    return {};
+} catch (const std::exception& e) {
+    return e.what();
+}
+
+namespace {
+
+// The VoxelType that holds a pixel type exactly (half as float), if there is one.
+std::optional<VoxelType> SliceType(OIIO::TypeDesc format) {
+    switch (format.basetype) {
+        case OIIO::TypeDesc::UINT8:
+            return VoxelType::kUInt8;
+        case OIIO::TypeDesc::INT8:
+            return VoxelType::kInt8;
+        case OIIO::TypeDesc::UINT16:
+            return VoxelType::kUInt16;
+        case OIIO::TypeDesc::INT16:
+            return VoxelType::kInt16;
+        case OIIO::TypeDesc::UINT32:
+            return VoxelType::kUInt32;
+        case OIIO::TypeDesc::INT32:
+            return VoxelType::kInt32;
+        case OIIO::TypeDesc::HALF:
+        case OIIO::TypeDesc::FLOAT:
+            return VoxelType::kFloat;
+        case OIIO::TypeDesc::DOUBLE:
+            return VoxelType::kDouble;
+        default:
+            return std::nullopt;
+    }
+}
+
+std::string SizeText(int width, int height) {
+    return std::to_string(width) + " x " + std::to_string(height);
+}
+
+}  // namespace
+
+extern "C" __attribute__((visibility("default"))) std::string volart_slice_info(
+    const std::string& path, SliceInfo& info, bool& invalid) try {
+    invalid = false;
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) return "cannot read it as an image (" + OIIO::geterror() + ")";
+    const OIIO::ImageSpec spec = in->spec();
+    invalid = true;
+    if (spec.depth != 1) return "a volume image (depth " + std::to_string(spec.depth) + ")";
+    const std::optional<VoxelType> type = SliceType(spec.format);
+    if (!type)
+        return std::string("pixels of type ") + spec.format.c_str() +
+               ", which no volume type holds";
+    invalid = false;
+    info.width = spec.width;
+    info.height = spec.height;
+    info.channels = spec.nchannels;
+    info.type = *type;
+    info.pages = 1;
+    while (in->seek_subimage(info.pages, 0)) ++info.pages;
+    return {};
+} catch (const std::exception& e) {
+    return e.what();
+}
+
+extern "C" __attribute__((visibility("default"))) std::string volart_read_pages(
+    const std::string& path, const SliceInfo& info, int channel, std::byte* pixels,
+    bool& invalid) try {
+    invalid = false;
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) return "cannot read it as an image (" + OIIO::geterror() + ")";
+    const std::size_t page_bytes =
+        std::size_t(info.width) * std::size_t(info.height) * VoxelTypeSize(info.type);
+    for (int page = 0; page < info.pages; ++page) {
+        if (!in->seek_subimage(page, 0)) return "cannot go to page " + std::to_string(page);
+        const OIIO::ImageSpec& spec = in->spec();
+        const std::string which = info.pages > 1 ? "page " + std::to_string(page) + " " : "";
+        invalid = true;
+        if (spec.width != info.width || spec.height != info.height || spec.depth != 1)
+            return which + "is " + SizeText(spec.width, spec.height) + ", the first slice " +
+                   SizeText(info.width, info.height) + ": every slice must have one size";
+        if (SliceType(spec.format) != info.type)
+            return which + "has pixels of type " + spec.format.c_str() +
+                   ", the first slice of type " + VoxelTypeName(info.type) +
+                   ": every slice must have one type";
+        if (channel >= spec.nchannels)
+            return which + "has " + std::to_string(spec.nchannels) + " channels, not channel " +
+                   std::to_string(channel) + " (counting from 0)";
+        invalid = false;
+        const OIIO::TypeDesc format =
+            info.type == VoxelType::kFloat ? OIIO::TypeDesc(OIIO::TypeDesc::FLOAT) : spec.format;
+        if (!in->read_image(page, 0, channel, channel + 1, format,
+                            pixels + std::size_t(page) * page_bytes))
+            return which + "reading its pixels failed: " + in->geterror();
+    }
+    in->close();
     return {};
 } catch (const std::exception& e) {
     return e.what();

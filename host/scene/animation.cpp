@@ -78,8 +78,8 @@ struct Parameter {
     Track track;
 };
 
-// Parses "keys" of a track: a list of {"frame": F, <fields>...} objects or, for one number,
-// [F, value] pairs. Returns the track's keys; `read` gives a key's values from its node.
+// Parses the "keys" of a track into `track`, in frame order; `read` gives a key's values from its
+// node (to track.values) and returns its frame.
 template <class Read>
 void ParseKeys(const Node& list, int frame_count, Track& track, Read read) {
     const auto keys = list.Array();
@@ -170,6 +170,12 @@ struct Animation::Impl {
     // Names the modelling part reads besides volumes and objects (ModellingPart).
     std::set<std::string> model_controls, model_tables;
 
+    // The turns a framing camera fits the object at: every frame's, or for a long sequence
+    // kMaxFitTurns spread evenly over the turn (the distance changes slowly with the angle; for
+    // one turn they lie a quarter of a degree apart).
+    static constexpr int kMaxFitTurns = 1440;
+    std::vector<float> turns;
+
     float Turn(int k) const {
         const bool whole_turns = std::fmod(std::abs(degrees), 360.0) == 0.0;
         const int steps = whole_turns ? frame_count : frame_count - 1;
@@ -202,7 +208,7 @@ struct Animation::Impl {
         if (turntable) {
             scene.camera.turn = Turn(k);
             scene.camera.lights_turn = lights_turn;
-            for (int j = 0; j < frame_count; ++j) scene.camera.turns.push_back(Turn(j));
+            scene.camera.turns = turns;
         }
         scene.output.name = FrameName(k);
         return scene;
@@ -250,6 +256,11 @@ Animation Animation::Parse(const std::string& json_text, const std::filesystem::
         impl->degrees = t->Has("degrees") ? t->At("degrees").Float(-36000, 36000) : 360.0;
         if (auto l = t->Get("lights"))
             impl->lights_turn = l->Choice<bool>({{"turn", true}, {"fixed", false}});
+        const int n = std::min(impl->frame_count, Impl::kMaxFitTurns);
+        for (int j = 0; j < n; ++j)
+            impl->turns.push_back(n == impl->frame_count
+                                      ? impl->Turn(j)
+                                      : float(impl->degrees * j / std::max(n - 1, 1)));
     }
     if (auto keys = a.Get("camera_keys")) {
         Track track;

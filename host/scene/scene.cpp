@@ -20,12 +20,21 @@
 #include "host/scene/scene_json.hpp"
 #include "volart/error.hpp"
 #include "volart/io.hpp"
+#include "volart/slices.hpp"
 
 namespace volart {
 namespace {
 
 using detail::json;
 using detail::Node;
+
+// Spacings: 3 positive numbers.
+glm::vec3 PositiveVec3(const Node& n) {
+    const glm::vec3 v = n.Vec<3>();
+    for (int a = 0; a < 3; ++a)
+        if (!(v[a] > 0.0f)) n.Fail("spacings must be positive");
+    return v;
+}
 
 VolumeGeometry ParseGeometry(const Node& n) {
     VolumeGeometry g;
@@ -35,11 +44,7 @@ VolumeGeometry ParseGeometry(const Node& n) {
     for (int a = 0; a < 3; ++a) g.size[a] = dims[a].Int(1, 4096);
     if (double(g.size.x) * g.size.y * g.size.z > double(1u << 31))
         size.Fail("more than 2^31 voxels");
-    if (auto s = n.Get("spacing")) {
-        g.spacing = s->Vec<3>();
-        for (int a = 0; a < 3; ++a)
-            if (!(g.spacing[a] > 0.0f)) s->Fail("spacings must be positive");
-    }
+    if (auto s = n.Get("spacing")) g.spacing = PositiveVec3(*s);
     if (auto o = n.Get("origin"))
         g.origin = o->Vec<3>();
     else
@@ -153,7 +158,17 @@ VolumeSource ParseSource(const Node& n, const std::filesystem::path& base_dir) {
         src.file = file.is_absolute() ? file : base_dir / file;
         return src;
     }
-    if (!n.Has("procedure")) n.Fail("a volume needs 'file' or 'procedure'");
+    if (n.Has("slices")) {
+        n.Object({"slices", "spacing", "origin", "channel"});
+        const std::filesystem::path stack = n.At("slices").String();
+        src.file = stack.is_absolute() ? stack : base_dir / stack;
+        src.slices = true;
+        if (auto v = n.Get("spacing")) src.geometry.spacing = PositiveVec3(*v);
+        if (auto v = n.Get("origin")) src.geometry.origin = v->Vec<3>();
+        if (auto v = n.Get("channel")) src.channel = v->Int(0, 1023);
+        return src;
+    }
+    if (!n.Has("procedure")) n.Fail("a volume needs 'file', 'slices' or 'procedure'");
     src.procedure = ParseProcedure(n, {"size", "spacing", "origin"});
     src.geometry = ParseGeometry(n);
     return src;
@@ -890,8 +905,13 @@ class SceneBuilder {
             return MaterialiseCvg(context_, term, Grid(obj, term));
         }
         const VolumeSource& src = scene_.volumes.at(obj.volume);
-        Volume volume = src.procedure ? Volume(context_, src.geometry)
-                                      : Volume::FromHost(context_, ReadVolumeFile(src.file));
+        Volume volume =
+            src.procedure ? Volume(context_, src.geometry)
+            : src.slices
+                ? Volume::FromHost(
+                      context_, ReadSliceStack(src.file, {src.geometry.spacing, src.geometry.origin,
+                                                          src.channel}))
+                : Volume::FromHost(context_, ReadVolumeFile(src.file));
         volume.set_transform(obj.transform);
         if (src.procedure) Generate(volume, *src.procedure);
         return volume;

@@ -61,7 +61,8 @@ class Animation {
 };
 
 // Renders an animation's frames on one context: kernels are built once for the sequence, and
-// the objects once for all the frames that share a modelling part.
+// the objects once for all the frames that share a modelling part. The context and the animation
+// must outlive it.
 class AnimationRenderer {
   public:
     AnimationRenderer(Context& context, const Animation& animation);

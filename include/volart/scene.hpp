@@ -29,6 +29,10 @@ struct VolumeSource {
     std::filesystem::path file;          // a volume file (absolute, or relative to the scene), or
     std::optional<Procedure> procedure;  // a procedure evaluated on `geometry`
     VolumeGeometry geometry;
+    // `file` is a stack of 2-D slices (include/volart/slices.hpp), placed by geometry's spacing
+    // and origin, with `channel` of each image read.
+    bool slices = false;
+    int channel = 0;
 };
 
 // A named control volume of the scene (control.hpp): expressions, procedures, or channels of
@@ -110,7 +114,7 @@ struct CameraSpec {
     // A turntable's frame (include/volart/animation.hpp): the camera turns by `turn` degrees about
     // the vertical axis through its target (+z when framing, else camera.up) and, when
     // `lights_turn`, the lights with it, as if the object turned in front of a camera and lights
-    // fixed together. A framing camera keeps one distance over all the sequence's `turns` (the
+    // fixed together. A framing camera keeps one distance over the sequence's `turns` (the
     // nearest from which the bounds fit at every one of them), so the object keeps its size.
     float turn = 0.0f;
     std::vector<float> turns;
