@@ -19,6 +19,7 @@ find_package(ZLIB REQUIRED)
 find_package(BZip2 REQUIRED)  # NRRD's encoding: bzip2, as Teem reads it
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 find_package(NIFTI2 REQUIRED)  # NIfTI-1/2 volumes (cmake/FindNIFTI2.cmake says why a find module)
+find_package(OpenVDB REQUIRED)  # .vdb volumes (cmake/FindOpenVDB.cmake says why a find module)
 find_package(OpenImageIO CONFIG REQUIRED)
 # Debian 12's OpenImageIO config lists /usr/include/opencv4 although OpenCV is no dependency; CMake then
 # refuses to generate ("includes non-existent path"). Drop that entry (shared/design/environment.md).
@@ -149,7 +150,7 @@ configure_package_config_file(cmake/volartConfig.cmake.in
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/volartConfigVersion.cmake
                                  COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/volartConfig.cmake ${PROJECT_BINARY_DIR}/volartConfigVersion.cmake
-              cmake/FindNIFTI2.cmake
+              cmake/FindNIFTI2.cmake cmake/FindOpenVDB.cmake
         DESTINATION ${volart_package_dir})
 
 if(VOLART_BUILD_EXAMPLES)
@@ -237,6 +238,16 @@ if(VOLART_BUILD_TESTS)
     add_test(NAME cli_model_no_output COMMAND volart_cli model
              "${PROJECT_SOURCE_DIR}/tests/pipeline/data/small_model.json")
     set_tests_properties(cli_model_no_output PROPERTIES LABELS "error" WILL_FAIL TRUE)
+    # The same object as OpenVDB grids (by the extension), listed by volart info.
+    add_test(NAME cli_model_vdb COMMAND volart_cli model
+             "${PROJECT_SOURCE_DIR}/tests/pipeline/data/small_model.json"
+             -o "${PROJECT_BINARY_DIR}/cli-model-small.vdb")
+    set_tests_properties(cli_model_vdb PROPERTIES FIXTURES_SETUP cli_modelled_vdb LABELS "io"
+        ENVIRONMENT "${cli_env}"
+        PASS_REGULAR_EXPRESSION "wrote .*cli-model-small\\.vdb \\(object ball, grids geo density color\\)")
+    add_test(NAME cli_info_vdb COMMAND volart_cli info "${PROJECT_BINARY_DIR}/cli-model-small.vdb")
+    set_tests_properties(cli_info_vdb PROPERTIES FIXTURES_REQUIRED cli_modelled_vdb LABELS "io"
+        PASS_REGULAR_EXPRESSION "format: +OpenVDB, 3 grids\ngrid color: +vec3s, class unknown, channel red green blue, [0-9]+ active voxels.*\ngrid density: +float, class fog volume, channel opacity.*\ngrid geo: +float, class unknown, channel geo.*metadata: +volart_command = volart model .*small_model.json, object ball\nread: +grid density .*sizes: .*range: +0 \\.\\. 0\\.[0-9]+")
     add_test(NAME cli_generate_procedure COMMAND volart_cli generate
              --procedure "{\"procedure\": \"torus\", \"major\": 10, \"minor\": 3}"
              --size 32 32 16 --origin -16 -16 -8 -o "${PROJECT_BINARY_DIR}/cli-generate-torus.nrrd")

@@ -1,7 +1,7 @@
 // The volart command line: a thin layer over the library. Its commands: render (a scene, or the
 // default one), animate (a scene's frames, host/cli/animate.cpp), image (an image stage over an EXR
-// written earlier), model (a scene's modelling part, written as a multi-channel NRRD), info
-// (describe a volume file, per channel for multi-channel files), generate (materialise an
+// written earlier), model (a scene's modelling part, written as a multi-channel NRRD or OpenVDB),
+// info (describe a volume file, per channel for multi-channel files), generate (materialise an
 // expression or a procedure), distance (the distance volume of a file) and devices (list the OpenCL
 // platforms and devices); kUsage below gives their arguments.
 #include <algorithm>
@@ -21,6 +21,7 @@
 #include "volart/expression.hpp"
 #include "volart/io.hpp"
 #include "volart/scene.hpp"
+#include "volart/vdb.hpp"
 
 namespace {
 
@@ -46,16 +47,21 @@ constexpr const char* kUsage = R"(usage:
       or one line a frame when the output is not a terminal; --quiet prints only errors.
   volart render --print-default
       Print the default scene's JSON (a starting point for your own scenes).
-  volart model [SCENE.json] -o OUT.nrrd [--object NAME] [--raw] [--device SELECTOR]
+  volart model [SCENE.json] -o OUT.nrrd|OUT.vdb [--object NAME] [--raw] [--device SELECTOR]
       Run the modelling part of a scene (sources, control volumes, filter chains, CVG) and write
       the resulting volume object, the rendered one unless --object names another, with all its
       channels as one gzip-compressed 4-D NRRD (--raw: uncompressed, faster to write; channel
       axis first, names in the "volart channels" key; the object's transform is baked into the
       grid). Read it back with volart info, or unu slice -a 0 -p K for channel K.
+      OUT.vdb writes OpenVDB grids instead (for Blender, Houdini): opacity as the fog volume
+      "density", red, green and blue as the vec3 grid "color", other channels by their names;
+      voxels equal to 0 are not stored.
   volart info FILE
       Print a volume's sizes, type, spacing, encoding, value range and mean (for a multi-channel
-      file, its channel names and the range and mean of each channel). NRRD (.nrrd, .nhdr) or
-      NIfTI (.nii, .nii.gz; then also its scaling and whether sform, qform or pixdim placed it).
+      file, its channel names and the range and mean of each channel). NRRD (.nrrd, .nhdr),
+      NIfTI (.nii, .nii.gz; then also its scaling and whether sform, qform or pixdim placed it)
+      or OpenVDB (.vdb: every grid, then the one volart reads: "density", else the first float
+      grid).
   volart devices
       List the OpenCL platforms and devices.
   volart generate (--expr EXPR | --procedure PROCEDURE) --size X Y Z [--spacing SX SY SZ]
@@ -144,9 +150,43 @@ int InfoNifti(const std::string& path) {
     return 0;
 }
 
+// Every grid, then the grid volart reads by default (ReadVolumeFile), if there is a float grid.
+int InfoVdb(const std::string& path) {
+    const std::vector<volart::VdbGridInfo> grids = volart::ReadVdbGrids(path);
+    std::printf("file:      %s\n", path.c_str());
+    std::printf("format:    OpenVDB, %zu grid%s\n", grids.size(), grids.size() == 1 ? "" : "s");
+    bool any_float = false;
+    for (const volart::VdbGridInfo& g : grids) {
+        std::printf("grid %s:  %s, class %s", g.name.c_str(), g.type.c_str(), g.grid_class.c_str());
+        if (!g.volart_channel.empty()) std::printf(", channel %s", g.volart_channel.c_str());
+        std::printf(", %llu active voxels", static_cast<unsigned long long>(g.active_voxels));
+        if (g.active_voxels) {
+            std::printf(", index box %d %d %d .. %d %d %d", g.bbox_min.x, g.bbox_min.y,
+                        g.bbox_min.z, g.bbox_max.x, g.bbox_max.y, g.bbox_max.z);
+        }
+        std::printf(", voxel size %g %g %g%s\n", g.voxel_size.x, g.voxel_size.y, g.voxel_size.z,
+                    g.linear ? "" : " (not linear)");
+        any_float = any_float || g.type == "float";
+    }
+    if (!any_float) {
+        std::printf("read:      nothing (volart reads float grids)\n");
+        return 0;
+    }
+    const volart::VdbFile file = volart::ReadVdb(path);
+    for (const auto& [key, value] : file.metadata)
+        std::printf("metadata:  %s = %s\n", key.c_str(), value.c_str());
+    std::printf("read:      grid %s (the default one), from index %d %d %d\n", file.grid.c_str(),
+                file.index_min.x, file.index_min.y, file.index_min.z);
+    PrintGrid(file.volume.geometry, volart::VoxelTypeName(file.volume.type));
+    PrintPlacement(file.volume.geometry);
+    PrintStats(file.volume);
+    return 0;
+}
+
 int Info(const std::vector<std::string>& args) {
     if (args.size() != 1) throw UsageError("info takes exactly one FILE");
     if (volart::IsNiftiPath(args[0])) return InfoNifti(args[0]);
+    if (volart::IsVdbPath(args[0])) return InfoVdb(args[0]);
     volart::NrrdHeader header;
     const auto channels = volart::ReadNrrdChannels(args[0], &header);
     const volart::HostVolume& first = channels.front().second;
@@ -273,7 +313,9 @@ int Model(const std::vector<std::string>& args) {
             throw UsageError("model takes one scene file");
         }
     }
-    if (out_path.empty()) throw UsageError("model needs -o OUT.nrrd");
+    if (out_path.empty()) throw UsageError("model needs -o OUT.nrrd or -o OUT.vdb");
+    const bool vdb = volart::IsVdbPath(out_path);
+    if (vdb && raw) throw UsageError("--raw is for NRRD output, not .vdb");
     const volart::Scene scene =
         scene_path.empty() ? volart::DefaultScene() : volart::LoadScene(scene_path);
     if (object.empty()) object = scene.render_object;
@@ -287,7 +329,8 @@ int Model(const std::vector<std::string>& args) {
     std::cout << "device: " << context.device().name << " (" << context.device().platform << ")\n";
     const volart::Volume volume = volart::ModelScene(context, scene, object);
     // The file's grid is the object's index -> world map (its transform baked into the space
-    // directions and origin), so the object keeps its place in the world.
+    // directions and origin, or into each VDB grid's transform), so the object keeps its place in
+    // the world.
     const glm::mat4 i2w = volume.IndexToWorld();
     volart::VolumeGeometry world = volume.geometry();
     world.origin = glm::vec3(i2w[3]);
@@ -300,15 +343,22 @@ int Model(const std::vector<std::string>& args) {
         channels.emplace_back(name, volume.DownloadHost(name));
         channels.back().second.geometry = world;
     }
-    const std::vector<std::string> comments{
-        "volart model " + (scene_path.empty() ? std::string("(default scene)") : scene_path) +
-        ", object " + object};
-    volart::WriteNrrdChannels(out_path, channels,
-                              raw ? volart::NrrdEncoding::kRaw : volart::NrrdEncoding::kGzip,
-                              volart::Endian::kLittle, comments);
+    const std::string command = "volart model " +
+                                (scene_path.empty() ? std::string("(default scene)") : scene_path) +
+                                ", object " + object;
     std::string names;
-    for (const auto& [name, host] : channels) names += " " + name;
-    std::cout << "wrote " << out_path << " (object " << object << ", channels" << names << ")\n";
+    if (vdb) {
+        for (const auto& grid : volart::WriteVdb(
+                 out_path, channels, {{"creator", "volart"}, {"volart_command", command}}))
+            names += " " + grid;
+    } else {
+        volart::WriteNrrdChannels(out_path, channels,
+                                  raw ? volart::NrrdEncoding::kRaw : volart::NrrdEncoding::kGzip,
+                                  volart::Endian::kLittle, {command});
+        for (const auto& [name, host] : channels) names += " " + name;
+    }
+    std::cout << "wrote " << out_path << " (object " << object << (vdb ? ", grids" : ", channels")
+              << names << ")\n";
     return 0;
 }
 

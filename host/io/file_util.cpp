@@ -75,4 +75,17 @@ void OutputFile::Close() {
     if (!flushed || !closed) ThrowIoError(display_path_, "write failed: " + ErrnoText());
 }
 
+std::string NumberText(double value) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.9g", value);
+    return text;
+}
+
+bool HasSuffix(const std::filesystem::path& path, std::string_view suffix) {
+    std::string name = path.filename().string();
+    std::transform(name.begin(), name.end(), name.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
+    return name.size() > suffix.size() && name.ends_with(suffix);
+}
+
 }  // namespace volart::io_detail

@@ -37,6 +37,13 @@ std::string Printable(std::string_view s);
 // "64 GiB" style text for kMaxVolumeBytes in messages.
 std::string MaxVolumeText();
 
+// `value` as "%.9g" text, for numbers in messages.
+std::string NumberText(double value);
+
+// True when the file name of `path` is longer than `suffix` and ends with it, in any case
+// (`suffix` in lower case: ".nii.gz").
+bool HasSuffix(const std::filesystem::path& path, std::string_view suffix);
+
 // Calls f(T{}) with T the C++ type of `type`, so loops over voxels are typed once, not per voxel.
 template <class F>
 decltype(auto) VisitVoxelType(VoxelType type, F&& f) {

@@ -29,6 +29,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using io_detail::Printable;
+constexpr auto Number = io_detail::NumberText;
 using io_detail::ThrowIoError;
 
 static_assert(sizeof(nifti_1_header) == 348 && sizeof(nifti_2_header) == 540);
@@ -99,12 +100,6 @@ constexpr NiftiType kNiftiTypes[] = {
 
 std::string TypeName(int code) {
     return nifti_datatype_string(code) + std::string(" (code ") + std::to_string(code) + ")";
-}
-
-std::string Number(double value) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.9g", value);
-    return text;
 }
 
 // A file read through zlib, plain or gzip; closed on every path out.
@@ -502,13 +497,7 @@ class NiftiReader {
 }  // namespace
 
 bool IsNiftiPath(const fs::path& path) {
-    std::string name = path.filename().string();
-    std::transform(name.begin(), name.end(), name.begin(),
-                   [](unsigned char c) { return char(std::tolower(c)); });
-    const auto ends_with = [&](std::string_view suffix) {
-        return name.size() > suffix.size() && name.ends_with(suffix);
-    };
-    return ends_with(".nii") || ends_with(".nii.gz");
+    return io_detail::HasSuffix(path, ".nii") || io_detail::HasSuffix(path, ".nii.gz");
 }
 
 NiftiFile ReadNifti(const fs::path& path) { return NiftiReader(path).Read(); }

@@ -12,6 +12,7 @@
 #include "file_util.hpp"
 #include "volart/error.hpp"
 #include "volart/io.hpp"
+#include "volart/vdb.hpp"
 
 namespace volart {
 
@@ -71,9 +72,11 @@ HostVolume ReadVolumeFile(const std::filesystem::path& path) {
                    [](unsigned char c) { return char(std::tolower(c)); });
     if (extension == ".nrrd" || extension == ".nhdr") return ReadNrrd(path).volume;
     if (IsNiftiPath(path)) return ReadNifti(path).volume;
+    if (IsVdbPath(path)) return ReadVdb(path).volume;
     io_detail::ThrowIoError(path, "unknown volume format '" + extension +
                                       "': supported are .nrrd and .nhdr (NRRD), .nii and .nii.gz "
-                                      "(NIfTI); raw files need a layout, use ReadRaw");
+                                      "(NIfTI), .vdb (OpenVDB, the first float grid); raw files "
+                                      "need a layout, use ReadRaw");
 }
 
 }  // namespace volart

@@ -20,6 +20,7 @@
 #include "host/scene/scene_json.hpp"
 #include "volart/error.hpp"
 #include "volart/io.hpp"
+#include "volart/vdb.hpp"
 
 namespace volart {
 namespace {
@@ -148,9 +149,14 @@ Procedure ParseProcedure(const Node& n, std::vector<std::string> extra) {
 VolumeSource ParseSource(const Node& n, const std::filesystem::path& base_dir) {
     VolumeSource src;
     if (n.Has("file")) {
-        n.Object({"file"});
+        n.Object({"file", "grid"});
         const std::filesystem::path file = n.At("file").String();
         src.file = file.is_absolute() ? file : base_dir / file;
+        if (auto grid = n.Get("grid")) {
+            if (!IsVdbPath(src.file)) grid->Fail("'grid' is for OpenVDB (.vdb) files");
+            src.grid = grid->String();
+            if (src.grid.empty()) grid->Fail("expected a grid name");
+        }
         return src;
     }
     if (!n.Has("procedure")) n.Fail("a volume needs 'file' or 'procedure'");
@@ -891,7 +897,9 @@ class SceneBuilder {
         }
         const VolumeSource& src = scene_.volumes.at(obj.volume);
         Volume volume = src.procedure ? Volume(context_, src.geometry)
-                                      : Volume::FromHost(context_, ReadVolumeFile(src.file));
+                        : src.grid.empty()
+                            ? Volume::FromHost(context_, ReadVolumeFile(src.file))
+                            : Volume::FromHost(context_, ReadVdb(src.file, src.grid).volume);
         volume.set_transform(obj.transform);
         if (src.procedure) Generate(volume, *src.procedure);
         return volume;

@@ -1,7 +1,7 @@
 // Volume file formats: NRRD (reader and writer, of single volumes and of multi-channel volume
-// objects), NIfTI-1 and NIfTI-2 (reader) and headerless raw files. Every reader validates the
-// header against the data before it allocates the voxel array, and throws IoError naming the file
-// and the field that is wrong.
+// objects), NIfTI-1 and NIfTI-2 (reader) and headerless raw files (OpenVDB: vdb.hpp). Every reader
+// validates the header against the data before it allocates the voxel array, and throws IoError
+// naming the file and the field that is wrong.
 #pragma once
 
 #include <cstdint>
@@ -173,8 +173,8 @@ struct RawLayout {
 HostVolume ReadRaw(const std::filesystem::path& path, const RawLayout& layout);
 
 // Reads a volume by extension: ".nrrd" and ".nhdr" are NRRD, ".nii" and ".nii.gz" NIfTI
-// (ReadNifti); anything else is an IoError that names the supported formats (raw files need a
-// layout: use ReadRaw).
+// (ReadNifti), ".vdb" OpenVDB (ReadVdb's first float grid, vdb.hpp); anything else is an IoError
+// that names the supported formats (raw files need a layout: use ReadRaw).
 HostVolume ReadVolumeFile(const std::filesystem::path& path);
 
 }  // namespace volart

@@ -29,6 +29,7 @@ struct VolumeSource {
     std::filesystem::path file;          // a volume file (absolute, or relative to the scene), or
     std::optional<Procedure> procedure;  // a procedure evaluated on `geometry`
     VolumeGeometry geometry;
+    std::string grid;  // for a .vdb `file`: the grid to read ("": the first float grid)
 };
 
 // A named control volume of the scene (control.hpp): expressions, procedures, or channels of

@@ -135,6 +135,13 @@ inline std::string Swapped(std::string bytes, std::size_t element) {
     return bytes;
 }
 
+// A new seed on every run unless VOLART_TEST_SEED is set (as tests/support/fixtures.hpp does,
+// without the OpenCL context that header brings).
+inline std::uint32_t FreshSeed() {
+    if (const char* s = std::getenv("VOLART_TEST_SEED")) return std::uint32_t(std::stoul(s));
+    return std::random_device{}();
+}
+
 inline std::string Quote(const std::filesystem::path& path) {
     std::string quoted = "'";  // appended piecewise: "'" + string trips GCC 12's -Wrestrict
     quoted += path.string();

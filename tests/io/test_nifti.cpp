@@ -31,13 +31,6 @@ using test::TempDir;
 
 // ----- the nibabel cross-check -----
 
-// A new seed on every run unless VOLART_TEST_SEED is set (as tests/support/fixtures.hpp does,
-// without the OpenCL context that header brings).
-std::uint32_t FreshSeed() {
-    if (const char* s = std::getenv("VOLART_TEST_SEED")) return std::uint32_t(std::stoul(s));
-    return std::random_device{}();
-}
-
 struct Case {
     std::string file, type;
     glm::ivec3 size;
@@ -90,7 +83,7 @@ VoxelType ExpectedType(const Case& c) {
 
 TEST_CASE("NIfTI: files nibabel writes read to nibabel's voxels and affine", "[io][nifti]") {
     TempDir dir;
-    const std::uint32_t seed = FreshSeed();
+    const std::uint32_t seed = test::FreshSeed();
     std::printf("nifti_cases.py seed %u (replay with VOLART_TEST_SEED)\n", seed);
     INFO("nifti_cases.py seed " << seed << " (replay with VOLART_TEST_SEED)");
     const std::string command = test::Quote(VOLART_PYTHON3) + " " +
