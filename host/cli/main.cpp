@@ -1,7 +1,7 @@
 // The volart command line: a thin layer over the library. Its commands: render (a scene, or the
 // default one), animate (a scene's frames, host/cli/animate.cpp), image (an image stage over an EXR
-// written earlier), model (a scene's modelling part, written as a multi-channel NRRD), info
-// (describe a volume file, per channel for multi-channel files), generate (materialise an
+// written earlier), model (a scene's modelling part, written as a multi-channel NRRD or OpenVDB),
+// info (describe a volume file, per channel for multi-channel files), generate (materialise an
 // expression or a procedure), distance (the distance volume of a file) and devices (list the OpenCL
 // platforms and devices); main() declares their arguments (CLI11), each with --help.
 #include <CLI/CLI.hpp>
@@ -23,6 +23,7 @@
 #include "volart/io.hpp"
 #include "volart/scene.hpp"
 #include "volart/slices.hpp"
+#include "volart/vdb.hpp"
 
 namespace {
 
@@ -91,6 +92,39 @@ int InfoNifti(const std::string& path) {
     return 0;
 }
 
+// Every grid, then the grid volart reads by default (ReadVolumeFile), if there is a float grid.
+int InfoVdb(const std::string& path) {
+    const std::vector<volart::VdbGridInfo> grids = volart::ReadVdbGrids(path);
+    std::printf("file:      %s\n", path.c_str());
+    std::printf("format:    OpenVDB, %zu grid%s\n", grids.size(), grids.size() == 1 ? "" : "s");
+    bool any_float = false;
+    for (const volart::VdbGridInfo& g : grids) {
+        std::printf("grid %s:  %s, class %s", g.name.c_str(), g.type.c_str(), g.grid_class.c_str());
+        if (!g.volart_channel.empty()) std::printf(", channel %s", g.volart_channel.c_str());
+        std::printf(", %llu active voxels", static_cast<unsigned long long>(g.active_voxels));
+        if (g.active_voxels) {
+            std::printf(", index box %d %d %d .. %d %d %d", g.bbox_min.x, g.bbox_min.y,
+                        g.bbox_min.z, g.bbox_max.x, g.bbox_max.y, g.bbox_max.z);
+        }
+        std::printf(", voxel size %g %g %g%s\n", g.voxel_size.x, g.voxel_size.y, g.voxel_size.z,
+                    g.linear ? "" : " (not linear)");
+        any_float = any_float || g.type == "float";
+    }
+    if (!any_float) {
+        std::printf("read:      nothing (volart reads float grids)\n");
+        return 0;
+    }
+    const volart::VdbFile file = volart::ReadVdb(path);
+    for (const auto& [key, value] : file.metadata)
+        std::printf("metadata:  %s = %s\n", key.c_str(), value.c_str());
+    std::printf("read:      grid %s (the default one), from index %d %d %d\n", file.grid.c_str(),
+                file.index_min.x, file.index_min.y, file.index_min.z);
+    PrintGrid(file.volume.geometry, volart::VoxelTypeName(file.volume.type));
+    PrintPlacement(file.volume.geometry);
+    PrintStats(file.volume);
+    return 0;
+}
+
 // A folder of slices, or a TIFF's pages (include/volart/slices.hpp).
 int InfoSlices(const std::string& path) {
     const bool folder = std::filesystem::is_directory(path);
@@ -111,6 +145,7 @@ int InfoSlices(const std::string& path) {
 
 int Info(const std::string& path) {
     if (volart::IsNiftiPath(path)) return InfoNifti(path);
+    if (volart::IsVdbPath(path)) return InfoVdb(path);
     std::string ext = std::filesystem::path(path).extension().string();
     for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
     if (std::filesystem::is_directory(path) || ext == ".tif" || ext == ".tiff")
@@ -202,6 +237,8 @@ int Model(const cli::ModelOptions& o) {
     const std::string& out_path = o.out_path;
     std::string object = o.object;
     const bool raw = o.raw;
+    const bool vdb = volart::IsVdbPath(out_path);
+    if (vdb && raw) throw UsageError("--raw is for NRRD output, not .vdb");
     const volart::Scene scene =
         scene_path.empty() ? volart::DefaultScene() : volart::LoadScene(scene_path);
     if (object.empty()) object = scene.render_object;
@@ -215,7 +252,8 @@ int Model(const cli::ModelOptions& o) {
     std::cout << "device: " << context.device().name << " (" << context.device().platform << ")\n";
     const volart::Volume volume = volart::ModelScene(context, scene, object);
     // The file's grid is the object's index -> world map (its transform baked into the space
-    // directions and origin), so the object keeps its place in the world.
+    // directions and origin, or into each VDB grid's transform), so the object keeps its place in
+    // the world.
     const glm::mat4 i2w = volume.IndexToWorld();
     volart::VolumeGeometry world = volume.geometry();
     world.origin = glm::vec3(i2w[3]);
@@ -228,15 +266,22 @@ int Model(const cli::ModelOptions& o) {
         channels.emplace_back(name, volume.DownloadHost(name));
         channels.back().second.geometry = world;
     }
-    const std::vector<std::string> comments{
-        "volart model " + (scene_path.empty() ? std::string("(default scene)") : scene_path) +
-        ", object " + object};
-    volart::WriteNrrdChannels(out_path, channels,
-                              raw ? volart::NrrdEncoding::kRaw : volart::NrrdEncoding::kGzip,
-                              volart::Endian::kLittle, comments);
+    const std::string command = "volart model " +
+                                (scene_path.empty() ? std::string("(default scene)") : scene_path) +
+                                ", object " + object;
     std::string names;
-    for (const auto& [name, host] : channels) names += " " + name;
-    std::cout << "wrote " << out_path << " (object " << object << ", channels" << names << ")\n";
+    if (vdb) {
+        for (const auto& grid : volart::WriteVdb(
+                 out_path, channels, {{"creator", "volart"}, {"volart_command", command}}))
+            names += " " + grid;
+    } else {
+        volart::WriteNrrdChannels(out_path, channels,
+                                  raw ? volart::NrrdEncoding::kRaw : volart::NrrdEncoding::kGzip,
+                                  volart::Endian::kLittle, {command});
+        for (const auto& [name, host] : channels) names += " " + name;
+    }
+    std::cout << "wrote " << out_path << " (object " << object << (vdb ? ", grids" : ", channels")
+              << names << ")\n";
     return 0;
 }
 
@@ -407,12 +452,15 @@ constexpr const char* kModelHelp =
 resulting volume object, the rendered one unless --object names another, with all its channels
 as one gzip-compressed 4-D NRRD (channel axis first, names in the "volart channels" key; the
 object's transform is baked into the grid). Read it back with volart info, or unu slice -a 0 -p K
-for channel K.)";
+for channel K. OUT.vdb writes OpenVDB grids instead (for Blender, Houdini): opacity as the fog
+volume "density", red, green and blue as the vec3 grid "color", other channels by their names;
+voxels equal to 0 are not stored.)";
 constexpr const char* kInfoHelp =
     R"(Print a volume's sizes, type, spacing, encoding, value range and mean (for a multi-channel file,
 its channel names and the range and mean of each channel). NRRD (.nrrd, .nhdr) or NIfTI (.nii,
-.nii.gz; then also its scaling and whether sform, qform or pixdim placed it), or a stack of
-2-D slices: a folder of .tif, .tiff or .png files, or a multi-page TIFF.)";
+.nii.gz; then also its scaling and whether sform, qform or pixdim placed it), OpenVDB (.vdb:
+every grid, then the one volart reads: "density", else the first float grid), or a stack of 2-D
+slices: a folder of .tif, .tiff or .png files, or a multi-page TIFF.)";
 constexpr const char* kGenerateHelp =
     R"(Evaluate an expression (docs/expressions.md) or a procedure (docs/control-volumes.md) at every
 voxel centre, x y z = origin + index * spacing, u v w = (index + 0.5) / size, and write it as a
@@ -480,7 +528,8 @@ int main(int argc, char** argv) {
         app.add_subcommand("model", "run a scene's modelling part, write the object's channels");
     model_cmd->footer(kModelHelp);
     model_cmd->add_option("scene", model.scene, "scene file (the default scene if none)");
-    model_cmd->add_option("-o,--output", model.out_path, "the NRRD to write")->required();
+    model_cmd->add_option("-o,--output", model.out_path, "the .nrrd or .vdb file to write")
+        ->required();
     model_cmd->add_option("--object", model.object, "the object (the rendered one if none)");
     model_cmd->add_flag("--raw", model.raw, "uncompressed (faster to write)");
     model_cmd->add_option("--device", model.device, kDeviceHelp);
@@ -488,7 +537,9 @@ int main(int argc, char** argv) {
     std::string info_path;
     CLI::App* info_cmd = app.add_subcommand("info", "describe a volume file");
     info_cmd->footer(kInfoHelp);
-    info_cmd->add_option("file", info_path, "NRRD or NIfTI file, TIFF stack or folder of slices")
+    info_cmd
+        ->add_option("file", info_path,
+                     "NRRD, NIfTI or OpenVDB file, TIFF stack or folder of slices")
         ->required();
 
     CLI::App* devices_cmd = app.add_subcommand("devices", "list the OpenCL platforms and devices");

@@ -21,6 +21,7 @@
 #include "volart/error.hpp"
 #include "volart/io.hpp"
 #include "volart/slices.hpp"
+#include "volart/vdb.hpp"
 
 namespace volart {
 namespace {
@@ -153,9 +154,14 @@ Procedure ParseProcedure(const Node& n, std::vector<std::string> extra) {
 VolumeSource ParseSource(const Node& n, const std::filesystem::path& base_dir) {
     VolumeSource src;
     if (n.Has("file")) {
-        n.Object({"file"});
+        n.Object({"file", "grid"});
         const std::filesystem::path file = n.At("file").String();
         src.file = file.is_absolute() ? file : base_dir / file;
+        if (auto grid = n.Get("grid")) {
+            if (!IsVdbPath(src.file)) grid->Fail("'grid' is for OpenVDB (.vdb) files");
+            src.grid = grid->String();
+            if (src.grid.empty()) grid->Fail("expected a grid name");
+        }
         return src;
     }
     if (n.Has("slices")) {
@@ -787,6 +793,15 @@ Scene DefaultScene() { return ParseScene(DefaultSceneJson(), ".", "default scene
 
 namespace {
 
+// The voxels of a source that is not a procedure: a slice stack, a .vdb file's named grid, or a
+// volume file.
+HostVolume ReadSource(const VolumeSource& src) {
+    if (src.slices)
+        return ReadSliceStack(src.file, {src.geometry.spacing, src.geometry.origin, src.channel});
+    if (!src.grid.empty()) return ReadVdb(src.file, src.grid).volume;
+    return ReadVolumeFile(src.file);
+}
+
 // Builds the scene's objects on demand, each once, after the objects its control volumes read.
 class SceneBuilder {
   public:
@@ -905,13 +920,8 @@ class SceneBuilder {
             return MaterialiseCvg(context_, term, Grid(obj, term));
         }
         const VolumeSource& src = scene_.volumes.at(obj.volume);
-        Volume volume =
-            src.procedure ? Volume(context_, src.geometry)
-            : src.slices
-                ? Volume::FromHost(
-                      context_, ReadSliceStack(src.file, {src.geometry.spacing, src.geometry.origin,
-                                                          src.channel}))
-                : Volume::FromHost(context_, ReadVolumeFile(src.file));
+        Volume volume = src.procedure ? Volume(context_, src.geometry)
+                                      : Volume::FromHost(context_, ReadSource(src));
         volume.set_transform(obj.transform);
         if (src.procedure) Generate(volume, *src.procedure);
         return volume;

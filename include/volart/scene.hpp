@@ -33,6 +33,8 @@ struct VolumeSource {
     // and origin, with `channel` of each image read.
     bool slices = false;
     int channel = 0;
+    std::string grid;  // for a .vdb `file`: the grid to read ("": "density", else the first float
+                       // grid)
 };
 
 // A named control volume of the scene (control.hpp): expressions, procedures, or channels of
