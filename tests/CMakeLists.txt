@@ -135,3 +135,4 @@ else()
     message(STATUS "ffprobe not found: the test of volart animate --video is left out "
                    "(./quickstart test installs ffmpeg)")
 endif()
+add_subdirectory(regression)
