@@ -11,6 +11,7 @@ endif()
 
 option(VOLART_BUILD_TESTS "Build the Catch2 test suites" ON)
 option(VOLART_BUILD_EXAMPLES "Build the examples and benchmarks" ON)
+option(VOLART_FUZZ "Build the libFuzzer targets of the file readers (clang; the fuzz preset)" OFF)
 
 find_package(OpenCL REQUIRED)
 find_package(glm CONFIG REQUIRED)
@@ -162,6 +163,9 @@ endif()
 
 if(VOLART_BUILD_TESTS)
     add_subdirectory(tests)
+endif()
+if(VOLART_FUZZ)
+    add_subdirectory(tests/fuzz)
 endif()
 
 # The command line, exercised as a user runs it: exit codes and messages.
