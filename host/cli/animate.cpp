@@ -241,7 +241,10 @@ int Animate(const AnimateOptions& o) {
     std::signal(SIGTERM, SIG_DFL);
     const std::string folder = fs::path(out_dir).string();
     if (g_interrupted) {
-        std::cerr << "volart: interrupted after frame " << last_done << ": " << rendered
+        std::cerr << "volart: interrupted "
+                  << (rendered ? "after frame " + std::to_string(last_done)
+                               : std::string("before any frame was rendered"))
+                  << ": " << rendered
                   << " frames rendered; run the same command again to go on from there\n";
         return 130;
     }
