@@ -120,10 +120,11 @@ void ApplyPosterize(ImageBuffers& image, const Posterize& p) {
     Require(p.levels >= 2 && p.levels <= 256, "posterize: levels must be 2 to 256");
     RequireBuffer(image, p.buffer, "posterize");
     const int count = image.width() * image.height() * BufferChannels(p.buffer);
+    const int lanes = image.context().filter_lanes();
     detail::Kernel(image.context(), "image/posterize", "posterize",
-                   " -DCHANNELS=" + std::to_string(BufferChannels(p.buffer)))
-        .Args(image.Add(p.buffer), cl_int(count), cl_int(ToneChannels(p.buffer)), cl_int(p.levels))
-        .Launch1D((std::size_t(count) + 3) / 4, 64);  // four floats a work-item
+                   ChannelOptions(p.buffer) + " -DLANES=" + std::to_string(lanes))
+        .Args(image.Add(p.buffer), cl_int(count), cl_int(p.levels))
+        .LaunchRows({count, 1, 1}, lanes);
 }
 
 void ApplyComposite(ImageBuffers& image, const Composite& c) {
@@ -139,19 +140,26 @@ void ApplyComposite(ImageBuffers& image, const Composite& c) {
     const auto colour = [](float v) { return std::isfinite(v) && v >= 0.0f && v <= 1.0f; };
     Require(colour(c.color.x) && colour(c.color.y) && colour(c.color.z),
             "composite: color must be a colour in [0, 1]");
+    Require(c.mode != Composite::Mode::kOver || ToneChannels(c.target) <= 3,
+            std::string("composite: over lays a colour (3 channels), and '") +
+                BufferName(c.target) + "' has " + std::to_string(ToneChannels(c.target)));
     Require(source_channels == 1 || (c.source == BufferKind::kColor && ToneChannels(c.target) == 3),
             std::string("composite: the source '") + BufferName(c.source) +
                 "' has " + std::to_string(source_channels) +
                 " channels: it needs 1, or to be the colour going into a 3-channel target");
     const int pixels = image.width() * image.height();
-    detail::Kernel(image.context(), "image/composite", "composite")
-        .Args(image.Add(c.target), cl_int(BufferChannels(c.target)), cl_int(ToneChannels(c.target)),
-              image.Get(c.source), cl_int(source_channels), cl_int(pixels),
-              cl_int(c.mode == Composite::Mode::kMultiply ? 0
+    const int lanes = image.context().filter_lanes();
+    const int mode = c.mode == Composite::Mode::kMultiply ? 0
                      : c.mode == Composite::Mode::kScreen ? 1
-                                                          : 2),
-              c.amount, detail::Float4(c.color, 0.0f))
-        .Launch1D(std::size_t(pixels), 64);
+                                                          : 2;
+    detail::Kernel(image.context(), "image/composite", "composite",
+                   " -DCHANNELS=" + std::to_string(BufferChannels(c.target)) +
+                       " -DMIXED=" + std::to_string(ToneChannels(c.target)) +
+                       " -DSOURCE_CHANNELS=" + std::to_string(source_channels) +
+                       " -DMODE=" + std::to_string(mode) + " -DLANES=" + std::to_string(lanes))
+        .Args(image.Add(c.target), image.Get(c.source), cl_int(pixels), c.amount,
+              detail::Float4(c.color, 0.0f))
+        .LaunchRows({pixels, 1, 1}, lanes);
 }
 
 }  // namespace volart

@@ -2,8 +2,10 @@
 // the image module (host/image_io/image_file.hpp), always to a temporary name first.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <glm/gtc/type_ptr.hpp>
+#include <limits>
 
 #include "host/image_io/image_file.hpp"
 #include "host/render/buffer_registry.hpp"
@@ -84,6 +86,17 @@ ImageBuffers::ImageBuffers(Context& context, int width, int height)
     if (width < 1 || height < 1 || width > 65536 || height > 65536) {
         throw InvalidArgument("image size must be 1 to 65536 pixels per side, got " +
                               std::to_string(width) + " x " + std::to_string(height));
+    }
+    // The image passes index a buffer's floats in 32 bits.
+    int channels = 1;
+    for (const auto& b : detail::BufferRegistry())
+        channels = std::max(channels, BufferChannels(b.kind));
+    const std::int64_t most = std::numeric_limits<std::int32_t>::max() / channels;
+    if (std::int64_t(width) * height > most) {
+        throw InvalidArgument("image of " + std::to_string(width) + " x " + std::to_string(height) +
+                              " pixels is too large: at most " + std::to_string(most) +
+                              " pixels (a buffer of " + std::to_string(channels) +
+                              " channels must have fewer than 2^31 floats)");
     }
 }
 

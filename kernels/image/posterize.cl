@@ -1,23 +1,20 @@
 // Tone quantisation: each float i of the buffer (pixel i / CHANNELS, channel i % CHANNELS) that is
-// one of the first `quantised` channels (colour: R, G, B, not A), clamped to [0, 1], falls into
-// one of `levels` equal bands and shows as band / (levels - 1); NaN stays NaN. Four floats a
-// work-item in float4 built-ins (CHANNELS a build option): one float a work-item ran at a quarter
-// of a copy's bandwidth on AVX2, this at about half. The last work-item takes the tail.
+// one of the first TONES channels (colour: R, G, B, not A), clamped to [0, 1], falls into one of
+// `levels` equal bands and shows as band / (levels - 1); NaN stays NaN. LANES floats a work-item
+// (CHANNELS, TONES and LANES build options, the buffer one row of `count` floats): four floats a
+// work-item in float4 ran at about half a copy's bandwidth on AVX2.
 // include/volart/image_passes.hpp (Posterize) documents it.
-inline float4 quantised4(float4 v, int4 channel, int quantised, int levels) {
-    // Clamped to [0, 1], the band's truncation is its floor.
-    const float4 band = fmin(convert_float4(convert_int4(clamp(v, 0.0f, 1.0f) * (float)levels)),
-                             (float)(levels - 1));
-    return select(band / (float)(levels - 1), v, channel >= (int4)(quantised) | isnan(v));
-}
+#include "common/lanes.clh"
 
-__kernel void posterize(__global float* buffer, int count, int quantised, int levels) {
-    const int i = get_global_id(0), at = 4 * i;
-    const int4 channel = ((int4)(at) + (int4)(0, 1, 2, 3)) % CHANNELS;
-    if (at + 4 <= count) {
-        vstore4(quantised4(vload4(i, buffer), channel, quantised, levels), i, buffer);
-    } else {
-        for (int k = at; k < count; ++k)
-            buffer[k] = quantised4((float4)(buffer[k]), (int4)(k % CHANNELS), quantised, levels).x;
-    }
+__kernel void posterize(__global float* buffer, int count, int levels) {
+    const int at = (int)get_global_id(0) * LANES;
+    if (at >= count) return;
+    const int floats = min(count - at, LANES);
+    const vfloat v = row_load(buffer, (size_t)at, floats);
+    const vint channel = (VTOINT(VLANE) + at) % CHANNELS;
+    // Clamped to [0, 1], the band's truncation is its floor.
+    const vfloat band =
+        fmin(VTOFLOAT(VTOINT(clamp(v, 0.0f, 1.0f) * (float)levels)), (float)(levels - 1));
+    row_store(VSELECT(band / (float)(levels - 1), v, channel >= TONES | VISNAN(v)), buffer,
+              (size_t)at, floats);
 }

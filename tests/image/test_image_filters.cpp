@@ -44,11 +44,13 @@ TEST_CASE("image filters match the reference on random images", "[kernel]") {
             INFO("blur " << BufferName(k) << " sigma " << sigma);
             VOLART_CHECK_CLOSE(img.Download(k), want, (test::Tolerance{1e-5, 1e-5}));
         }
-        for (BufferKind k : {BufferKind::kColor, BufferKind::kShade}) {
+        for (BufferKind k : {BufferKind::kColor, BufferKind::kShade, BufferKind::kNormal,
+                             BufferKind::kCurvature}) {
             ImageBuffers img = RandomImage(ctx, rng, w, h);
             const int levels = 2 + int(rng() % 7);
             auto want = img.Download(k);
-            ref::Posterized(want, BufferChannels(k), k == BufferKind::kColor ? 3 : 1, levels);
+            ref::Posterized(want, BufferChannels(k),
+                            k == BufferKind::kColor ? 3 : BufferChannels(k), levels);
             ApplyPosterize(img, Posterize{k, levels});
             INFO("posterize " << BufferName(k) << " levels " << levels);
             VOLART_CHECK_CLOSE(img.Download(k), want, test::Tolerance{});
@@ -56,11 +58,14 @@ TEST_CASE("image filters match the reference on random images", "[kernel]") {
         for (auto mode : {Composite::Mode::kMultiply, Composite::Mode::kScreen}) {
             ImageBuffers img = RandomImage(ctx, rng, w, h);
             const float amount = float(rng() % 1000) / 1000.0f;
-            // shade into colour (one channel into three), colour into normal (matching channels)
+            // shade into colour (one channel into three of four), colour into normal (three of
+            // four channels into three), shade into curvature (one into five)
             for (auto [source, target] : {std::pair{BufferKind::kShade, BufferKind::kColor},
-                                          std::pair{BufferKind::kColor, BufferKind::kNormal}}) {
+                                          std::pair{BufferKind::kColor, BufferKind::kNormal},
+                                          std::pair{BufferKind::kShade, BufferKind::kCurvature}}) {
                 auto want = img.Download(target);
-                ref::Composited(want, BufferChannels(target), 3, img.Download(source),
+                const int tones = target == BufferKind::kColor ? 3 : BufferChannels(target);
+                ref::Composited(want, BufferChannels(target), tones, img.Download(source),
                                 BufferChannels(source), mode, amount);
                 ApplyComposite(img, Composite{mode, source, target, amount});
                 INFO("composite " << BufferName(source) << " into " << BufferName(target));
@@ -184,9 +189,12 @@ TEST_CASE("bad image filters and missing buffers are named", "[error]") {
                                                     1.0f,
                                                     {2.0f, 0.0f, 0.0f}}),
                       Contains("color must be a colour"));
+    img.Add(BufferKind::kCurvature);
+    CHECK_THROWS_WITH(ApplyComposite(img, Composite{Composite::Mode::kOver, BufferKind::kShade,
+                                                    BufferKind::kCurvature, 1.0f}),
+                      Contains("over lays a colour (3 channels), and 'curvature' has 5"));
     CHECK_THROWS_WITH(ApplySobel(img, Sobel{BufferKind::kDepth}),
                       Contains("sobel: the image has no 'depth'"));
-    img.Add(BufferKind::kCurvature);
     CHECK_THROWS_WITH(ApplySobel(img, Sobel{BufferKind::kCurvature}), Contains("1 to 4"));
     CHECK_THROWS_WITH(ApplyUnsharp(img, Unsharp{BufferKind::kColor, 40.0f}),
                       Contains("unsharp: sigma"));

@@ -99,6 +99,10 @@ TEST_CASE("a failed image write names the file and leaves nothing behind", "[err
                       Catch::Matchers::Contains("x.unknown-format"));
     CHECK(FilesIn(dir.path()) == 0);
     CHECK_THROWS_AS(ImageBuffers(test::TestContext(), 0, 5), InvalidArgument);
+    CHECK_THROWS_WITH(
+        ImageBuffers(test::TestContext(), 65536, 65536),
+        Catch::Matchers::Contains("65536 x 65536 pixels is too large: at most 429496729 pixels"));
+    CHECK_NOTHROW(ImageBuffers(test::TestContext(), 20000, 20000));  // allocates nothing yet
     CHECK_THROWS_AS(ParseBufferKind("colour"), InvalidArgument);
 }
 
