@@ -78,6 +78,7 @@ add_library(volart
     host/render/image_buffers.cpp
     host/render/gradient.cpp
     host/render/image_plane.cpp
+    host/render/nan_fill.cpp
     host/render/npr.cpp
     host/render/occupancy.cpp
     host/render/raycast.cpp
@@ -94,7 +95,7 @@ volart_embed_kernels(TARGET volart
             image/outline image/posterize image/repaint image/sobel image/unsharp
             model/convert model/cvg model/distort model/lookup model/materialise model/procedural
             model/probe model/scale model/smooth model/stroke
-            render/gradient render/npr_strokes render/occupancy render/raycast render/raycast_packets
+            render/gradient render/nan_fill render/npr_strokes render/occupancy render/raycast render/raycast_packets
             render/splat
             render/step_table
     HEADERS image/repaint_layout.h image/pixels.clh common/bspline.clh common/ink.clh

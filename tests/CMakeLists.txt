@@ -58,7 +58,7 @@ volart_add_lanes_runs(test_model)
 volart_add_test(NAME test_render LABEL kernel SOURCES
     render/test_curvature.cpp render/test_hypertexture.cpp render/test_image_buffers.cpp
     render/test_npr.cpp
-    render/test_occupancy.cpp
+    render/test_nan_fill.cpp render/test_occupancy.cpp
     render/test_raycast.cpp render/test_render_filters.cpp)
 target_link_libraries(test_render PRIVATE OpenImageIO::OpenImageIO)
 volart_add_lanes_runs(test_render)
@@ -107,6 +107,14 @@ add_test(NAME cli_image_needs_buffers
          COMMAND sh -c "'$<TARGET_FILE:volart_cli>' render -o '${image_out}' >/dev/null && '$<TARGET_FILE:volart_cli>' image '${PROJECT_SOURCE_DIR}/examples/image_stages/stipple.json' '${image_out}/default.png' -o '${image_out}'")
 set_tests_properties(cli_image_needs_buffers PROPERTIES LABELS error ENVIRONMENT "${distance_env}"
                      PASS_REGULAR_EXPRESSION "default\\.png: image\\[0\\]: repaint: needs the 'depth' buffer \\(it has: color\\)")
+
+# Faults a CLI run survives (tests/pipeline/faults.sh): a full disk, a read-only folder, SIGKILL
+# during a write, two processes writing one output with one fresh kernel cache.
+add_test(NAME cli_faults
+         COMMAND sh "${PROJECT_SOURCE_DIR}/tests/pipeline/faults.sh" "$<TARGET_FILE:volart_cli>"
+                 "${PROJECT_BINARY_DIR}/cli-out/faults")
+set_tests_properties(cli_faults PROPERTIES LABELS error ENVIRONMENT "${distance_env}"
+                     PASS_REGULAR_EXPRESSION "all faults survived")
 
 # volart animate, as a user or a scheduler runs it: two halves as two processes equal one run,
 # an interrupted run resumes; --video without ffmpeg is refused before any frame is rendered; and,

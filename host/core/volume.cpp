@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "volart/error.hpp"
 
@@ -80,7 +81,16 @@ Buffer& Volume::channel(const std::string& name) {
     return b;
 }
 
+void Volume::set_holds_nan(const std::string& name, bool holds) {
+    std::as_const(*this).channel(name);  // throws, naming the channels there are
+    if (holds)
+        nan_channels_.insert(name);
+    else
+        nan_channels_.erase(name);
+}
+
 void Volume::DropDerived(const std::string& channel) {
+    nan_channels_.erase(channel);
     const std::string prefix = channel + '\n';
     for (auto it = derived_.lower_bound(prefix);
          it != derived_.end() && it->first.compare(0, prefix.size(), prefix) == 0;) {

@@ -1,5 +1,9 @@
 // Volume::FromHost: upload in the stored type (smaller than float for most scans) and convert to a
 // float channel on the device.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
 #include "host/core/cl.hpp"
 #include "volart/volume.hpp"
 
@@ -28,6 +32,19 @@ const char* OpenCLTypeName(VoxelType type) {
     return nullptr;
 }
 
+// Whether `count` floats from `data` (at any alignment) hold a NaN: the renderer fills those.
+bool AnyNan(const void* data, std::size_t count) {
+    float chunk[4096];
+    for (std::size_t i = 0; i < count; i += 4096) {
+        const std::size_t n = std::min<std::size_t>(4096, count - i);
+        std::memcpy(chunk, static_cast<const unsigned char*>(data) + i * sizeof(float),
+                    n * sizeof(float));
+        for (std::size_t k = 0; k < n; ++k)
+            if (std::isnan(chunk[k])) return true;
+    }
+    return false;
+}
+
 }  // namespace
 
 Volume Volume::FromHost(Context& context, const HostVolume& host, const std::string& channel) {
@@ -41,9 +58,11 @@ Volume Volume::FromHost(Context& context, const HostVolume& host, const std::str
     Buffer& dst = volume.AddChannel(channel);
     if (host.type == VoxelType::kFloat) {
         context.Write(dst, host.data.data(), want_bytes);
+        volume.set_holds_nan(channel, AnyNan(host.data.data(), count));
     } else if (host.type == VoxelType::kDouble) {
         const std::vector<float> values = host.ToFloat();
         context.Write(dst, values.data(), values.size() * sizeof(float));
+        volume.set_holds_nan(channel, AnyNan(values.data(), count));
     } else {
         Buffer src = context.Upload(host.data.data(), want_bytes);
         detail::Kernel(context, "model/convert", "convert_to_float",

@@ -15,6 +15,7 @@
 #include "host/render/buffer_registry.hpp"
 #include "host/render/gradient.hpp"
 #include "host/render/image_plane.hpp"
+#include "host/render/nan_fill.hpp"
 #include "host/render/npr.hpp"
 #include "host/render/occupancy.hpp"
 #include "host/render/render_filters.hpp"
@@ -416,6 +417,9 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     filter_context.volume = &volume;
     detail::FilterProgram filters = detail::CompileFilters(s.filters, filter_context);
     Validate(volume, tf, s, filters.classifies);
+    // NaN voxels are missing data, filled in a copy (host/render/nan_fill.hpp).
+    if (const std::optional<Volume> filled = detail::NanFilled(volume))
+        return Render(*filled, tf, camera, s);
     const glm::mat4 w2i = glm::inverse(i2w);
     const glm::mat3 lin(w2i);
     if (s.mode == RenderMode::kDvr) {

@@ -5,6 +5,7 @@
 
 #include <glm/glm.hpp>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -69,6 +70,13 @@ class Volume {
     const Buffer& StoreDerived(const std::string& channel, const std::string& key,
                                Buffer buffer) const;
 
+    // Whether channel `name` is known to hold NaN voxels, which the renderer then fills
+    // (docs/reliability.md): FromHost records it from the host data, and a write of the channel
+    // forgets it. Data made NaN on the device renders as its samples come unless marked here (the
+    // renderer reads nothing back to find out).
+    bool holds_nan(const std::string& name) const { return nan_channels_.count(name) > 0; }
+    void set_holds_nan(const std::string& name, bool holds);
+
     // Downloads one channel (counted by the context's TransferStats).
     std::vector<float> Download(const std::string& name) const;
     HostVolume DownloadHost(const std::string& name) const;
@@ -79,6 +87,7 @@ class Volume {
     glm::mat4 transform_{1.0f};
     std::map<std::string, Buffer> channels_;
     mutable std::map<std::string, Buffer> derived_;  // key: channel + '\n' + key
+    std::set<std::string> nan_channels_;             // holds_nan
     void DropDerived(const std::string& channel);
 };
 

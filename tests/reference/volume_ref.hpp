@@ -66,4 +66,35 @@ inline double PiecewiseLinear(const std::vector<std::pair<double, double>>& pts,
     return pts.back().second;
 }
 
+// NaN voxels filled (host/render/nan_fill.hpp): each NaN takes the mean of the non-NaN voxels
+// among the 26 around it inside the grid, with none the smallest non-NaN value (0 if none).
+inline std::vector<float> NanFilled(glm::ivec3 n, const std::vector<float>& v) {
+    double lowest = INFINITY;
+    for (float x : v)
+        if (!std::isnan(x)) lowest = std::min(lowest, double(x));
+    auto at = [&](int x, int y, int z) {
+        return v[std::size_t(x) + std::size_t(n.x) * (y + std::size_t(n.y) * z)];
+    };
+    std::vector<float> out(v.size());
+    for (int z = 0, i = 0; z < n.z; ++z)
+        for (int y = 0; y < n.y; ++y)
+            for (int x = 0; x < n.x; ++x, ++i) {
+                if (!std::isnan(v[i])) {
+                    out[i] = v[i];
+                    continue;
+                }
+                double sum = 0;
+                int count = 0;
+                for (int dz = std::max(z - 1, 0); dz <= std::min(z + 1, n.z - 1); ++dz)
+                    for (int dy = std::max(y - 1, 0); dy <= std::min(y + 1, n.y - 1); ++dy)
+                        for (int dx = std::max(x - 1, 0); dx <= std::min(x + 1, n.x - 1); ++dx)
+                            if (!std::isnan(at(dx, dy, dz))) {
+                                sum += at(dx, dy, dz);
+                                ++count;
+                            }
+                out[i] = float(count > 0 ? sum / count : std::isinf(lowest) ? 0.0 : lowest);
+            }
+    return out;
+}
+
 }  // namespace volart::ref
