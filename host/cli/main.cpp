@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -480,6 +481,10 @@ constexpr const char* kDeviceHelp =
 }  // namespace
 
 int main(int argc, char** argv) {
+    // Past a file-size limit (ulimit -f, a quota set that way) a write then fails with "File too
+    // large", which the writers report naming the file, instead of SIGXFSZ killing the process
+    // half-way through it.
+    std::signal(SIGXFSZ, SIG_IGN);
     CLI::App app{"volart: artistic modelling and rendering of volume datasets (README.md)",
                  "volart"};
     app.set_version_flag("--version", "volart " VOLART_VERSION);

@@ -3,6 +3,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>  // memcpy
@@ -55,9 +56,15 @@ extern "C" __attribute__((visibility("default"))) std::string volart_write_image
             reason = volart::io_detail::ErrnoText();
         return "cannot create the file: " + reason;
     }
+    // OpenImageIO says only that the write failed: the system's reason (a full disk) is the
+    // last failed call's errno.
+    errno = 0;
     const bool written = png ? out->write_image(OIIO::TypeDesc::UINT8, rgb.data())
                              : out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
-    if (!written || !out->close()) return "writing the image failed: " + out->geterror();
+    if (!written || !out->close()) {
+        const std::string system = errno != 0 ? " (" + volart::io_detail::ErrnoText() + ")" : "";
+        return "writing the image failed" + system + ": " + out->geterror();
+    }
     return {};
 } catch (const std::exception& e) {
     return e.what();

@@ -10,9 +10,16 @@
 namespace volart {
 
 // The temporary name WriteFileAtomically uses for `path`: a hidden file in the same folder that
-// keeps the extension, e.g. "dir/.out.png.partial-1a2b3c.png", so writers that choose the format by
+// keeps the extension, e.g. "dir/.out.png.partial-3f2a9c1e0b7d4a66-4242-0.png" (a tag of this boot
+// and PID namespace, the writer's process id, a counter), so writers that choose the format by
 // extension still see the right one. Unique within and across processes.
 std::filesystem::path AtomicTempPath(const std::filesystem::path& path);
+
+// Removes the temporaries of `path` that a killed writer left (SIGKILL, a crash): those of this
+// boot and PID namespace whose process id names no running process. The writes below call it
+// first, so a run that was killed leaves nothing once the same output is written again. Returns how
+// many it removed; never throws (what it cannot read or remove it leaves).
+int RemoveStrayTemporaries(const std::filesystem::path& path);
 
 // Calls write(temp_path), then renames temp_path to `path` (replacing an existing file). If write
 // throws, or the rename fails, the temporary file is removed and `path` is left as it was; the

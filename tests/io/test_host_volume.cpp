@@ -1,7 +1,10 @@
 // Tests of HostVolume and VolumeGeometry (types, index-to-space map, statistics, conversions) and
 // of the atomic file writer every volart writer goes through.
+#include <unistd.h>
+
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <glm/gtc/matrix_transform.hpp>
 #include <limits>
 #include <stdexcept>
@@ -153,6 +156,48 @@ TEST_CASE("WriteFileAtomically writes through a temporary that keeps the extensi
     CHECK(test::ReadFile(target) == "new");
     CHECK_FALSE(std::filesystem::exists(seen));
     CHECK(AtomicTempPath(target) != AtomicTempPath(target));
+}
+
+TEST_CASE("a killed writer's temporaries are removed by the next write of the same file",
+          "[io][atomic][error]") {
+    namespace fs = std::filesystem;
+    TempDir dir;
+    // Ours are ".out.nrrd.partial-MACHINE-PID-N.nrrd"; a process id above the system's largest
+    // names no process.
+    const std::string prefix = ".out.nrrd.partial-";
+    const std::string ours = AtomicTempPath(dir / "out.nrrd").filename().string();
+    REQUIRE(ours.rfind(prefix, 0) == 0);
+    const std::string machine =
+        ours.substr(prefix.size(), ours.find('-', prefix.size()) - prefix.size());
+    CHECK(machine.size() == 16);
+    long pid_max = 0;
+    std::ifstream("/proc/sys/kernel/pid_max") >> pid_max;
+    REQUIRE(pid_max > 0);
+    const std::string dead = std::to_string(pid_max + 1), alive = std::to_string(::getpid());
+    auto make = [&](const std::string& name) {
+        test::WriteFile(dir / name, "partial");
+        return dir / name;
+    };
+    const fs::path killed = make(prefix + machine + "-" + dead + "-0.nrrd");
+    const fs::path killed_raw = make(prefix + machine + "-" + dead + "-1.raw");
+    const fs::path live = make(prefix + machine + "-" + alive + "-0.nrrd");
+    const fs::path elsewhere = make(prefix + "0123456789abcdef-" + dead + "-0.nrrd");
+    const fs::path other = make(".other.nrrd.partial-" + machine + "-" + dead + "-0.nrrd");
+    const fs::path unlike = make(prefix + machine + "-x" + dead + "-0.nrrd");
+    CHECK(RemoveStrayTemporaries(dir / "out.nrrd") == 2);
+    CHECK_FALSE(fs::exists(killed));
+    CHECK_FALSE(fs::exists(killed_raw));
+    for (const fs::path& kept : {live, elsewhere, other, unlike}) {
+        INFO(kept);
+        CHECK(fs::exists(kept));
+    }
+    // A write of the target does it first.
+    const fs::path killed_again = make(prefix + machine + "-" + dead + "-7.nrrd");
+    WriteFileAtomically(dir / "out.nrrd",
+                        [](const fs::path& temp) { test::WriteFile(temp, "new"); });
+    CHECK_FALSE(fs::exists(killed_again));
+    CHECK(fs::exists(live));
+    CHECK(test::ReadFile(dir / "out.nrrd") == "new");
 }
 
 TEST_CASE("WriteFileAtomically leaves nothing behind when writing fails", "[io][atomic][error]") {
