@@ -8,8 +8,11 @@
 #define CL_HPP_ENABLE_EXCEPTIONS
 #include <CL/opencl.hpp>
 #include <array>
+#include <atomic>
+#include <cstdint>
 #include <glm/glm.hpp>
 #include <map>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -21,6 +24,13 @@ namespace volart {
 
 struct Buffer::Impl {
     cl::Buffer buffer;
+    // The context's count of the bytes its live buffers hold (Context::memory_in_use), which this
+    // buffer leaves when it goes.
+    std::shared_ptr<std::atomic<std::uint64_t>> in_use;
+    std::size_t bytes = 0;
+    ~Impl() {
+        if (in_use) *in_use -= bytes;
+    }
 };
 
 struct Context::Impl {
@@ -30,6 +40,9 @@ struct Context::Impl {
     DeviceInfo info;
     TransferStats stats;
     int filter_lanes = 1;
+    std::shared_ptr<std::atomic<std::uint64_t>> in_use =
+        std::make_shared<std::atomic<std::uint64_t>>(0);
+    std::uint64_t memory_limit = 0;  // the device's global memory unless set lower
     // key: program name + '\n' + options + '\n' + generated code
     std::map<std::string, cl::Program> programs;
     std::map<std::string, cl::Kernel> kernels;  // key: program key + '\n' + entry point

@@ -153,6 +153,7 @@ Context::Context(const std::string& selector) : impl_(std::make_unique<Impl>()) 
         Candidate c = Choose(selector);
         impl_->device = c.device;
         impl_->info = c.info;
+        impl_->memory_limit = c.info.global_memory;
         impl_->filter_lanes =
             c.info.type == "cpu" ? detail::LanesOfWidth(c.info.native_float_width) : 1;
         if (const char* env = std::getenv("VOLART_FILTER_LANES")) {
@@ -192,6 +193,19 @@ void Context::set_filter_lanes(int lanes) {
     impl_->filter_lanes = lanes;
 }
 
+std::uint64_t Context::memory_in_use() const { return *impl_->in_use; }
+std::uint64_t Context::memory_limit() const { return impl_->memory_limit; }
+
+void Context::set_memory_limit(std::uint64_t bytes) {
+    if (bytes == 0 || bytes > impl_->info.global_memory) {
+        throw InvalidArgument("memory limit: " + std::to_string(bytes >> 20) +
+                              " MiB, want more than 0 and at most device '" + impl_->info.name +
+                              "''s global memory (" +
+                              std::to_string(impl_->info.global_memory >> 20) + " MiB)");
+    }
+    impl_->memory_limit = bytes;
+}
+
 Buffer Context::Allocate(std::size_t bytes) { return MakeBuffer(bytes, nullptr); }
 
 Buffer Context::MakeBuffer(std::size_t bytes, const void* data) {
@@ -202,9 +216,22 @@ Buffer Context::MakeBuffer(std::size_t bytes, const void* data) {
                               "' can allocate (" +
                               std::to_string(impl_->info.max_allocation >> 20) + " MiB)");
     }
+    // Counted before the driver allocates (many allocate lazily, and fail only at first use).
+    const std::uint64_t in_use = impl_->in_use->fetch_add(bytes) + bytes;
+    if (in_use > impl_->memory_limit) {
+        *impl_->in_use -= bytes;
+        const bool device_limit = impl_->memory_limit == impl_->info.global_memory;
+        throw InvalidArgument(
+            "Context::Allocate: " + std::to_string(bytes >> 20) + " MiB more would make " +
+            std::to_string(in_use >> 20) + " MiB of buffers on device '" + impl_->info.name +
+            "', beyond " + (device_limit ? "its global memory (" : "the context's memory limit (") +
+            std::to_string(impl_->memory_limit >> 20) + " MiB)");
+    }
     try {
         Buffer b;
         b.impl_ = std::make_unique<Buffer::Impl>();
+        b.impl_->in_use = impl_->in_use;
+        b.impl_->bytes = bytes;
         b.impl_->buffer =
             cl::Buffer(impl_->context, CL_MEM_READ_WRITE | (data ? CL_MEM_COPY_HOST_PTR : 0),
                        bytes, const_cast<void*>(data));

@@ -82,8 +82,17 @@ class Context {
     TransferStats stats() const;
 
     // Uninitialised device memory. Throws OpenCLError (naming "out of memory") when the device
-    // cannot hold it, and InvalidArgument for 0 bytes or more than the device's largest allocation.
+    // cannot hold it, and InvalidArgument for 0 bytes, more than the device's largest allocation,
+    // or a buffer that would take the context's buffers beyond its memory limit (the sizes named,
+    // before the device does any work with it).
     Buffer Allocate(std::size_t bytes);
+    // The bytes of the context's buffers alive now, and the most they may hold together: the
+    // device's global memory, or less (a service that shares the device, a test of what happens
+    // when memory runs out). set_memory_limit throws InvalidArgument for 0 or more than the
+    // device's global memory.
+    std::uint64_t memory_in_use() const;
+    std::uint64_t memory_limit() const;
+    void set_memory_limit(std::uint64_t bytes);
     // A new buffer holding `bytes` of `data` (copied when the buffer is made, so it waits for
     // nothing enqueued before; parameter blocks between passes cost no synchronisation); counted as
     // an upload.

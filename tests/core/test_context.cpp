@@ -7,6 +7,8 @@
 #include "tests/support/compare.hpp"
 #include "tests/support/fixtures.hpp"
 #include "volart/error.hpp"
+#include "volart/model.hpp"
+#include "volart/render.hpp"
 
 using namespace volart;
 using Catch::Matchers::Contains;
@@ -98,6 +100,44 @@ TEST_CASE("impossible allocations and transfers are clear errors", "[error]") {
     CHECK_NOTHROW(ctx.Write(b, four, sizeof four));
     CHECK_THROWS_AS(ctx.Write(b, eight, sizeof eight), InvalidArgument);
     CHECK_THROWS_AS(ctx.Download(b, eight, sizeof eight), InvalidArgument);
+}
+
+TEST_CASE("buffers beyond the memory limit are refused before any work, naming the sizes",
+          "[error]") {
+    Context ctx(std::getenv("VOLART_DEVICE") ? "" : "cpu");
+    CHECK(ctx.memory_limit() == ctx.device().global_memory);
+    CHECK_THROWS_AS(ctx.set_memory_limit(0), InvalidArgument);
+    CHECK_THROWS_AS(ctx.set_memory_limit(ctx.device().global_memory + 1), InvalidArgument);
+    const std::uint64_t mib = 1 << 20;
+    ctx.set_memory_limit(100 * mib);
+    CHECK(ctx.memory_in_use() == 0);
+    {
+        Buffer a = ctx.Allocate(40 * mib);
+        Buffer b = ctx.Clone(a);
+        CHECK(ctx.memory_in_use() == 80 * mib);
+    }
+    CHECK(ctx.memory_in_use() == 0);  // released with the buffers
+    {
+        Buffer a = ctx.Allocate(40 * mib);
+        CHECK_THROWS_WITH(ctx.Allocate(70 * mib),
+                          Contains("70 MiB more would make 110 MiB of buffers") &&
+                              Contains("beyond the context's memory limit (100 MiB)"));
+        CHECK(ctx.memory_in_use() == 40 * mib);  // the refused one is not counted
+    }
+    // A volume too large for the limit, and a render whose image buffers would pass it.
+    VolumeGeometry g;
+    g.size = {300, 300, 300};  // 103 MiB
+    Volume big(ctx, g);
+    CHECK_THROWS_WITH(Generate(big, Procedure{}), Contains("beyond the context's memory limit"));
+    g.size = {16, 16, 16};
+    Volume small(ctx, g);
+    Generate(small, Procedure{});
+    RenderSettings s;
+    s.mode = RenderMode::kMip;
+    s.width = s.height = 4096;  // the colour alone is 256 MiB
+    CHECK_THROWS_WITH(Render(small, nullptr, Camera::Framing(small.WorldBounds(), 0.0f, 0.0f), s),
+                      Contains("MiB more would make"));
+    CHECK(ctx.memory_in_use() < 100 * mib);
 }
 
 TEST_CASE("a kernel that fails to build reports program, device, options and log", "[error]") {
