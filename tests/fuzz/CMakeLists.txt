@@ -1,9 +1,13 @@
-# libFuzzer targets for the file readers a user's bytes reach (docs/reliability.md): built with
-# clang only, with VOLART_FUZZ=ON (the "fuzz" preset), and run by tests/fuzz/run.sh.
-foreach(target IN ITEMS fuzz_nrrd fuzz_nifti)
+# libFuzzer targets for the parsers a user's bytes reach (docs/reliability.md): built with clang
+# only, with VOLART_FUZZ=ON (the "fuzz" preset), and run by tests/fuzz/run.sh. The file readers
+# need volart_io alone; the scene and expression targets the library.
+foreach(target IN ITEMS fuzz_nrrd fuzz_nifti fuzz_scene fuzz_expression)
     add_executable(${target} ${target}.cpp)
     target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
-    target_link_libraries(${target} PRIVATE volart_io)
     target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
+target_link_libraries(fuzz_nrrd PRIVATE volart_io)
+target_link_libraries(fuzz_nifti PRIVATE volart_io)
+target_link_libraries(fuzz_scene PRIVATE volart)
+target_link_libraries(fuzz_expression PRIVATE volart)

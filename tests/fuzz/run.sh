@@ -1,25 +1,35 @@
 #!/bin/sh
 # Builds the fuzz targets (the "fuzz" preset: clang-14, libFuzzer, ASan and UBSan) and runs each
-# for SECONDS (default 60) from its seeds (tests/fuzz/corpus and the io tests' files in
-# tests/io/data), the inputs it finds kept in build-fuzz/corpus. Exits non-zero on any finding
+# for SECONDS (default 60) from its seeds (tests/fuzz/corpus/TARGET, and the io tests' files in
+# tests/io/data or the example scenes), the inputs it finds kept in build-fuzz/corpus. Exits non-zero on any finding
 # (crash, sanitizer report, timeout, out of memory); libFuzzer writes the input as
 # build-fuzz/crash-* (or timeout-*, oom-*): make it a test.
-# Usage: tests/fuzz/run.sh [SECONDS] [TARGET...]   (targets: nrrd nifti)
+# Usage: tests/fuzz/run.sh [SECONDS] [TARGET...]   (targets: nrrd nifti scene expression)
 set -eu
 cd "$(dirname "$0")/../.."
 seconds=${1:-60}
 [ $# -gt 0 ] && shift
-targets=${*:-nrrd nifti}
+targets=${*:-nrrd nifti scene expression}
 cmake --preset fuzz > /dev/null
 for t in $targets; do cmake --build build-fuzz -j "$(nproc)" --target "fuzz_$t" > /dev/null; done
 status=0
 for t in $targets; do
     mkdir -p "build-fuzz/corpus/$t"
     echo "fuzz_$t: $seconds s"
-    (cd build-fuzz && "./tests/fuzz/fuzz_$t" "corpus/$t" "../tests/fuzz/corpus/$t" ../tests/io/data \
+    case $t in
+        nrrd | nifti) seeds="../tests/fuzz/corpus/$t ../tests/io/data" ;;
+        scene) seeds="../examples/scenes ../examples/image_stages ../tests/pipeline/data" ;;
+        *) seeds="../tests/fuzz/corpus/$t" ;;
+    esac
+    log="build-fuzz/fuzz_$t.log"
+    # shellcheck disable=SC2086 # the seed folders are words
+    if ! (cd build-fuzz && "./tests/fuzz/fuzz_$t" "corpus/$t" $seeds \
         -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 \
-        -print_final_stats=1 2>&1 | grep -E "^#[0-9]+.*DONE|stat::number_of_executed_units|stat::peak_rss|cov:|ERROR|SUMMARY|Test unit written" | tail -6) \
-        || status=1
+        -print_final_stats=1 >"../$log" 2>&1); then
+        status=1
+        tail -n 60 "$log"
+    fi
+    grep -E "^#[0-9]+.*DONE|stat::number_of_executed_units|stat::peak_rss|ERROR|SUMMARY|Test unit written" "$log" | tail -n 6
 done
 ls build-fuzz/crash-* build-fuzz/timeout-* build-fuzz/oom-* 2>/dev/null && status=1
 exit $status

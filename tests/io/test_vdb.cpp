@@ -108,9 +108,11 @@ TEST_CASE("VDB: a volume object round-trips through WriteVdb and ReadVdb", "[io]
                                             {"opacity", "density"},
                                             {"stroke", "stroke"}}) {
             INFO("channel " << channel << ", grid " << grid);
-            const HostVolume& want = std::find_if(channels.begin(), channels.end(), [&](auto& c) {
-                                         return c.first == channel;
-                                     })->second;
+            // (clang 14 lets no lambda capture a structured binding)
+            const HostVolume& want =
+                std::find_if(channels.begin(), channels.end(), [&, name = channel](auto& c) {
+                    return c.first == name;
+                })->second;
             const VdbFile file = ReadVdb(path, grid);
             CHECK(file.grid == grid);
             CHECK(file.index_min == glm::ivec3(0));
