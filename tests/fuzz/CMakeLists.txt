@@ -1,7 +1,7 @@
 # libFuzzer targets for the parsers a user's bytes reach (docs/reliability.md): built with clang
 # only, with VOLART_FUZZ=ON (the "fuzz" preset), and run by tests/fuzz/run.sh. The file readers
 # need volart_io alone; the scene and expression targets the library.
-foreach(target IN ITEMS fuzz_nrrd fuzz_nifti fuzz_scene fuzz_expression)
+foreach(target IN ITEMS fuzz_nrrd fuzz_nifti fuzz_vdb fuzz_scene fuzz_expression)
     add_executable(${target} ${target}.cpp)
     target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
     target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
@@ -9,5 +9,6 @@ foreach(target IN ITEMS fuzz_nrrd fuzz_nifti fuzz_scene fuzz_expression)
 endforeach()
 target_link_libraries(fuzz_nrrd PRIVATE volart_io)
 target_link_libraries(fuzz_nifti PRIVATE volart_io)
+target_link_libraries(fuzz_vdb PRIVATE volart_io)
 target_link_libraries(fuzz_scene PRIVATE volart)
 target_link_libraries(fuzz_expression PRIVATE volart)

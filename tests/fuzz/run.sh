@@ -4,7 +4,9 @@
 # tests/io/data or the example scenes), the inputs it finds kept in build-fuzz/corpus. Exits non-zero on any finding
 # (crash, sanitizer report, timeout, out of memory); libFuzzer writes the input as
 # build-fuzz/crash-* (or timeout-*, oom-*): make it a test.
-# Usage: tests/fuzz/run.sh [SECONDS] [TARGET...]   (targets: nrrd nifti scene expression)
+# Usage: tests/fuzz/run.sh [SECONDS] [TARGET...]   (targets: nrrd nifti vdb scene expression)
+# The default targets leave out vdb: its findings are OpenVDB's own (docs/reliability.md), which
+# would fail every run; run it by name.
 set -eu
 cd "$(dirname "$0")/../.."
 seconds=${1:-60}
@@ -13,11 +15,12 @@ targets=${*:-nrrd nifti scene expression}
 cmake --preset fuzz > /dev/null
 for t in $targets; do cmake --build build-fuzz -j "$(nproc)" --target "fuzz_$t" > /dev/null; done
 status=0
+export LSAN_OPTIONS="suppressions=$PWD/tests/fuzz/lsan.supp"
 for t in $targets; do
     mkdir -p "build-fuzz/corpus/$t"
     echo "fuzz_$t: $seconds s"
     case $t in
-        nrrd | nifti) seeds="../tests/fuzz/corpus/$t ../tests/io/data" ;;
+        nrrd | nifti | vdb) seeds="../tests/fuzz/corpus/$t ../tests/io/data" ;;
         scene) seeds="../examples/scenes ../examples/image_stages ../tests/pipeline/data" ;;
         *) seeds="../tests/fuzz/corpus/$t" ;;
     esac
@@ -31,5 +34,5 @@ for t in $targets; do
     fi
     grep -E "^#[0-9]+.*DONE|stat::number_of_executed_units|stat::peak_rss|ERROR|SUMMARY|Test unit written" "$log" | tail -n 6
 done
-ls build-fuzz/crash-* build-fuzz/timeout-* build-fuzz/oom-* 2>/dev/null && status=1
+ls build-fuzz/crash-* build-fuzz/leak-* build-fuzz/timeout-* build-fuzz/oom-* 2>/dev/null && status=1
 exit $status
