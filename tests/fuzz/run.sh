@@ -4,14 +4,14 @@
 # tests/io/data or the example scenes), the inputs it finds kept in build-fuzz/corpus. Exits non-zero on any finding
 # (crash, sanitizer report, timeout, out of memory); libFuzzer writes the input as
 # build-fuzz/crash-* (or timeout-*, oom-*): make it a test.
-# Usage: tests/fuzz/run.sh [SECONDS] [TARGET...]   (targets: nrrd nifti vdb scene expression)
+# Usage: tests/fuzz/run.sh [SECONDS] [TARGET...]   (targets: nrrd nifti vdb scene expression image)
 # The default targets leave out vdb: its findings are OpenVDB's own (docs/reliability.md), which
 # would fail every run; run it by name.
 set -eu
 cd "$(dirname "$0")/../.."
 seconds=${1:-60}
 [ $# -gt 0 ] && shift
-targets=${*:-nrrd nifti scene expression}
+targets=${*:-nrrd nifti scene expression image}
 cmake --preset fuzz > /dev/null
 for t in $targets; do cmake --build build-fuzz -j "$(nproc)" --target "fuzz_$t" > /dev/null; done
 status=0
@@ -24,9 +24,13 @@ for t in $targets; do
         scene) seeds="../examples/scenes ../examples/image_stages ../tests/pipeline/data" ;;
         *) seeds="../tests/fuzz/corpus/$t" ;;
     esac
+    # The image target's one suppressed leak (lsan.supp) is reported with OpenImageIO's frames
+    # only when malloc stacks are unwound in full.
+    unwind=1
+    [ "$t" = image ] && unwind=0
     log="build-fuzz/fuzz_$t.log"
     # shellcheck disable=SC2086 # the seed folders are words
-    if ! (cd build-fuzz && "./tests/fuzz/fuzz_$t" "corpus/$t" $seeds \
+    if ! (cd build-fuzz && ASAN_OPTIONS="fast_unwind_on_malloc=$unwind" "./tests/fuzz/fuzz_$t" "corpus/$t" $seeds \
         -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 \
         -print_final_stats=1 >"../$log" 2>&1); then
         status=1
