@@ -102,8 +102,12 @@ int InfoVdb(const std::string& path) {
     for (const volart::VdbGridInfo& g : grids) {
         std::printf("grid %s:  %s, class %s", g.name.c_str(), g.type.c_str(), g.grid_class.c_str());
         if (!g.volart_channel.empty()) std::printf(", channel %s", g.volart_channel.c_str());
-        std::printf(", %llu active voxels", static_cast<unsigned long long>(g.active_voxels));
-        if (g.active_voxels) {
+        if (!g.counted) {
+            std::printf(", active voxels not stored in the file");
+        } else {
+            std::printf(", %llu active voxels", static_cast<unsigned long long>(g.active_voxels));
+        }
+        if (g.counted && g.active_voxels) {
             std::printf(", index box %d %d %d .. %d %d %d", g.bbox_min.x, g.bbox_min.y,
                         g.bbox_min.z, g.bbox_max.x, g.bbox_max.y, g.bbox_max.z);
         }

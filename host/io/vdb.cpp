@@ -5,11 +5,13 @@
 // (they are heavy); OpenVDB's exceptions become IoError or Unsupported naming the file here.
 #include "volart/vdb.hpp"
 
+#include <openvdb/io/DelayedLoadMetadata.h>
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Dense.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <climits>
 #include <cmath>
@@ -17,6 +19,8 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
+#include <map>
 #include <mutex>
 #include <set>
 #include <string>
@@ -35,6 +39,8 @@ constexpr auto Number = io_detail::NumberText;
 using io_detail::ThrowIoError;
 
 constexpr const char* kChannelMeta = "volart_channel";
+// openvdb::FloatTree::treeType(): the grids volart reads, the only trees LayoutCheck walks.
+constexpr const char* kFloatTree = "Tree_float_5_4_3";
 
 void InitializeOpenVdb() {
     static std::once_flag once;
@@ -115,12 +121,298 @@ std::string ClassName(const openvdb::GridBase& grid) {
     return openvdb::GridBase::gridClassToString(grid.getGridClass());
 }
 
+// OpenVDB 10 takes the lengths, counts and offsets in a file as they are (fuzz_vdb found each):
+// a corrupt name length made io::File::open allocate 1.5 GB, a count read past the end of the file
+// loops on uninitialised values, and a compressed chunk's stored size is copied into a node's
+// buffer whatever the buffer's size (bloscFromStream: a heap overflow). This walks what File::open,
+// readAllGridMetadata and readGrid read, in their order, and refuses a file where a length, count
+// or offset does not fit, before OpenVDB reads it. Trees are walked for float grids, the only ones
+// volart reads (kFloatTree); other grids' trees are never read.
+class LayoutCheck {
+  public:
+    explicit LayoutCheck(const fs::path& path) : path_(path), in_(path, std::ios::binary) {
+        in_.seekg(0, std::ios::end);
+        size_ = std::int64_t(in_.tellg());
+        in_.seekg(0);
+        if (!in_ || size_ < 0) ThrowIoError(path_, "cannot read it: " + io_detail::ErrnoText());
+    }
+
+    // After CheckMagic, which accepted the magic number and the version.
+    void Run() {
+        Skip(8, "the magic number");
+        version_ = Read<std::uint32_t>("the format version");
+        Skip(8, "the library version");
+        const bool offsets = Read<std::uint8_t>("the header's grid-offsets flag") != 0;
+        Uuid();
+        Meta("the file's metadata");
+        if (!offsets) {
+            throw Unsupported(path_.string() +
+                              ": a streamed OpenVDB file (written without grid offsets, as "
+                              "openvdb::io::Stream writes); volart reads files written by "
+                              "openvdb::io::File");
+        }
+        const auto grids = Read<std::int32_t>("the grid count");
+        for (std::int32_t g = 0; g < grids; ++g) {
+            grid_.clear();
+            grid_ = String("grid descriptor " + std::to_string(g) + "'s name");
+            Grid();
+        }
+    }
+
+  private:
+    std::int64_t Left() { return size_ - std::int64_t(in_.tellg()); }
+    [[noreturn]] void Corrupt(const std::string& what) {
+        ThrowIoError(path_, "a corrupt OpenVDB file: " +
+                                (grid_.empty() ? "" : "in grid '" + Printable(grid_) + "', ") +
+                                what);
+    }
+    void Need(std::uint64_t bytes, const std::string& what) {
+        if (bytes > std::uint64_t(Left())) {
+            Corrupt(what + " takes " + Number(double(bytes)) + " bytes, more than the " +
+                    Number(double(Left())) + " left of the file's " + Number(double(size_)));
+        }
+    }
+    void Skip(std::uint64_t bytes, const std::string& what) {
+        Need(bytes, what);
+        in_.seekg(std::streamoff(bytes), std::ios::cur);
+    }
+    template <class T>
+    T Read(const std::string& what) {
+        Need(sizeof(T), what);
+        T value{};
+        in_.read(reinterpret_cast<char*>(&value), sizeof value);
+        return value;
+    }
+    std::string String(const std::string& what) {
+        const auto length = Read<std::uint32_t>(what + "'s length");
+        Need(length, what);
+        std::string text(length, '\0');
+        in_.read(text.data(), std::streamsize(length));
+        return text;
+    }
+    // OpenVDB reads the UUID with boost's operator>>, which skips white space between its
+    // characters; every writer stores 36 characters without any.
+    void Uuid() {
+        char text[36];
+        Need(sizeof text, "the header's UUID");
+        in_.read(text, sizeof text);
+        for (int i = 0; i < 36; ++i) {
+            const bool hyphen = i == 8 || i == 13 || i == 18 || i == 23;
+            if (hyphen ? text[i] != '-' : !std::isxdigit(static_cast<unsigned char>(text[i]))) {
+                Corrupt("the header's UUID '" + Printable(std::string(text, sizeof text)) +
+                        "' is not 32 hexadecimal digits in groups of 8-4-4-4-12");
+            }
+        }
+    }
+    // MetaMap::readMeta: a count, then each entry's name, type name, value size and value. A typed
+    // value is read as its type's size whatever the file says, so the two must agree.
+    void Meta(const std::string& what) {
+        const auto count = Read<std::uint32_t>(what + "'s entry count");
+        Need(std::uint64_t(count) * 12, what + "'s " + std::to_string(count) + " entries");
+        for (std::uint32_t i = 0; i < count; ++i) {
+            const std::string entry = what + " entry " + std::to_string(i);
+            const std::string name = String(entry + "'s name");
+            const std::string type = String(entry + "'s type name");
+            const std::string item = what + " '" + Printable(name) + "'";
+            const auto bytes = Read<std::uint32_t>(item + "'s size");
+            if (type == openvdb::io::DelayedLoadMetadata::staticTypeName()) {
+                DelayedLoad(bytes, item);
+                continue;
+            }
+            if (type != openvdb::StringMetadata::staticTypeName() &&
+                openvdb::Metadata::isRegisteredType(type)) {
+                const auto fixed = openvdb::Metadata::createMetadata(type)->size();
+                if (fixed != 0 && bytes != fixed) {
+                    Corrupt(item + " of type " + Printable(type) + " says " +
+                            std::to_string(bytes) + " bytes; the type holds " +
+                            std::to_string(fixed));
+                }
+            }
+            Skip(bytes, item);
+        }
+    }
+    // io::DelayedLoadMetadata::readValue: a leaf count, then a mask and the leaves' compressed
+    // sizes, each stored plain or compressed; the count sizes the vectors it allocates.
+    void DelayedLoad(std::uint32_t bytes, const std::string& what) {
+        Need(bytes, what);
+        if (bytes == 0) return;
+        const std::int64_t start = in_.tellg(), end = start + bytes;
+        const auto count = Read<std::uint32_t>(what + "'s leaf count");
+        if (count > std::uint64_t(size_)) {
+            Corrupt(what + " counts " + std::to_string(count) + " leaves in a file of " +
+                    Number(double(size_)) + " bytes");
+        }
+        const auto mask = Read<std::uint32_t>(what + "'s mask size");
+        Skip(mask > 0 ? mask : count, what + "'s mask");
+        const auto sizes = Read<std::uint32_t>(what + "'s compressed-size size");
+        if (sizes != std::numeric_limits<std::uint32_t>::max()) {
+            Skip(sizes > 0 ? std::uint64_t(sizes) : std::uint64_t(count) * 8,
+                 what + "'s compressed sizes");
+        }
+        if (std::int64_t(in_.tellg()) > end)
+            Corrupt(what + " holds more than its " + std::to_string(bytes) + " bytes");
+        in_.seekg(end);
+    }
+    // The rest of GridDescriptor::read (after the name), then at the grid's offset what
+    // readAllGridMetadata and readGrid read: its metadata, transform and (float) tree. The next
+    // descriptor starts at this grid's end.
+    void Grid() {
+        const std::string type = String("the grid type");
+        const bool instance = !String("the instance parent").empty();
+        const auto grid = Read<std::int64_t>("the grid offset");
+        const auto block = Read<std::int64_t>("the data offset");
+        const auto end = Read<std::int64_t>("the end offset");
+        if (!(std::int64_t(in_.tellg()) <= grid && grid <= block && block <= end && end <= size_)) {
+            Corrupt("the offsets " + std::to_string(grid) + ", " + std::to_string(block) + " and " +
+                    std::to_string(end) +
+                    " are not in order after the descriptor within the file's " +
+                    Number(double(size_)) + " bytes");
+        }
+        in_.seekg(grid);
+        const auto compression = Read<std::uint32_t>("the compression");
+        Meta("the grid's metadata");
+        Map("the transform");
+        // An instance shares its parent's tree; OpenVDB reads none for it.
+        const std::string half = std::string(kFloatTree) + "_HalfFloat";  // saved as half floats
+        if (!instance && (type == kFloatTree || type == half)) {
+            FloatTree(compression, type != kFloatTree);
+        }
+        if (std::int64_t(in_.tellg()) > end) Corrupt("the grid runs past its end offset");
+        in_.seekg(end);
+    }
+    // math::Transform::read: the map's type name, then the map's fixed-size members (a frustum
+    // holds a second map of its own).
+    void Map(const std::string& what) {
+        const std::string type = String(what + "'s map type");
+        static const std::map<std::string, int> bytes = {{"AffineMap", 128},
+                                                         {"UnitaryMap", 128},
+                                                         {"ScaleMap", 120},
+                                                         {"UniformScaleMap", 120},
+                                                         {"TranslationMap", 24},
+                                                         {"ScaleTranslateMap", 144},
+                                                         {"UniformScaleTranslateMap", 144}};
+        if (type == "NonlinearFrustumMap") {
+            Skip(64, what + "'s frustum");  // the box, the taper and the depth, as doubles
+            Map(what + "'s second map");
+            return;
+        }
+        const auto found = bytes.find(type);
+        if (found == bytes.end())
+            Corrupt(what + " is of an unknown map type '" + Printable(type) + "'");
+        Skip(std::uint64_t(found->second), what);
+    }
+
+    // A float tree: RootNode, InternalNode<5>, InternalNode<4> and LeafNode<float, 3>, each
+    // ::readTopology, then every leaf's readBuffers.
+    static constexpr std::uint64_t kInternal5 = 32768, kInternal4 = 4096, kLeaf = 512;
+    using LeafMask = std::array<std::uint64_t, kLeaf / 64>;
+    void FloatTree(std::uint32_t compression, bool half) {
+        const std::string tree = "the tree";
+        // OpenVDB reads one buffer a leaf, and only warns about another count.
+        if (Read<std::int32_t>(tree + "'s buffer count") != 1)
+            Corrupt(tree + " has a buffer count other than 1");
+        Skip(4, tree + "'s background");
+        const auto tiles = Read<std::uint32_t>(tree + "'s tile count");
+        const auto children = Read<std::uint32_t>(tree + "'s child count");
+        Need(std::uint64_t(tiles) * 17 + std::uint64_t(children) * 12,
+             tree + "'s " + std::to_string(tiles) + " tiles and " + std::to_string(children) +
+                 " children");
+        for (std::uint32_t t = 0; t < tiles; ++t) {
+            Skip(16, tree + "'s tiles");
+            // OpenVDB reads the byte as a bool: any other value than 0 or 1 is undefined.
+            if (Read<std::uint8_t>(tree + "'s tiles") > 1)
+                Corrupt(tree + " has a tile whose active flag is not 0 or 1");
+        }
+        // The root's table, keyed by origin as OpenVDB's is (x, then y, then z): a later child at
+        // an origin replaces an earlier one, and the buffers follow in the table's order.
+        std::map<std::array<std::int32_t, 3>, std::vector<LeafMask>> table;
+        for (std::uint32_t c = 0; c < children; ++c) {
+            std::array<std::int32_t, 3> origin{};
+            for (auto& o : origin) o = Read<std::int32_t>(tree + "'s child origins");
+            std::vector<LeafMask> leaves;
+            Internal(tree, kInternal5, compression, half, leaves);
+            table[origin] = std::move(leaves);
+        }
+        for (const auto& [origin, leaves] : table) {
+            for (const LeafMask& topology : leaves) {
+                const LeafMask mask = Mask(tree + "'s leaf masks");
+                // OpenVDB reads values for one of the two masks, by the stream's kind.
+                if (mask != topology) Corrupt(tree + " has a leaf whose two value masks differ");
+                Values(tree + "'s leaf values", kLeaf, Count(mask), compression, half);
+            }
+        }
+    }
+    LeafMask Mask(const std::string& what) {
+        LeafMask mask{};
+        Need(sizeof mask, what);
+        in_.read(reinterpret_cast<char*>(mask.data()), sizeof mask);
+        return mask;
+    }
+    template <class Words>
+    static std::uint64_t Count(const Words& mask) {
+        std::uint64_t n = 0;
+        for (std::uint64_t word : mask) n += std::uint64_t(__builtin_popcountll(word));
+        return n;
+    }
+    // InternalNode::readTopology: the child and value masks, the values, then each child.
+    void Internal(const std::string& tree, std::uint64_t size, std::uint32_t compression, bool half,
+                  std::vector<LeafMask>& leaves) {
+        std::vector<std::uint64_t> child(size / 64), value(size / 64);
+        const std::string what = tree + "'s internal nodes";
+        Need(size / 4, what);
+        in_.read(reinterpret_cast<char*>(child.data()), std::streamsize(size / 8));
+        in_.read(reinterpret_cast<char*>(value.data()), std::streamsize(size / 8));
+        Values(what, size, Count(value), compression, half);
+        for (std::uint64_t i = 0; i < size; ++i) {
+            if (!(child[i / 64] >> (i % 64) & 1)) continue;
+            if (size == kInternal5) {
+                Internal(tree, kInternal4, compression, half, leaves);
+            } else {
+                leaves.push_back(Mask(tree + "'s leaf topology"));
+            }
+        }
+    }
+    // io::readCompressedValues for `size` values of which `active` are on: an indicator byte,
+    // up to two inactive values, a selection mask, then the values (all, or the active ones
+    // where mask compression applies) as one chunk.
+    void Values(const std::string& what, std::uint64_t size, std::uint64_t active,
+                std::uint32_t compression, bool half) {
+        const auto indicator = Read<std::int8_t>(what);
+        // Compression.h's indicator values 2, 4 and 5 store inactive values, 3 to 5 a mask.
+        if (indicator == 2 || indicator == 4 || indicator == 5) Skip(4, what);
+        if (indicator == 5) Skip(4, what);
+        if (indicator >= 3 && indicator <= 5) Skip(size / 8, what);
+        const bool masked = (compression & openvdb::io::COMPRESS_ACTIVE_MASK) && indicator != 6;
+        const std::uint64_t count = masked ? active : size;
+        if (half && count == 0) return;  // HalfReader reads nothing for no values
+        const std::uint64_t bytes = count * (half ? 2 : 4);
+        if (!(compression & (openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ZIP))) {
+            Skip(bytes, what);
+            return;
+        }
+        // bloscFromStream and unzipFromStream: a signed size, negative for a plain chunk.
+        const auto stored = Read<std::int64_t>(what + "'s chunk size");
+        if (stored <= 0 && std::uint64_t(-stored) != bytes) {
+            Corrupt(what + ": a plain chunk of " + std::to_string(-stored) + " bytes for " +
+                    std::to_string(bytes) + " bytes of values");
+        }
+        Skip(std::uint64_t(stored < 0 ? -stored : stored), what);
+    }
+
+    fs::path path_;
+    std::ifstream in_;
+    std::int64_t size_ = 0;
+    std::uint32_t version_ = 0;
+    std::string grid_;  // the name of the grid being walked, for messages
+};
+
 // An OpenVDB file opened for reading (voxels read on demand, without memory mapping).
 class VdbInput {
   public:
     explicit VdbInput(const fs::path& path) : path_(path), file_(path.string()) {
         InitializeOpenVdb();
         CheckMagic();
+        LayoutCheck(path_).Run();
         try {
             file_.open(false);
         } catch (const openvdb::Exception& e) {
@@ -169,12 +461,14 @@ class VdbInput {
         // OpenVDB itself only warns about a version from the future, then reads no grids.
         std::uint32_t version = 0;
         in.read(reinterpret_cast<char*>(&version), sizeof version);
-        if (in.gcount() != sizeof version || version < openvdb::OPENVDB_FILE_VERSION_ROOTNODE_MAP ||
+        // Versions before 222 (OpenVDB 1, before 2013) laid out the header and the nodes
+        // differently; LayoutCheck walks today's layout. (OpenVDB 13 refuses versions before 221.)
+        constexpr std::uint32_t oldest = openvdb::OPENVDB_FILE_VERSION_NODE_MASK_COMPRESSION;
+        if (in.gcount() != sizeof version || version < oldest ||
             version > openvdb::OPENVDB_FILE_VERSION) {
             ThrowIoError(path_, "file format version " + std::to_string(version) +
-                                    " is not one this OpenVDB reads (" +
-                                    std::to_string(openvdb::OPENVDB_FILE_VERSION_ROOTNODE_MAP) +
-                                    " to " + std::to_string(openvdb::OPENVDB_FILE_VERSION) + ")");
+                                    " is not one volart reads (" + std::to_string(oldest) + " to " +
+                                    std::to_string(openvdb::OPENVDB_FILE_VERSION) + ")");
         }
     }
     template <class F>
@@ -219,6 +513,9 @@ void AddCounts(VdbInput& input, const openvdb::GridBase& description, VdbGridInf
     if (count && lo && hi) {
         info.active_voxels = std::uint64_t(std::max<std::int64_t>(count->value(), 0));
         box = openvdb::CoordBBox(openvdb::Coord(lo->value()), openvdb::Coord(hi->value()));
+    } else if (info.type != "float") {
+        info.counted = false;  // only float trees are walked (LayoutCheck), so only they are read
+        return;
     } else {
         const openvdb::GridBase::Ptr grid = input.Grid(info.name);
         info.active_voxels = grid->activeVoxelCount();

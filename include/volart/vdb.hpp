@@ -55,6 +55,9 @@ struct VdbGridInfo {
     std::uint64_t active_voxels = 0;
     glm::ivec3 bbox_min{0};      // index bounding box of the active voxels (inclusive);
     glm::ivec3 bbox_max{0};      // both 0 for an empty grid
+    // False where the file stores no voxel count and box for the grid (OpenVDB's file_voxel_count
+    // and file_bbox metadata) and it is not a float grid: volart reads only float grids' trees.
+    bool counted = true;
     glm::dvec3 voxel_size{1.0};  // lengths of the index axes in world units
     bool linear = true;          // an affine index -> world map (not a frustum)
 };

@@ -264,10 +264,11 @@ TEST_CASE("VDB: files that are not OpenVDB or lack a readable grid name the prob
     RequireError<IoError>(dir / "missing.vdb", "", {"cannot open"});
     // OpenVDB's magic number and then garbage.
     test::WriteFile(dir / "garbage.vdb", std::string(" BDV\0\0\0\0", 8) + std::string(64, 'x'));
-    // A known version, then garbage: OpenVDB reads no grids from it (without an error of its own).
+    // A known version, then garbage: OpenVDB itself reads no grids from it, without an error.
     test::WriteFile(dir / "truncated.vdb",
                     std::string(" BDV\0\0\0\0\xe0\0\0\0", 12) + std::string(20, '\x7f'));
-    RequireError<IoError>(dir / "truncated.vdb", "", {"no float grid", "the file has no grids"});
+    RequireError<IoError>(dir / "truncated.vdb", "",
+                          {"a corrupt OpenVDB file", "the header's UUID", "more than the 11 left"});
     RequireError<IoError>(dir / "garbage.vdb", "", {"file format version 2021161080"});
 
     REQUIRE(RunPeer("write " + test::Quote(dir.path()) + " 1", dir) == 0);
@@ -277,6 +278,114 @@ TEST_CASE("VDB: files that are not OpenVDB or lack a readable grid name the prob
     RequireError<IoError>(dir / "peer.vdb", "pressure",
                           {"no grid named 'pressure'", "'density' (float)", "'temperature'"});
     RequireError<IoError>(dir / "empty.vdb", "", {"grid 'density' is empty", "no active voxels"});
+}
+
+// `bytes` with the 32-bit value after the first `after` replaced by `value`.
+std::string Patched(std::string bytes, const std::string& after, std::uint32_t value,
+                    std::size_t skip = 0) {
+    const std::size_t at = bytes.find(after);
+    REQUIRE(at != std::string::npos);
+    std::memcpy(&bytes[at + after.size() + skip], &value, sizeof value);
+    return bytes;
+}
+
+std::string LengthPrefixed(const std::string& text) {
+    const std::uint32_t n = std::uint32_t(text.size());
+    return std::string(reinterpret_cast<const char*>(&n), 4) + text;
+}
+
+TEST_CASE("VDB: corrupt lengths, counts and offsets are refused before OpenVDB reads them",
+          "[io][vdb][error]") {
+    // OpenVDB 10 takes them as they are: a name length of 1.6 GB made io::File::open allocate it.
+    TempDir dir;
+    const VolumeGeometry g = Placed({6, 5, 4});
+    WriteVdb(dir / "good.vdb", Object(g, 3, {"density"}), {{"source", "test"}});
+    const std::string good = test::ReadFile(dir / "good.vdb");
+    REQUIRE(ReadVdb(dir / "good.vdb").grid == "density");
+    const auto check = [&](const std::string& name, const std::string& bytes,
+                           std::vector<std::string> parts) {
+        test::WriteFile(dir / name, bytes);
+        parts.insert(parts.begin(), "a corrupt OpenVDB file");
+        RequireError<IoError>(dir / name, "", parts);
+        REQUIRE_THROWS_MATCHES(ReadVdbGrids(dir / name), IoError, MessageContains(parts));
+    };
+    // The grid descriptor's name: its length first, then "density".
+    const std::string name = LengthPrefixed("density");
+    check("name.vdb", Patched(good, LengthPrefixed("source"), 0x60000000u, 0),
+          {"the file's metadata entry 0's type name", "more than the"});
+    {
+        std::string bytes = good;
+        const std::size_t at = bytes.find(name);
+        REQUIRE(at != std::string::npos);
+        const std::uint32_t huge = 0x60000000u;
+        std::memcpy(&bytes[at], &huge, 4);
+        check("descriptor.vdb", bytes, {"grid descriptor 0's name takes", "bytes, more than the"});
+    }
+    // The file metadata's string value says 2 GB.
+    check("value.vdb",
+          Patched(good, LengthPrefixed("source") + LengthPrefixed("string"), 0x7fffffffu),
+          {"the file's metadata 'source' takes", "bytes, more than the"});
+    // A typed value whose size disagrees with its type (OpenVDB would read 8 and go on).
+    check("typed.vdb",
+          Patched(good, LengthPrefixed("file_voxel_count") + LengthPrefixed("int64"), 9u),
+          {"'file_voxel_count' of type int64 says 9 bytes; the type holds 8"});
+    // The grid's end offset, the third 64-bit offset after its three strings, past the file.
+    check("offsets.vdb",
+          Patched(good, name + LengthPrefixed("Tree_float_5_4_3") + LengthPrefixed(""), 0x7fffffffu,
+                  16),
+          {"in grid 'density', the offsets", "are not in order"});
+    // The header's grid-offsets flag cleared: a streamed file.
+    std::string streamed = good;
+    streamed[20] = 0;
+    test::WriteFile(dir / "streamed.vdb", streamed);
+    RequireError<Unsupported>(dir / "streamed.vdb", "", {"a streamed OpenVDB file", "io::File"});
+    // Every truncation of the good file is refused with volart's error, none is read.
+    for (std::size_t n = 0; n < good.size(); n += 97) {
+        test::WriteFile(dir / "cut.vdb", good.substr(0, n));
+        REQUIRE_THROWS_AS(ReadVdb(dir / "cut.vdb"), Error);
+    }
+}
+
+TEST_CASE("VDB: a float tree's compressed chunks must fit the values they hold",
+          "[io][vdb][error]") {
+    // OpenVDB 10's bloscFromStream copies a plain chunk of its stored size into the leaf's
+    // buffer, whatever the buffer's size: a heap overflow from a corrupt file (fuzz_vdb).
+    TempDir dir;
+    WriteVdb(dir / "good.vdb", Object(Placed({6, 5, 4}), 5, {"geo"}));
+    const std::string good = test::ReadFile(dir / "good.vdb");
+    // The file's last chunk, the leaf's values: its 64-bit size, then that many bytes to the end.
+    std::size_t at = good.size() - 8;
+    for (; at > 0; --at) {
+        std::int64_t stored = 0;
+        std::memcpy(&stored, &good[at], 8);
+        if (stored > 0 && std::uint64_t(stored) == good.size() - at - 8) break;
+    }
+    REQUIRE(at > 0);
+    const auto with = [&](std::int64_t stored) {
+        std::string bytes = good;
+        std::memcpy(&bytes[at], &stored, 8);
+        test::WriteFile(dir / "chunk.vdb", bytes);
+        return dir / "chunk.vdb";
+    };
+    REQUIRE_THROWS_MATCHES(ReadVdb(with(-(1 << 20))), IoError,
+                           MessageContains({"a corrupt OpenVDB file", "'geo'", "tree",
+                                            "a plain chunk of 1048576 bytes for"}));
+    REQUIRE_THROWS_MATCHES(ReadVdb(with(std::int64_t(1) << 40)), IoError,
+                           MessageContains({"a corrupt OpenVDB file", "leaf values", "more than"}));
+    // Any 32-bit word of the file set to a large value (or, every other word, to 0) is read or
+    // refused with volart's error: never a crash, a hang or a sanitizer report (this suite runs
+    // under ASan in CI).
+    for (std::size_t i = 0; i + 4 <= good.size(); i += 4) {
+        const std::uint32_t value = i % 8 ? 0u : 0x7fffffffu;
+        std::string bytes = good;
+        std::memcpy(&bytes[i], &value, 4);
+        test::WriteFile(dir / "word.vdb", bytes);
+        try {
+            ReadVdbGrids(dir / "word.vdb");
+            ReadVdb(dir / "word.vdb");
+        } catch (const Error&) {
+        }
+    }
 }
 
 TEST_CASE("VDB: WriteVdb refuses channels it cannot write", "[io][vdb][error]") {
