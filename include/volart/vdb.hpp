@@ -78,7 +78,10 @@ struct VdbFile {
 // the grid's affine transform: origin = the world position of the box's first voxel, spacing = the
 // lengths of the index axes, axes = their directions.
 // Throws IoError naming the file for a file that is not OpenVDB (its magic number), of a format
-// version this OpenVDB does not read, or that OpenVDB cannot read otherwise, no
+// version before 222 (OpenVDB 2.0, 2013) or newer than this OpenVDB's, corrupt (a length, count or
+// offset of its header, metadata, descriptors, transforms or float trees that does not fit in the
+// file, refused before OpenVDB reads it: docs/reliability.md), or that OpenVDB cannot read
+// otherwise; Unsupported for a streamed file (written without grid offsets); IoError for no
 // float grid (naming the grids there are and their types), no grid named `grid` (naming those
 // there are), an empty grid (no active voxels), a box over the 64 GiB a volume may have (checked
 // before allocating) or a singular or non-finite transform; Unsupported for a named grid that is
@@ -86,9 +89,10 @@ struct VdbFile {
 VdbFile ReadVdb(const std::filesystem::path& path, const std::string& grid = {});
 
 // The grids of an OpenVDB file (in OpenVDB's order, by name), without reading their voxels where
-// the file records their active voxel count and bounding box (OpenVDB's writers do; else the grid
-// is read to find them). Throws IoError as ReadVdb does for a file that is not OpenVDB or has a
-// file format version this OpenVDB does not read.
+// the file records their active voxel count and bounding box (OpenVDB's writers do; else a float
+// grid is read to find them, and another grid's counts are left out: VdbGridInfo::counted). Throws
+// as ReadVdb does for a file that is not OpenVDB, of a version it does not read, corrupt or
+// streamed.
 std::vector<VdbGridInfo> ReadVdbGrids(const std::filesystem::path& path);
 
 }  // namespace volart
