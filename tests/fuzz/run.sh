@@ -5,13 +5,13 @@
 # (crash, sanitizer report, timeout, out of memory); libFuzzer writes the input as
 # build-fuzz/crash-* (or timeout-*, oom-*): make it a test.
 # Usage: tests/fuzz/run.sh [SECONDS] [TARGET...]   (targets: nrrd nifti vdb scene expression image)
-# The default targets leave out vdb: its findings are OpenVDB's own (docs/reliability.md), which
-# would fail every run; run it by name.
+# vdb's input is walked by volart before OpenVDB reads it (docs/reliability.md); OpenVDB's own
+# leak on a corrupt tree is suppressed (lsan.supp), so its memory grows in long runs.
 set -eu
 cd "$(dirname "$0")/../.."
 seconds=${1:-60}
 [ $# -gt 0 ] && shift
-targets=${*:-nrrd nifti scene expression image}
+targets=${*:-nrrd nifti vdb scene expression image}
 cmake --preset fuzz > /dev/null
 for t in $targets; do cmake --build build-fuzz -j "$(nproc)" --target "fuzz_$t" > /dev/null; done
 status=0
