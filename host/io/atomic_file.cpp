@@ -10,7 +10,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <mutex>
 #include <random>
+#include <set>
 #include <string>
 #include <system_error>
 
@@ -57,16 +59,31 @@ std::filesystem::path AtomicTempPath(const std::filesystem::path& path) {
     return path.parent_path() / (PartialPrefix(path) + tag + path.extension().string());
 }
 
-int RemoveStrayTemporaries(const std::filesystem::path& path) {
+namespace {
+
+std::filesystem::path FolderOf(const std::filesystem::path& path) {
+    return path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
+}
+
+// Removes the temporaries in `folder` of this machine's tag whose writer has died: those of the
+// file whose PartialPrefix is `prefix`, or with an empty `prefix` every file's.
+int RemoveStrays(const std::filesystem::path& folder, const std::string& prefix) {
     namespace fs = std::filesystem;
-    const std::string ours = PartialPrefix(path) + MachineTag() + "-";
-    const fs::path folder = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+    const std::string tag = ".partial-" + MachineTag() + "-";
     std::error_code error;
     int removed = 0;
     for (fs::directory_iterator it(folder, error), end; !error && it != end; it.increment(error)) {
         const std::string name = it->path().filename().string();
-        if (name.rfind(ours, 0) != 0) continue;
-        const char* digits = name.c_str() + ours.size();
+        std::size_t at = 0;  // where the writer's process id starts
+        if (!prefix.empty()) {
+            if (name.rfind(prefix + MachineTag() + "-", 0) != 0) continue;
+            at = prefix.size() + MachineTag().size() + 1;
+        } else {
+            const std::size_t found = name.rfind(tag);
+            if (name.rfind('.', 0) != 0 || found == std::string::npos || found == 0) continue;
+            at = found + tag.size();
+        }
+        const char* digits = name.c_str() + at;
         char* after = nullptr;
         const long pid = std::strtol(digits, &after, 10);
         if (pid <= 0 || after == digits || *after != '-') continue;
@@ -75,6 +92,27 @@ int RemoveStrayTemporaries(const std::filesystem::path& path) {
         if (fs::remove(it->path(), ignored)) ++removed;
     }
     return removed;
+}
+
+// Each folder once a process: a sequence of frames written into one folder would otherwise list
+// it once a frame (O(frames^2) entries read). Writers that die while this process runs leave
+// their temporaries to the next process.
+void RemoveStraysOnce(const std::filesystem::path& path) {
+    static std::mutex mutex;
+    static std::set<std::string> scanned;
+    std::error_code error;
+    const std::filesystem::path folder = std::filesystem::absolute(FolderOf(path), error);
+    {
+        const std::lock_guard lock(mutex);
+        if (!scanned.insert((error ? FolderOf(path) : folder).string()).second) return;
+    }
+    RemoveStrays(FolderOf(path), "");
+}
+
+}  // namespace
+
+int RemoveStrayTemporaries(const std::filesystem::path& path) {
+    return RemoveStrays(FolderOf(path), PartialPrefix(path));
 }
 
 void WriteFileAtomically(const std::filesystem::path& path,
@@ -89,7 +127,7 @@ void WriteFilesAtomically(
     const std::function<void(const std::vector<std::filesystem::path>& temp_paths)>& write) {
     std::vector<std::filesystem::path> temps;
     for (const auto& p : paths) {
-        RemoveStrayTemporaries(p);
+        RemoveStraysOnce(p);
         temps.push_back(AtomicTempPath(p));
     }
     std::error_code ignored;

@@ -191,13 +191,21 @@ TEST_CASE("a killed writer's temporaries are removed by the next write of the sa
         INFO(kept);
         CHECK(fs::exists(kept));
     }
-    // A write of the target does it first.
+    // A write into the folder does it first, for every file's temporaries, once a process.
     const fs::path killed_again = make(prefix + machine + "-" + dead + "-7.nrrd");
     WriteFileAtomically(dir / "out.nrrd",
                         [](const fs::path& temp) { test::WriteFile(temp, "new"); });
     CHECK_FALSE(fs::exists(killed_again));
-    CHECK(fs::exists(live));
+    CHECK_FALSE(fs::exists(other));
+    for (const fs::path& kept : {live, elsewhere, unlike}) {
+        INFO(kept);
+        CHECK(fs::exists(kept));
+    }
     CHECK(test::ReadFile(dir / "out.nrrd") == "new");
+    const fs::path later = make(prefix + machine + "-" + dead + "-8.nrrd");
+    WriteFileAtomically(dir / "second.nrrd",
+                        [](const fs::path& temp) { test::WriteFile(temp, "2"); });
+    CHECK(fs::exists(later));  // the folder was cleaned once already in this process
 }
 
 TEST_CASE("WriteFileAtomically leaves nothing behind when writing fails", "[io][atomic][error]") {
