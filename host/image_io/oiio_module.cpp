@@ -5,8 +5,11 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>  // memcpy
+#include <fstream>
+#include <memory>
 #include <optional>
 
 #include "host/image_io/image_file.hpp"
@@ -15,6 +18,72 @@
 using volart::VoxelType;
 using volart::detail::ImageFile;
 using volart::detail::SliceInfo;
+
+namespace {
+
+// OpenEXR 3.1 allocates each header attribute at the size the file gives, unchecked: an 822-byte
+// file whose "Software" string said 2 GB took 2.4 GB and 7.6 s to refuse (fuzz_image). So a file
+// that starts with OpenEXR's magic number has its headers walked first (each attribute a name, a
+// type name, a size and a value, to an empty name; a multi-part file's headers to an empty one)
+// and is refused where an attribute does not fit in the file. Empty for other files and for good
+// headers.
+std::string CheckExrHeaders(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return {};  // OpenImageIO says why
+    in.seekg(0, std::ios::end);
+    const std::int64_t size = in.tellg();
+    in.seekg(0);
+    std::uint32_t magic = 0, version = 0;
+    in.read(reinterpret_cast<char*>(&magic), 4);
+    in.read(reinterpret_cast<char*>(&version), 4);
+    if (!in || magic != 20000630u) return {};
+    const bool multipart = version & 0x1000;
+    // A null-terminated name of at most 255 characters (OpenEXR's long names).
+    const auto name = [&](std::string& out) {
+        out.clear();
+        for (char c; in.get(c);) {
+            if (c == '\0') return true;
+            if (out.size() == 255) return false;
+            out += c;
+        }
+        return false;
+    };
+    const std::string corrupt = "a corrupt OpenEXR header: ";
+    for (;;) {
+        std::string attribute, type;
+        bool empty = true;
+        for (;;) {
+            if (!name(attribute))
+                return corrupt + "it ends inside an attribute's name, or a name is over 255 bytes";
+            if (attribute.empty()) break;
+            empty = false;
+            const std::string what = "attribute '" + volart::io_detail::Printable(attribute) + "'";
+            if (!name(type)) return corrupt + "it ends inside " + what + "'s type name";
+            std::int32_t bytes = -1;
+            in.read(reinterpret_cast<char*>(&bytes), 4);
+            const std::int64_t left = in ? size - std::int64_t(in.tellg()) : 0;
+            if (!in || bytes < 0 || bytes > left)
+                return corrupt + what + " of type " + volart::io_detail::Printable(type) +
+                       " says " + std::to_string(bytes) + " bytes, more than the " +
+                       std::to_string(left) + " left of the file's " + std::to_string(size);
+            in.seekg(bytes, std::ios::cur);
+        }
+        if (!multipart || empty) return {};
+    }
+}
+
+// OpenImageIO's reader of the file, after CheckExrHeaders; null with the reason otherwise.
+std::unique_ptr<OIIO::ImageInput> Open(const std::string& path, std::string& reason,
+                                       bool& invalid) {
+    reason = CheckExrHeaders(path);
+    invalid = !reason.empty();
+    if (invalid) return nullptr;
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) reason = "cannot read it as an image (" + OIIO::geterror() + ")";
+    return in;
+}
+
+}  // namespace
 
 extern "C" __attribute__((visibility("default"))) std::string volart_write_image(
     const std::string& path, const ImageFile& image, bool png) try {
@@ -73,8 +142,9 @@ extern "C" __attribute__((visibility("default"))) std::string volart_write_image
 extern "C" __attribute__((visibility("default"))) std::string volart_read_image(
     const std::string& path, ImageFile& image, bool& invalid) try {
     invalid = false;
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) return "cannot read it as an image (" + OIIO::geterror() + ")";
+    std::string reason;
+    auto in = Open(path, reason, invalid);
+    if (!in) return reason;
     const OIIO::ImageSpec spec = in->spec();
     invalid = true;
     if (spec.deep) return "a deep image; want the flat EXR of volart render";
@@ -148,8 +218,9 @@ std::string SizeText(int width, int height) {
 extern "C" __attribute__((visibility("default"))) std::string volart_slice_info(
     const std::string& path, SliceInfo& info, bool& invalid) try {
     invalid = false;
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) return "cannot read it as an image (" + OIIO::geterror() + ")";
+    std::string reason;
+    auto in = Open(path, reason, invalid);
+    if (!in) return reason;
     const OIIO::ImageSpec spec = in->spec();
     invalid = true;
     if (spec.depth != 1) return "a volume image (depth " + std::to_string(spec.depth) + ")";
@@ -173,8 +244,9 @@ extern "C" __attribute__((visibility("default"))) std::string volart_read_pages(
     const std::string& path, const SliceInfo& info, int channel, std::byte* pixels,
     bool& invalid) try {
     invalid = false;
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) return "cannot read it as an image (" + OIIO::geterror() + ")";
+    std::string reason;
+    auto in = Open(path, reason, invalid);
+    if (!in) return reason;
     const std::size_t page_bytes =
         std::size_t(info.width) * std::size_t(info.height) * VoxelTypeSize(info.type);
     for (int page = 0; page < info.pages; ++page) {

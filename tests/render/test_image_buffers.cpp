@@ -2,6 +2,11 @@
 // leave no file behind.
 #include <OpenImageIO/imageio.h>
 
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <string>
+
 #include "tests/support/compare.hpp"
 #include "tests/support/fixtures.hpp"
 #include "volart/error.hpp"
@@ -170,6 +175,20 @@ TEST_CASE("ReadExr names what is wrong with a file", "[error]") {
     const auto color = rgb.Download(BufferKind::kColor);
     CHECK(color[3] == 1.0f);
     CHECK(color[5 * 4 + 2] == 0.25f);
+    // An attribute whose size runs past the end of the file (OpenEXR itself would allocate it):
+    // the size of the first attribute, after the magic number, the version and its two names.
+    {
+        std::ifstream file(dir / "rgb.exr", std::ios::binary);
+        std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+        const std::size_t at = 8 + std::strlen(bytes.c_str() + 8) + 1;
+        const std::size_t size_at = at + std::strlen(bytes.c_str() + at) + 1;
+        const std::int32_t huge = 2016813106;
+        std::memcpy(&bytes[size_at], &huge, 4);
+        std::ofstream(dir / "huge.exr", std::ios::binary) << bytes;
+    }
+    CHECK_THROWS_WITH(ReadExr(ctx, dir / "huge.exr"), Contains("a corrupt OpenEXR header") &&
+                                                          Contains("says 2016813106 bytes") &&
+                                                          Contains("huge.exr"));
 }
 
 TEST_CASE("the PNG shows a one-channel buffer as grey", "[kernel]") {
