@@ -5,6 +5,8 @@
 # (crash, sanitizer report, timeout, out of memory); libFuzzer writes the input as
 # build-fuzz/crash-* (or timeout-*, oom-*): make it a test.
 # Usage: tests/fuzz/run.sh [SECONDS] [TARGET...]   (targets: nrrd nifti vdb scene expression image)
+# The mutations follow FUZZ_SEED (default 1, so that CI tries the same inputs each run and a
+# finding is not left to chance; 0 for libFuzzer's own seed from the time).
 # vdb's input is walked by volart before OpenVDB reads it (docs/reliability.md); OpenVDB's own
 # leak on a corrupt tree is suppressed (lsan.supp), so its memory grows in long runs.
 set -eu
@@ -31,12 +33,15 @@ for t in $targets; do
     log="build-fuzz/fuzz_$t.log"
     # shellcheck disable=SC2086 # the seed folders are words
     if ! (cd build-fuzz && ASAN_OPTIONS="fast_unwind_on_malloc=$unwind" "./tests/fuzz/fuzz_$t" "corpus/$t" $seeds \
-        -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 \
+        -max_total_time="$seconds" -seed="${FUZZ_SEED:-1}" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 \
         -print_final_stats=1 >"../$log" 2>&1); then
         status=1
         tail -n 60 "$log"
     fi
     grep -E "^#[0-9]+.*DONE|stat::number_of_executed_units|stat::peak_rss|ERROR|SUMMARY|Test unit written" "$log" | tail -n 6
 done
-ls build-fuzz/crash-* build-fuzz/leak-* build-fuzz/timeout-* build-fuzz/oom-* 2>/dev/null && status=1
+# Any artifact fails the run (ls of several patterns fails when one matches nothing: one at a time).
+for artifact in build-fuzz/crash-* build-fuzz/leak-* build-fuzz/timeout-* build-fuzz/oom-*; do
+    [ -e "$artifact" ] && echo "finding: $artifact" && status=1
+done
 exit $status
