@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <new>
 #include <optional>
 #include <string>
 #include <vector>
@@ -623,6 +624,10 @@ int main(int argc, char** argv) {
         std::cerr << "volart: " << e.what()
                   << "\n(volart COMMAND --help lists a command's options)\n";
         return 2;
+    } catch (const std::bad_alloc&) {
+        std::cerr << "volart: error: out of host memory: the data asked for does not fit in this "
+                     "machine's memory (std::bad_alloc)\n";
+        return 1;
     } catch (const std::exception& e) {
         std::cerr << "volart: error: " << e.what() << "\n";
         return 1;

@@ -22,6 +22,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <new>
 #include <set>
 #include <string>
 #include <vector>
@@ -698,7 +699,17 @@ VdbFile ReadVdb(const fs::path& path, const std::string& grid_name) {
     }
     result.volume.geometry = PlaceBox(path, name, grid->transform(), box.min(), size);
     result.volume.type = VoxelType::kFloat;
-    result.volume.data.resize(result.volume.geometry.VoxelCount() * sizeof(float));
+    const std::size_t bytes = result.volume.geometry.VoxelCount() * sizeof(float);
+    try {
+        result.volume.data.resize(bytes);
+    } catch (const std::bad_alloc&) {
+        char gib[32];
+        std::snprintf(gib, sizeof gib, "%.1f", double(bytes) / double(1 << 30));
+        ThrowIoError(path, what + ": its active voxels' box, " + std::to_string(size.x) + " x " +
+                               std::to_string(size.y) + " x " + std::to_string(size.z) +
+                               " float voxels (" + gib +
+                               " GiB dense), does not fit in this machine's memory");
+    }
     openvdb::tools::Dense<float, openvdb::tools::LayoutXYZ> dense(
         box, reinterpret_cast<float*>(result.volume.data.data()));
     openvdb::tools::copyToDense(*grid, dense);
