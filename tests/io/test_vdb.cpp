@@ -177,6 +177,25 @@ int RunPeer(const std::string& arguments, const TempDir& dir) {
     return status;
 }
 
+TEST_CASE("VDB: tiles, far root children and half floats pass the layout walk", "[io][vdb]") {
+    TempDir dir;
+    REQUIRE(RunPeer("write " + test::Quote(dir.path()) + " 1", dir) == 0);
+    const std::vector<VdbGridInfo> grids = ReadVdbGrids(dir / "shapes.vdb");
+    REQUIRE(grids.size() == 2);
+    const VdbGridInfo& tiles = FindGrid(grids, "tiles");
+    CHECK(tiles.active_voxels == 301ull * 201 * 161 + 3);
+    CHECK(tiles.bbox_min == glm::ivec3(-70, 0, -4000));
+    CHECK(tiles.bbox_max == glm::ivec3(5000, 300, 260));
+    const VdbFile half = ReadVdb(dir / "shapes.vdb", "half");
+    REQUIRE(half.volume.geometry.size == glm::ivec3(31, 21, 21));
+    const std::vector<double> values = Values(half.volume);
+    const auto at = [&](int i, int j, int k) { return values[(std::size_t(k) * 21 + j) * 31 + i]; };
+    CHECK(at(0, 0, 0) == 0.25);
+    CHECK(at(3, 3, 3) == 7.0);
+    CHECK(at(30, 3, 3) == -1.5);
+    CHECK(at(25, 3, 3) == 0.0);
+}
+
 TEST_CASE("VDB: files python3-openvdb writes read to its values and transform", "[io][vdb]") {
     TempDir dir;
     const std::uint32_t seed = test::FreshSeed();

@@ -79,6 +79,21 @@ def write(out, seed):
     empty = vdb.FloatGrid()
     empty.name = "density"
     vdb.write(f"{out}/empty.vdb", grids=[empty])
+
+    # The tree shapes volart's layout walk must follow: tiles at the internal levels (a filled
+    # box), root children far apart, and a float grid saved as half floats.
+    tiles = vdb.FloatGrid()
+    tiles.name = "tiles"
+    tiles.fill((100, 100, 100), (400, 300, 260), 0.5)
+    for ijk, value in (((0, 0, 0), 1.0), ((5000, 3, -4000), 2.0), ((-70, 8, 9), 3.0)):
+        tiles.getAccessor().setValueOn(ijk, value)
+    half = vdb.FloatGrid()
+    half.name = "half"
+    half.fill((0, 0, 0), (20, 20, 20), 0.25)
+    half.getAccessor().setValueOn((3, 3, 3), 7.0)
+    half.getAccessor().setValueOn((30, 3, 3), -1.5)
+    half.saveFloatAsHalf = True
+    vdb.write(f"{out}/shapes.vdb", grids=[tiles, half])
     print(f"wrote {out}/peer.vdb (seed {seed}, voxel size {voxel:.6g}, angle {angle:.6g})")
 
 
