@@ -15,6 +15,12 @@
 #include "host/image_io/image_file.hpp"
 #include "host/io/file_util.hpp"
 
+// The entry points have C linkage for their unmangled names (dlsym) only: both sides are this
+// build's, so their C++ types cross the edge as they are (image_file.hpp).
+#ifdef __clang__
+#pragma clang diagnostic ignored "-Wreturn-type-c-linkage"
+#endif
+
 using volart::VoxelType;
 using volart::detail::ImageFile;
 using volart::detail::SliceInfo;
