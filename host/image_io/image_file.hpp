@@ -5,6 +5,7 @@
 // distance run goes").
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -24,6 +25,14 @@ struct ImageFile {
     float pixel = 0.0f;
     float right[3] = {1, 0, 0}, up[3] = {0, 1, 0};
 };
+
+// Whether `bytes` of decoded pixels could come from an image file of `file_bytes`. No image format
+// volart reads packs pixels more than about 1000 to 1 (deflate's limit is 1032:1, a run-length
+// code's less), so a header claiming over a million times its file's size (beyond 64 MiB) is
+// corrupt, and the readers refuse it before allocating (fuzz_image: a 64-byte file claimed 2.9 GB).
+inline bool PlausibleImageBytes(std::uint64_t bytes, std::uint64_t file_bytes) {
+    return bytes <= (std::uint64_t(64) << 20) || bytes / 1000000 <= file_bytes;
+}
 
 // Writes `image` to `path` (to a temporary name first, host/io/atomic_file.hpp): an 8-bit RGB PNG
 // of its first three channels (values in [0, 1]) where `png`, else a zip-compressed float EXR

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>  // memcpy
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <optional>
@@ -161,6 +162,16 @@ extern "C" __attribute__((visibility("default"))) std::string volart_read_image(
                std::to_string(spec.y) + ") is not its display window (" +
                std::to_string(spec.full_width) + " x " + std::to_string(spec.full_height) +
                "): buffers must cover the image";
+    std::error_code error;
+    const std::uint64_t file_bytes = std::filesystem::file_size(path, error);
+    const std::uint64_t bytes = std::uint64_t(std::max(spec.width, 0)) *
+                                std::uint64_t(std::max(spec.height, 0)) *
+                                std::uint64_t(std::max(spec.nchannels, 0)) * sizeof(float);
+    if (bytes == 0 || (!error && !volart::detail::PlausibleImageBytes(bytes, file_bytes)))
+        return "a corrupt header: it claims " + std::to_string(spec.width) + " x " +
+               std::to_string(spec.height) + " pixels of " + std::to_string(spec.nchannels) +
+               " channels (" + std::to_string(bytes) + " bytes as floats) in a file of " +
+               std::to_string(file_bytes) + " bytes";
     invalid = false;
     image.width = spec.width;
     image.height = spec.height;

@@ -105,6 +105,17 @@ HostVolume ReadSliceStack(const std::filesystem::path& path, const SliceStackOpt
                               std::to_string(first.height) + " x " + std::to_string(slices) +
                               " voxels are more than the " + io_detail::MaxVolumeText() +
                               " a volume may have");
+    std::uint64_t file_bytes = 0;
+    for (const auto& f : files) {
+        std::error_code error;
+        file_bytes += std::filesystem::file_size(f, error);
+    }
+    if (!detail::PlausibleImageBytes(*bytes, file_bytes))
+        throw InvalidArgument(path.string() + ": a corrupt header: the slices claim " +
+                              std::to_string(first.width) + " x " + std::to_string(first.height) +
+                              " x " + std::to_string(slices) + " voxels (" +
+                              std::to_string(*bytes) + " bytes) in " + std::to_string(file_bytes) +
+                              " bytes of files");
     HostVolume volume;
     volume.type = first.type;
     volume.geometry.size = {first.width, first.height, int(slices)};
