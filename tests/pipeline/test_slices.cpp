@@ -122,16 +122,12 @@ TEST_CASE("bad slice stacks are refused, naming the file", "[pipeline][error]") 
     std::ofstream(one / "a2.tif") << "not a TIFF";
     CHECK_THROWS_AS(ReadSliceStack(one), IoError);
     CHECK_THROWS_WITH(ReadSliceStack(one), Contains("a2.tif: cannot read it as an image"));
-    // 63 bytes that OpenImageIO's WebP reader (tried when the PNG reader refuses them) takes for
-    // a 12663 x 14457 image (fuzz_image): refused before the 732 MB of voxels are allocated.
-    const std::string webp(
-        "\x2f\x76\x31\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e"
-        "\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e"
-        "\x73\x73\x23\x6f\x6e\x20\x7a\x69\x70\x20\x2d\x6f\x01\x02\x00\x78"
-        "\x69\x00\x66\x00\x3a\x49\x00\x65\x48\x69\x73\x74\x6f\x72\x01",
-        63);
+    // tests/io/data/huge_claim.webp: 63 bytes that OpenImageIO's WebP reader (tried when the PNG
+    // reader refuses them) takes for a 12663 x 14457 image (fuzz_image): refused before the
+    // 183 MB of voxels are allocated.
     fs::create_directories(dir.path() / "claims");
-    std::ofstream(dir.path() / "claims" / "a1.png", std::ios::binary) << webp;
+    std::filesystem::copy_file(VOLART_SOURCE_DIR "/tests/io/data/huge_claim.webp",
+                               dir.path() / "claims" / "a1.png");
     CHECK_THROWS_WITH(ReadSliceStack(dir.path() / "claims"),
                       Contains("a corrupt header: the slices claim 12663 x 14457 x 1 voxels"));
 }

@@ -189,15 +189,10 @@ TEST_CASE("ReadExr names what is wrong with a file", "[error]") {
     CHECK_THROWS_WITH(ReadExr(ctx, dir / "huge.exr"), Contains("a corrupt OpenEXR header") &&
                                                           Contains("says 2016813106 bytes") &&
                                                           Contains("huge.exr"));
-    // 63 bytes that OpenImageIO's WebP reader takes for a 12663 x 14457 image of 4 channels
-    // (fuzz_image): refused before 2.9 GB of floats are allocated.
-    const std::string webp(
-        "\x2f\x76\x31\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e"
-        "\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e\x1e"
-        "\x73\x73\x23\x6f\x6e\x20\x7a\x69\x70\x20\x2d\x6f\x01\x02\x00\x78"
-        "\x69\x00\x66\x00\x3a\x49\x00\x65\x48\x69\x73\x74\x6f\x72\x01",
-        63);
-    std::ofstream(dir / "claims.exr", std::ios::binary) << webp;
+    // tests/io/data/huge_claim.webp: 63 bytes that OpenImageIO's WebP reader takes for a 12663 x
+    // 14457 image of 4 channels (fuzz_image): refused before 2.9 GB of floats are allocated.
+    std::filesystem::copy_file(VOLART_SOURCE_DIR "/tests/io/data/huge_claim.webp",
+                               dir / "claims.exr");
     CHECK_THROWS_WITH(ReadExr(ctx, dir / "claims.exr"),
                       Contains("a corrupt header: it claims 12663 x 14457 pixels of 4 channels"));
 }
