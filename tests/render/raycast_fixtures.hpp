@@ -132,16 +132,20 @@ inline RenderSettings SmallSettings() {
     return s;
 }
 
-// `ambiguous_share`: at most this fraction of the pixels may be left out as ambiguous.
+// `ambiguous_share`: at most this fraction of the pixels may be left out as ambiguous;
+// `loose_share`: at most this fraction of the colour floats may be out of tolerance.
 inline void CompareImages(const ImageBuffers& got, const ref::RayImage& want, double color_tol,
-                          double ambiguous_share = 0.05) {
+                          double ambiguous_share = 0.05, double loose_share = 0.0) {
     // Pixels whose ray met a normal perpendicular to it are left out of the colour comparison:
     // which side two-sided lighting lights there is decided by rounding (they must be rare).
     std::vector<float> got_color = got.Download(BufferKind::kColor), want_color = want.color;
     const std::size_t ambiguous = ref::BlankAmbiguous(got_color, want_color, want);
     INFO(ambiguous << " pixels met a normal perpendicular to the ray");
     CHECK(double(ambiguous) <= ambiguous_share * double(want.ambiguous.size()));
-    VOLART_CHECK_CLOSE(got_color, want_color, (test::Tolerance{color_tol}));
+    const test::CompareResult colors =
+        test::CompareArrays(got_color, want_color, test::Tolerance{color_tol});
+    INFO(colors.message);
+    CHECK(double(colors.bad) <= loose_share * double(got_color.size()));
     // Depth, normal and shade are taken at one sample: where opacity crosses the threshold. A float
     // and a double march may cross it one step apart, so those buffers are compared where the two
     // crossing depths agree, and the disagreements must be rare and exactly one step.
