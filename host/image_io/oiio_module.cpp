@@ -79,10 +79,42 @@ std::string CheckExrHeaders(const std::string& path) {
     }
 }
 
-// OpenImageIO's reader of the file, after CheckExrHeaders; null with the reason otherwise.
+// libpng 1.6 as Debian builds it allocates each chunk at the length the file gives: a 300-byte
+// PNG whose tEXt chunk said 2 GB took 2.1 GB and 7.6 s to refuse (fuzz_image). So a file that
+// starts with PNG's signature has its chunks walked first (a big-endian length, a type, the data
+// and a CRC each, to IEND) and is refused where a chunk does not fit in the file.
+std::string CheckPngChunks(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return {};
+    in.seekg(0, std::ios::end);
+    const std::int64_t size = in.tellg();
+    in.seekg(0);
+    unsigned char signature[8] = {};
+    in.read(reinterpret_cast<char*>(signature), 8);
+    if (!in || std::memcmp(signature, "\x89PNG\r\n\x1a\n", 8) != 0) return {};
+    for (;;) {
+        unsigned char head[8];
+        in.read(reinterpret_cast<char*>(head), 8);
+        if (!in) return {};  // a truncated file: libpng says so
+        const std::uint32_t length = std::uint32_t(head[0]) << 24 | std::uint32_t(head[1]) << 16 |
+                                     std::uint32_t(head[2]) << 8 | head[3];
+        const std::string type(reinterpret_cast<const char*>(head + 4), 4);
+        const std::int64_t left = size - std::int64_t(in.tellg());
+        if (std::int64_t(length) + 4 > left)
+            return "a corrupt PNG: chunk '" + volart::io_detail::Printable(type) + "' says " +
+                   std::to_string(length) + " bytes, more than the " + std::to_string(left) +
+                   " left of the file's " + std::to_string(size);
+        if (type == "IEND") return {};
+        in.seekg(std::int64_t(length) + 4, std::ios::cur);  // the data and the CRC
+    }
+}
+
+// OpenImageIO's reader of the file, after CheckExrHeaders and CheckPngChunks; null with the
+// reason otherwise.
 std::unique_ptr<OIIO::ImageInput> Open(const std::string& path, std::string& reason,
                                        bool& invalid) {
     reason = CheckExrHeaders(path);
+    if (reason.empty()) reason = CheckPngChunks(path);
     invalid = !reason.empty();
     if (invalid) return nullptr;
     auto in = OIIO::ImageInput::open(path);

@@ -126,10 +126,17 @@ TEST_CASE("bad slice stacks are refused, naming the file", "[pipeline][error]") 
     // reader refuses them) takes for a 12663 x 14457 image (fuzz_image): refused before the
     // 183 MB of voxels are allocated.
     fs::create_directories(dir.path() / "claims");
-    std::filesystem::copy_file(VOLART_SOURCE_DIR "/tests/io/data/huge_claim.webp",
-                               dir.path() / "claims" / "a1.png");
+    fs::copy_file(VOLART_SOURCE_DIR "/tests/io/data/huge_claim.webp",
+                  dir.path() / "claims" / "a1.png");
     CHECK_THROWS_WITH(ReadSliceStack(dir.path() / "claims"),
                       Contains("a corrupt header: the slices claim 12663 x 14457 x 1 voxels"));
+    // tests/io/data/huge_chunk.png: 300 bytes whose tEXt chunk says 1.8 GB, which libpng would
+    // allocate (fuzz_image).
+    fs::create_directories(dir.path() / "chunk");
+    fs::copy_file(VOLART_SOURCE_DIR "/tests/io/data/huge_chunk.png",
+                  dir.path() / "chunk" / "a.png");
+    CHECK_THROWS_WITH(ReadSliceStack(dir.path() / "chunk"),
+                      Contains("a corrupt PNG: chunk 'tEXt' says 1768713312 bytes"));
 }
 
 TEST_CASE("a scene's slices source renders as the same volume from a NRRD", "[pipeline]") {
