@@ -161,7 +161,13 @@ class LayoutCheck {
     }
 
   private:
-    std::int64_t Left() { return size_ - std::int64_t(in_.tellg()); }
+    // The stream only moves forward (every offset is checked to lie ahead), by reads and
+    // ignore(): seekg and tellg would each cost a system call, millions of them for a large tree.
+    std::int64_t Left() const { return size_ - pos_; }
+    void MoveTo(std::int64_t at) {
+        in_.ignore(std::streamsize(at - pos_));
+        pos_ = at;
+    }
     [[noreturn]] void Corrupt(const std::string& what) {
         ThrowIoError(path_, "a corrupt OpenVDB file: " +
                                 (grid_.empty() ? "" : "in grid '" + Printable(grid_) + "', ") +
@@ -175,13 +181,14 @@ class LayoutCheck {
     }
     void Skip(std::uint64_t bytes, const std::string& what) {
         Need(bytes, what);
-        in_.seekg(std::streamoff(bytes), std::ios::cur);
+        MoveTo(pos_ + std::int64_t(bytes));
     }
     template <class T>
     T Read(const std::string& what) {
         Need(sizeof(T), what);
         T value{};
         in_.read(reinterpret_cast<char*>(&value), sizeof value);
+        pos_ += std::int64_t(sizeof value);
         return value;
     }
     std::string String(const std::string& what) {
@@ -189,6 +196,7 @@ class LayoutCheck {
         Need(length, what);
         std::string text(length, '\0');
         in_.read(text.data(), std::streamsize(length));
+        pos_ += length;
         return text;
     }
     // OpenVDB reads the UUID with boost's operator>>, which skips white space between its
@@ -197,6 +205,7 @@ class LayoutCheck {
         char text[36];
         Need(sizeof text, "the header's UUID");
         in_.read(text, sizeof text);
+        pos_ += std::int64_t(sizeof text);
         for (int i = 0; i < 36; ++i) {
             const bool hyphen = i == 8 || i == 13 || i == 18 || i == 23;
             if (hyphen ? text[i] != '-' : !std::isxdigit(static_cast<unsigned char>(text[i]))) {
@@ -237,7 +246,7 @@ class LayoutCheck {
     void DelayedLoad(std::uint32_t bytes, const std::string& what) {
         Need(bytes, what);
         if (bytes == 0) return;
-        const std::int64_t start = in_.tellg(), end = start + bytes;
+        const std::int64_t end = pos_ + bytes;
         const auto count = Read<std::uint32_t>(what + "'s leaf count");
         if (count > std::uint64_t(size_)) {
             Corrupt(what + " counts " + std::to_string(count) + " leaves in a file of " +
@@ -250,9 +259,8 @@ class LayoutCheck {
             Skip(sizes > 0 ? std::uint64_t(sizes) : std::uint64_t(count) * 8,
                  what + "'s compressed sizes");
         }
-        if (std::int64_t(in_.tellg()) > end)
-            Corrupt(what + " holds more than its " + std::to_string(bytes) + " bytes");
-        in_.seekg(end);
+        if (pos_ > end) Corrupt(what + " holds more than its " + std::to_string(bytes) + " bytes");
+        MoveTo(end);
     }
     // The rest of GridDescriptor::read (after the name), then at the grid's offset what
     // readAllGridMetadata and readGrid read: its metadata, transform and (float) tree. The next
@@ -263,13 +271,13 @@ class LayoutCheck {
         const auto grid = Read<std::int64_t>("the grid offset");
         const auto block = Read<std::int64_t>("the data offset");
         const auto end = Read<std::int64_t>("the end offset");
-        if (!(std::int64_t(in_.tellg()) <= grid && grid <= block && block <= end && end <= size_)) {
+        if (!(pos_ <= grid && grid <= block && block <= end && end <= size_)) {
             Corrupt("the offsets " + std::to_string(grid) + ", " + std::to_string(block) + " and " +
                     std::to_string(end) +
                     " are not in order after the descriptor within the file's " +
                     Number(double(size_)) + " bytes");
         }
-        in_.seekg(grid);
+        MoveTo(grid);
         const auto compression = Read<std::uint32_t>("the compression");
         Meta("the grid's metadata");
         Map("the transform");
@@ -278,8 +286,8 @@ class LayoutCheck {
         if (!instance && (type == kFloatTree || type == half)) {
             FloatTree(compression, type != kFloatTree);
         }
-        if (std::int64_t(in_.tellg()) > end) Corrupt("the grid runs past its end offset");
-        in_.seekg(end);
+        if (pos_ > end) Corrupt("the grid runs past its end offset");
+        MoveTo(end);
     }
     // math::Transform::read: the map's type name, then the map's fixed-size members (a frustum
     // holds a second map of its own).
@@ -347,6 +355,7 @@ class LayoutCheck {
         LeafMask mask{};
         Need(sizeof mask, what);
         in_.read(reinterpret_cast<char*>(mask.data()), sizeof mask);
+        pos_ += std::int64_t(sizeof mask);
         return mask;
     }
     template <class Words>
@@ -363,6 +372,7 @@ class LayoutCheck {
         Need(size / 4, what);
         in_.read(reinterpret_cast<char*>(child.data()), std::streamsize(size / 8));
         in_.read(reinterpret_cast<char*>(value.data()), std::streamsize(size / 8));
+        pos_ += std::int64_t(size / 4);
         Values(what, size, Count(value), compression, half);
         for (std::uint64_t i = 0; i < size; ++i) {
             if (!(child[i / 64] >> (i % 64) & 1)) continue;
@@ -402,7 +412,7 @@ class LayoutCheck {
 
     fs::path path_;
     std::ifstream in_;
-    std::int64_t size_ = 0;
+    std::int64_t size_ = 0, pos_ = 0;
     std::uint32_t version_ = 0;
     std::string grid_;  // the name of the grid being walked, for messages
 };
