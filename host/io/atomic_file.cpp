@@ -22,6 +22,10 @@ namespace volart {
 
 namespace {
 
+std::filesystem::path FolderOf(const std::filesystem::path& path) {
+    return path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
+}
+
 // The temporary name's prefix: ".NAME.partial-".
 std::string PartialPrefix(const std::filesystem::path& path) {
     return "." + path.filename().string() + ".partial-";
@@ -59,31 +63,17 @@ std::filesystem::path AtomicTempPath(const std::filesystem::path& path) {
     return path.parent_path() / (PartialPrefix(path) + tag + path.extension().string());
 }
 
-namespace {
-
-std::filesystem::path FolderOf(const std::filesystem::path& path) {
-    return path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
-}
-
-// Removes the temporaries in `folder` of this machine's tag whose writer has died: those of the
-// file whose PartialPrefix is `prefix`, or with an empty `prefix` every file's.
-int RemoveStrays(const std::filesystem::path& folder, const std::string& prefix) {
+int RemoveStrayTemporaries(const std::filesystem::path& folder) {
     namespace fs = std::filesystem;
     const std::string tag = ".partial-" + MachineTag() + "-";
     std::error_code error;
     int removed = 0;
     for (fs::directory_iterator it(folder, error), end; !error && it != end; it.increment(error)) {
         const std::string name = it->path().filename().string();
-        std::size_t at = 0;  // where the writer's process id starts
-        if (!prefix.empty()) {
-            if (name.rfind(prefix + MachineTag() + "-", 0) != 0) continue;
-            at = prefix.size() + MachineTag().size() + 1;
-        } else {
-            const std::size_t found = name.rfind(tag);
-            if (name.rfind('.', 0) != 0 || found == std::string::npos || found == 0) continue;
-            at = found + tag.size();
-        }
-        const char* digits = name.c_str() + at;
+        // ".NAME.partial-TAG-PID-N.EXT": the last tag, so that NAME may hold one too.
+        const std::size_t found = name.rfind(tag);
+        if (name.rfind('.', 0) != 0 || found == std::string::npos || found == 0) continue;
+        const char* digits = name.c_str() + found + tag.size();
         char* after = nullptr;
         const long pid = std::strtol(digits, &after, 10);
         if (pid <= 0 || after == digits || *after != '-') continue;
@@ -93,6 +83,8 @@ int RemoveStrays(const std::filesystem::path& folder, const std::string& prefix)
     }
     return removed;
 }
+
+namespace {
 
 // Each folder once a process: a sequence of frames written into one folder would otherwise list
 // it once a frame (O(frames^2) entries read). Writers that die while this process runs leave
@@ -106,14 +98,10 @@ void RemoveStraysOnce(const std::filesystem::path& path) {
         const std::lock_guard lock(mutex);
         if (!scanned.insert((error ? FolderOf(path) : folder).string()).second) return;
     }
-    RemoveStrays(FolderOf(path), "");
+    RemoveStrayTemporaries(FolderOf(path));
 }
 
 }  // namespace
-
-int RemoveStrayTemporaries(const std::filesystem::path& path) {
-    return RemoveStrays(FolderOf(path), PartialPrefix(path));
-}
 
 void WriteFileAtomically(const std::filesystem::path& path,
                          const std::function<void(const std::filesystem::path& temp_path)>& write) {

@@ -15,13 +15,12 @@ namespace volart {
 // extension still see the right one. Unique within and across processes.
 std::filesystem::path AtomicTempPath(const std::filesystem::path& path);
 
-// Removes the temporaries of `path` that a killed writer left (SIGKILL, a crash): those of this
+// Removes the temporaries in `folder` that killed writers left (SIGKILL, a crash): those of this
 // boot and PID namespace whose process id names no running process. Returns how many it removed;
-// never throws (what it cannot read or remove it leaves). The writes below do the same for every
-// file of a folder, the first time a process writes into it (once, so that a sequence of frames
-// does not list its folder once a frame): a run that was killed leaves nothing once a later run
-// writes into the same folder.
-int RemoveStrayTemporaries(const std::filesystem::path& path);
+// never throws (what it cannot read or remove it leaves). The writes below call it the first time
+// a process writes into a folder (once, so that a sequence of frames does not list its folder once
+// a frame): a run that was killed leaves nothing once a later run writes into the same folder.
+int RemoveStrayTemporaries(const std::filesystem::path& folder);
 
 // Calls write(temp_path), then renames temp_path to `path` (replacing an existing file). If write
 // throws, or the rename fails, the temporary file is removed and `path` is left as it was; the

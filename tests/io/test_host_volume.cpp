@@ -158,7 +158,7 @@ TEST_CASE("WriteFileAtomically writes through a temporary that keeps the extensi
     CHECK(AtomicTempPath(target) != AtomicTempPath(target));
 }
 
-TEST_CASE("a killed writer's temporaries are removed by the next write of the same file",
+TEST_CASE("a killed writer's temporaries are removed by the next write into the folder",
           "[io][atomic][error]") {
     namespace fs = std::filesystem;
     TempDir dir;
@@ -184,19 +184,22 @@ TEST_CASE("a killed writer's temporaries are removed by the next write of the sa
     const fs::path elsewhere = make(prefix + "0123456789abcdef-" + dead + "-0.nrrd");
     const fs::path other = make(".other.nrrd.partial-" + machine + "-" + dead + "-0.nrrd");
     const fs::path unlike = make(prefix + machine + "-x" + dead + "-0.nrrd");
-    CHECK(RemoveStrayTemporaries(dir / "out.nrrd") == 2);
-    CHECK_FALSE(fs::exists(killed));
-    CHECK_FALSE(fs::exists(killed_raw));
-    for (const fs::path& kept : {live, elsewhere, other, unlike}) {
+    CHECK(RemoveStrayTemporaries(dir.path()) == 3);
+    for (const fs::path& gone : {killed, killed_raw, other}) {
+        INFO(gone);
+        CHECK_FALSE(fs::exists(gone));
+    }
+    for (const fs::path& kept : {live, elsewhere, unlike}) {
         INFO(kept);
         CHECK(fs::exists(kept));
     }
-    // A write into the folder does it first, for every file's temporaries, once a process.
+    // A write into the folder does it first, once a process.
     const fs::path killed_again = make(prefix + machine + "-" + dead + "-7.nrrd");
+    const fs::path other_again = make(".other.nrrd.partial-" + machine + "-" + dead + "-1.nrrd");
     WriteFileAtomically(dir / "out.nrrd",
                         [](const fs::path& temp) { test::WriteFile(temp, "new"); });
     CHECK_FALSE(fs::exists(killed_again));
-    CHECK_FALSE(fs::exists(other));
+    CHECK_FALSE(fs::exists(other_again));
     for (const fs::path& kept : {live, elsewhere, unlike}) {
         INFO(kept);
         CHECK(fs::exists(kept));
