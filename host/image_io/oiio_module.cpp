@@ -29,21 +29,11 @@ using volart::detail::SliceInfo;
 namespace {
 
 // OpenEXR 3.1 allocates each header attribute at the size the file gives, unchecked: an 822-byte
-// file whose "Software" string said 2 GB took 2.4 GB and 7.6 s to refuse (fuzz_image). So a file
-// that starts with OpenEXR's magic number has its headers walked first (each attribute a name, a
-// type name, a size and a value, to an empty name; a multi-part file's headers to an empty one)
-// and is refused where an attribute does not fit in the file. Empty for other files and for good
-// headers.
-std::string CheckExrHeaders(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return {};  // OpenImageIO says why
-    in.seekg(0, std::ios::end);
-    const std::int64_t size = in.tellg();
-    in.seekg(0);
-    std::uint32_t magic = 0, version = 0;
-    in.read(reinterpret_cast<char*>(&magic), 4);
-    in.read(reinterpret_cast<char*>(&version), 4);
-    if (!in || magic != 20000630u) return {};
+// file whose "Software" string said 2 GB took 2.4 GB and 7.6 s to refuse (fuzz_image). So an
+// OpenEXR file has its headers walked first, after its magic number and `version` (each attribute
+// a name, a type name, a size and a value, to an empty name; a multi-part file's headers to an
+// empty one), and is refused where an attribute does not fit in the file's `size`.
+std::string CheckExrHeaders(std::istream& in, std::int64_t size, std::uint32_t version) {
     const bool multipart = version & 0x1000;
     // A null-terminated name of at most 255 characters (OpenEXR's long names).
     const auto name = [&](std::string& out) {
@@ -80,18 +70,10 @@ std::string CheckExrHeaders(const std::string& path) {
 }
 
 // libpng 1.6 as Debian builds it allocates each chunk at the length the file gives: a 300-byte
-// PNG whose tEXt chunk said 2 GB took 2.1 GB and 7.6 s to refuse (fuzz_image). So a file that
-// starts with PNG's signature has its chunks walked first (a big-endian length, a type, the data
-// and a CRC each, to IEND) and is refused where a chunk does not fit in the file.
-std::string CheckPngChunks(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return {};
-    in.seekg(0, std::ios::end);
-    const std::int64_t size = in.tellg();
-    in.seekg(0);
-    unsigned char signature[8] = {};
-    in.read(reinterpret_cast<char*>(signature), 8);
-    if (!in || std::memcmp(signature, "\x89PNG\r\n\x1a\n", 8) != 0) return {};
+// PNG whose tEXt chunk said 2 GB took 2.1 GB and 7.6 s to refuse (fuzz_image). So a PNG has its
+// chunks walked first, after its signature (a big-endian length, a type, the data and a CRC each,
+// to IEND), and is refused where a chunk does not fit in the file's `size`.
+std::string CheckPngChunks(std::istream& in, std::int64_t size) {
     for (;;) {
         unsigned char head[8];
         in.read(reinterpret_cast<char*>(head), 8);
@@ -109,12 +91,29 @@ std::string CheckPngChunks(const std::string& path) {
     }
 }
 
-// OpenImageIO's reader of the file, after CheckExrHeaders and CheckPngChunks; null with the
-// reason otherwise.
+// The file's lengths checked by its first bytes, whatever its name (OpenImageIO tries every
+// reader on a file its extension's refuses): empty for good files and other formats.
+std::string CheckHeaders(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return {};  // OpenImageIO says why
+    in.seekg(0, std::ios::end);
+    const std::int64_t size = in.tellg();
+    in.seekg(0);
+    unsigned char start[8] = {};
+    in.read(reinterpret_cast<char*>(start), 8);
+    if (!in) return {};
+    std::uint32_t magic = 0, version = 0;
+    std::memcpy(&magic, start, 4);
+    std::memcpy(&version, start + 4, 4);
+    if (magic == 20000630u) return CheckExrHeaders(in, size, version);
+    if (std::memcmp(start, "\x89PNG\r\n\x1a\n", 8) == 0) return CheckPngChunks(in, size);
+    return {};
+}
+
+// OpenImageIO's reader of the file, after CheckHeaders; null with the reason otherwise.
 std::unique_ptr<OIIO::ImageInput> Open(const std::string& path, std::string& reason,
                                        bool& invalid) {
-    reason = CheckExrHeaders(path);
-    if (reason.empty()) reason = CheckPngChunks(path);
+    reason = CheckHeaders(path);
     invalid = !reason.empty();
     if (invalid) return nullptr;
     auto in = OIIO::ImageInput::open(path);
