@@ -61,11 +61,22 @@ TEST_CASE("DVR, iso and MIP of data with NaN voxels render the filled data", "[k
     const glm::ivec3 n = sc.geometry.size;
     const TransferFunction tf = RandomTf(rng);
     DeviceTransferFunction table(ctx, tf);
+    const float iso = 500.0f;
+    // The region without data is the half in x holding fewer voxels above the iso value: the
+    // other half keeps a surface for iso mode to hit on any seed's bumps.
+    std::size_t above_low_half = 0, above = 0;
+    for (std::size_t i = 0; i < sc.values.size(); ++i) {
+        above += sc.values[i] > iso;
+        above_low_half += sc.values[i] > iso && int(i % std::size_t(n.x)) < n.x / 2;
+    }
+    const bool drop_low_half = 2 * above_low_half <= above;
     for (int pattern = 0; pattern < 2; ++pattern) {
-        // every 7th voxel (scattered holes), or the half x < n.x / 2 (a region without data)
+        // every 7th voxel (scattered holes), or half the volume in x (a region without data)
         std::vector<float> values = sc.values;
-        for (std::size_t i = 0; i < values.size(); ++i)
-            if (pattern == 0 ? i % 7 == 3 : int(i % std::size_t(n.x)) < n.x / 2) values[i] = NAN;
+        for (std::size_t i = 0; i < values.size(); ++i) {
+            const bool low_half = int(i % std::size_t(n.x)) < n.x / 2;
+            if (pattern == 0 ? i % 7 == 3 : low_half == drop_low_half) values[i] = NAN;
+        }
         const std::vector<float> want_filled = ref::NanFilled(n, values);
         Volume v = Volume::FromHost(ctx, HostVolume::FromFloat(sc.geometry, values));
         v.set_transform(sc.transform);
@@ -74,7 +85,7 @@ TEST_CASE("DVR, iso and MIP of data with NaN voxels render the filled data", "[k
         for (RenderMode mode : {RenderMode::kDvr, RenderMode::kIso, RenderMode::kMip}) {
             RenderSettings s = SmallSettings();
             s.mode = mode;
-            s.iso = 500.0f;
+            s.iso = iso;
             s.seed = rng();
             const Camera cam =
                 Camera::Framing(v.WorldBounds(), 360.0f * (rng() % 1000) / 1000.0f, 20.0f);
@@ -96,7 +107,8 @@ TEST_CASE("DVR, iso and MIP of data with NaN voxels render the filled data", "[k
                     off += std::isinf(depth[i]) != std::isinf(want.depth[i]) ||
                            std::abs(depth[i] - want.depth[i]) > 0.05f;
                 }
-                CHECK(hit > depth.size() / 50);
+                // Not an empty comparison: 1.9 % to 15 % of the pixels hit over 100 seeds.
+                CHECK(hit > depth.size() / 100);
                 CHECK(off <= depth.size() / 100);
             }
             if (pattern == 0 && mode == RenderMode::kDvr) {
