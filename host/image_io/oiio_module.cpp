@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>  // memcpy
@@ -12,6 +13,7 @@
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "host/image_io/image_file.hpp"
 #include "host/io/file_util.hpp"
@@ -121,6 +123,34 @@ std::unique_ptr<OIIO::ImageInput> Open(const std::string& path, std::string& rea
     return in;
 }
 
+// Reads channels [begin, end) of `subimage` (the one sought) into `out` as `want`. OpenImageIO
+// 2.4 converts types through a buffer of at least 256 scanlines whatever the image's height
+// (ImageInput::read_scanlines): 3.5 GB for a 4-row TIFF of 129 32-bit channels 26483 wide
+// (fuzz_image). So pixels are read in the file's own types, which go straight to the buffer
+// given, and converted here.
+bool ReadPixels(OIIO::ImageInput& in, int subimage, int begin, int end, OIIO::TypeDesc want,
+                std::byte* out) {
+    const OIIO::ImageSpec& spec = in.spec();
+    const bool uniform = spec.channelformats.empty();
+    if (uniform && spec.format == want) return in.read_image(subimage, 0, begin, end, want, out);
+    const std::size_t pixel = spec.pixel_bytes(begin, end, true);
+    std::vector<std::byte> native(pixel * std::size_t(spec.width) * std::size_t(spec.height));
+    if (!in.read_image(subimage, 0, begin, end, OIIO::TypeDesc::UNKNOWN, native.data()))
+        return false;
+    const OIIO::stride_t out_pixel = OIIO::stride_t(want.size()) * (end - begin);
+    std::size_t offset = 0;  // of the channel in a native pixel
+    for (int c = begin; c < end; ++c) {
+        const OIIO::TypeDesc from = uniform ? spec.format : spec.channelformats[std::size_t(c)];
+        if (!OIIO::convert_image(1, spec.width, spec.height, 1, native.data() + offset, from,
+                                 OIIO::stride_t(pixel), OIIO::AutoStride, OIIO::AutoStride,
+                                 out + std::size_t(c - begin) * want.size(), want, out_pixel,
+                                 OIIO::AutoStride, OIIO::AutoStride))
+            return false;
+        offset += from.size();
+    }
+    return true;
+}
+
 }  // namespace
 
 extern "C" __attribute__((visibility("default"))) std::string volart_write_image(
@@ -209,7 +239,8 @@ extern "C" __attribute__((visibility("default"))) std::string volart_read_image(
     image.channels = spec.nchannels;
     image.pixels.resize(std::size_t(spec.width) * std::size_t(spec.height) *
                         std::size_t(spec.nchannels));
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data()))
+    if (!ReadPixels(*in, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT,
+                    reinterpret_cast<std::byte*>(image.pixels.data())))
         return "reading its pixels failed: " + in->geterror();
     in->close();
     image.channel_names = spec.channelnames;
@@ -315,8 +346,8 @@ extern "C" __attribute__((visibility("default"))) std::string volart_read_pages(
         invalid = false;
         const OIIO::TypeDesc format =
             info.type == VoxelType::kFloat ? OIIO::TypeDesc(OIIO::TypeDesc::FLOAT) : spec.format;
-        if (!in->read_image(page, 0, channel, channel + 1, format,
-                            pixels + std::size_t(page) * page_bytes))
+        if (!ReadPixels(*in, page, channel, channel + 1, format,
+                        pixels + std::size_t(page) * page_bytes))
             return which + "reading its pixels failed: " + in->geterror();
     }
     in->close();

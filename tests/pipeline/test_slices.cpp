@@ -92,6 +92,29 @@ TEST_CASE("slice stacks read voxel for voxel, in natural order", "[pipeline]") {
     for (std::size_t i = 0; same && i < green.data.size(); ++i)
         same = std::to_integer<std::uint8_t>(green.data[i]) == rgb[3 * i + 1];
     CHECK(same);
+
+    // Half-float TIFFs (OpenImageIO converts, volart reads the file's type): channel 1 of two,
+    // exact in half.
+    const fs::path half = dir.path() / "half";
+    fs::create_directories(half);
+    std::vector<float> halves(std::size_t(w * h * 2 * n));
+    for (auto& x : halves) x = float(int(rng() % 4096) - 2048) / 64.0f;
+    for (int k = 0; k < n; ++k) {
+        const fs::path path = half / ("h" + std::to_string(k) + ".tif");
+        auto out = OIIO::ImageOutput::create(path.string());
+        REQUIRE(out);
+        REQUIRE(out->open(path.string(), OIIO::ImageSpec(w, h, 2, OIIO::TypeDesc::HALF)));
+        REQUIRE(
+            out->write_image(OIIO::TypeDesc::FLOAT, halves.data() + std::size_t(k * w * h * 2)));
+        REQUIRE(out->close());
+    }
+    const HostVolume second = ReadSliceStack(half, {{1, 1, 1}, {0, 0, 0}, 1});
+    CHECK(second.type == VoxelType::kFloat);
+    REQUIRE(second.data.size() == std::size_t(w * h * n) * sizeof(float));
+    std::vector<float> got(std::size_t(w * h * n)), want(got.size());
+    std::memcpy(got.data(), second.data.data(), second.data.size());
+    for (std::size_t i = 0; i < want.size(); ++i) want[i] = halves[2 * i + 1];
+    CHECK(got == want);
 }
 
 TEST_CASE("bad slice stacks are refused, naming the file", "[pipeline][error]") {

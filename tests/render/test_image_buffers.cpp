@@ -143,6 +143,38 @@ TEST_CASE("ReadExr gives back every buffer and the view WriteExr stored", "[kern
     CHECK(back.view().up == view.up);
 }
 
+TEST_CASE("ReadExr reads half, mixed and integer channels as floats", "[io]") {
+    // volart reads the file's own types and converts them (image_io/oiio_module.cpp).
+    VOLART_SEEDED_RNG(rng);
+    test::TempDir dir;
+    Context& ctx = test::TestContext();
+    const int w = 5 + int(rng() % 40), h = 1 + int(rng() % 6);
+    std::vector<float> rgba(std::size_t(w * h * 4));
+    for (auto& x : rgba) x = float(rng() % 65536) / 65535.0f;
+    const auto write = [&](const std::string& name, OIIO::TypeDesc format,
+                           std::vector<OIIO::TypeDesc> channels, const std::vector<float>& pixels) {
+        OIIO::ImageSpec spec(w, h, 4, format);
+        spec.channelformats = std::move(channels);
+        auto out = OIIO::ImageOutput::create((dir / name).string());
+        REQUIRE(out);
+        REQUIRE(out->open((dir / name).string(), spec));
+        REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()));
+        REQUIRE(out->close());
+    };
+    // 16-bit integers: k / 65535 for each stored k.
+    write("rgba.tif", OIIO::TypeDesc::UINT16, {}, rgba);
+    VOLART_CHECK_CLOSE(ReadExr(ctx, dir / "rgba.tif").Download(BufferKind::kColor), rgba,
+                       (test::Tolerance{1e-6, 1e-6}));
+    // Half and float channels in one EXR, each at its own type: values exact in half.
+    for (auto& x : rgba) x = std::round(x * 1024.0f) / 1024.0f;
+    const OIIO::TypeDesc f = OIIO::TypeDesc::FLOAT, half = OIIO::TypeDesc::HALF;
+    write("mixed.exr", f, {half, f, half, f}, rgba);
+    OIIO::ImageSpec spec;
+    ReadAll(dir / "mixed.exr", &spec);
+    REQUIRE(spec.channelformats.size() == 4);  // the file keeps its mixed types
+    CHECK(ReadExr(ctx, dir / "mixed.exr").Download(BufferKind::kColor) == rgba);
+}
+
 TEST_CASE("ReadExr names what is wrong with a file", "[error]") {
     test::TempDir dir;
     Context& ctx = test::TestContext();
@@ -195,6 +227,12 @@ TEST_CASE("ReadExr names what is wrong with a file", "[error]") {
                                dir / "claims.exr");
     CHECK_THROWS_WITH(ReadExr(ctx, dir / "claims.exr"),
                       Contains("a corrupt header: it claims 12663 x 14457 pixels of 4 channels"));
+    // tests/io/data/wide_strip.tif: 191 bytes that OpenImageIO's TIFF reader takes for 26483 x 4
+    // pixels of 129 32-bit channels, whose conversion to float went through 256 scanlines, 3.5 GB
+    // (fuzz_image; the fuzz corpus keeps it as tiff_wide_strip, under a 2 GB malloc limit).
+    std::filesystem::copy_file(VOLART_SOURCE_DIR "/tests/io/data/wide_strip.tif",
+                               dir / "strip.exr");
+    CHECK_THROWS_WITH(ReadExr(ctx, dir / "strip.exr"), Contains("reading its pixels failed"));
 }
 
 TEST_CASE("the PNG shows a one-channel buffer as grey", "[kernel]") {
