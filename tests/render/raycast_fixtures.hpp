@@ -148,7 +148,9 @@ inline void CompareImages(const ImageBuffers& got, const ref::RayImage& want, do
     CHECK(double(colors.bad) <= loose_share * double(got_color.size()));
     // Depth, normal and shade are taken at one sample: where opacity crosses the threshold. A float
     // and a double march may cross it one step apart, so those buffers are compared where the two
-    // crossing depths agree, and the disagreements must be rare and exactly one step.
+    // crossing depths agree, and the disagreements must be rare and exactly one step. The normal
+    // and shade of an ambiguous pixel are left out too: the side its normal faces is rounding's
+    // (seed 3838453480, lanes 1: one pixel's normal came out negated).
     const auto depth = got.Download(BufferKind::kDepth);
     const auto normal = got.Download(BufferKind::kNormal);
     const auto shade = got.Download(BufferKind::kShade);
@@ -163,6 +165,7 @@ inline void CompareImages(const ImageBuffers& got, const ref::RayImage& want, do
             continue;
         }
         ++compared;
+        if (want.ambiguous[i]) continue;
         for (int c = 0; c < 3; ++c) {
             gn.push_back(normal[i * 3 + c]);
             wn.push_back(want.normal[i * 3 + c]);
