@@ -13,22 +13,49 @@
 #include <glm/glm.hpp>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <vector>
 
 #include "volart/context.hpp"
 #include "volart/error.hpp"
 
 namespace volart {
 
+// The buffers that Context::Scratch buffers left, kept for the next scratch buffer of their size:
+// a new buffer's pages are mapped and zeroed by the system when first touched, which at 2048 x 2048
+// took the blur's 64 MB temporary as long as the blur itself (docs/performance.md). Kept buffers
+// stay counted in the context's memory in use, at most a quarter of its limit, and are released
+// when an allocation needs the room.
+struct ScratchPool {
+    static constexpr std::size_t kMaxKept = 8;
+    std::mutex mutex;
+    std::vector<cl::Buffer> kept;
+    std::vector<std::size_t> kept_bytes;  // of each kept buffer
+    std::uint64_t total = 0;              // of all kept buffers
+    std::uint64_t max_total = 0;          // a quarter of the context's memory limit
+};
+
 struct Buffer::Impl {
     cl::Buffer buffer;
     // The context's count of the bytes its live buffers hold (Context::memory_in_use), which this
-    // buffer leaves when it goes.
+    // buffer leaves when it goes, unless it goes to `scratch` (a scratch buffer's pool).
     std::shared_ptr<std::atomic<std::uint64_t>> in_use;
+    std::shared_ptr<ScratchPool> scratch;
     std::size_t bytes = 0;
     ~Impl() {
+        if (scratch) {
+            const std::lock_guard<std::mutex> lock(scratch->mutex);
+            if (scratch->kept.size() < ScratchPool::kMaxKept &&
+                scratch->total + bytes <= scratch->max_total) {
+                scratch->kept.push_back(std::move(buffer));
+                scratch->kept_bytes.push_back(bytes);
+                scratch->total += bytes;
+                return;
+            }
+        }
         if (in_use) *in_use -= bytes;
     }
 };
@@ -43,6 +70,9 @@ struct Context::Impl {
     std::shared_ptr<std::atomic<std::uint64_t>> in_use =
         std::make_shared<std::atomic<std::uint64_t>>(0);
     std::uint64_t memory_limit = 0;  // the device's global memory unless set lower
+    std::shared_ptr<ScratchPool> scratch = std::make_shared<ScratchPool>();
+    // Releases the kept scratch buffers (their bytes leave in_use).
+    void ReleaseScratch();
     // key: program name + '\n' + options + '\n' + generated code
     std::map<std::string, cl::Program> programs;
     std::map<std::string, cl::Kernel> kernels;  // key: program key + '\n' + entry point

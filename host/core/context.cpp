@@ -154,6 +154,7 @@ Context::Context(const std::string& selector) : impl_(std::make_unique<Impl>()) 
         impl_->device = c.device;
         impl_->info = c.info;
         impl_->memory_limit = c.info.global_memory;
+        impl_->scratch->max_total = impl_->memory_limit / 4;
         impl_->filter_lanes =
             c.info.type == "cpu" ? detail::LanesOfWidth(c.info.native_float_width) : 1;
         if (const char* env = std::getenv("VOLART_FILTER_LANES")) {
@@ -177,7 +178,18 @@ Context::~Context() {
             impl_->queue.finish();
         } catch (...) {
         }
+        impl_->ReleaseScratch();
+        const std::lock_guard<std::mutex> lock(impl_->scratch->mutex);
+        impl_->scratch->max_total = 0;  // scratch buffers that outlive the context are not kept
     }
+}
+
+void Context::Impl::ReleaseScratch() {
+    const std::lock_guard<std::mutex> lock(scratch->mutex);
+    *in_use -= scratch->total;
+    scratch->kept.clear();
+    scratch->kept_bytes.clear();
+    scratch->total = 0;
 }
 Context::Context(Context&&) noexcept = default;
 Context& Context::operator=(Context&&) noexcept = default;
@@ -204,9 +216,35 @@ void Context::set_memory_limit(std::uint64_t bytes) {
                               std::to_string(impl_->info.global_memory >> 20) + " MiB)");
     }
     impl_->memory_limit = bytes;
+    impl_->ReleaseScratch();
+    const std::lock_guard<std::mutex> lock(impl_->scratch->mutex);
+    impl_->scratch->max_total = bytes / 4;
 }
 
 Buffer Context::Allocate(std::size_t bytes) { return MakeBuffer(bytes, nullptr); }
+
+Buffer Context::Scratch(std::size_t bytes) {
+    ScratchPool& pool = *impl_->scratch;
+    Buffer b;
+    {
+        const std::lock_guard<std::mutex> lock(pool.mutex);
+        for (std::size_t k = 0; k < pool.kept.size(); ++k) {
+            if (pool.kept_bytes[k] != bytes) continue;
+            b.impl_ = std::make_unique<Buffer::Impl>();
+            b.impl_->buffer = std::move(pool.kept[k]);
+            pool.kept.erase(pool.kept.begin() + std::ptrdiff_t(k));
+            pool.kept_bytes.erase(pool.kept_bytes.begin() + std::ptrdiff_t(k));
+            pool.total -= bytes;
+            b.impl_->in_use = impl_->in_use;  // still counted
+            b.impl_->bytes = bytes;
+            b.bytes_ = bytes;
+            break;
+        }
+    }
+    if (b.empty()) b = MakeBuffer(bytes, nullptr);
+    b.impl_->scratch = impl_->scratch;
+    return b;
+}
 
 Buffer Context::MakeBuffer(std::size_t bytes, const void* data) {
     if (bytes == 0) throw InvalidArgument("Context::Allocate: a buffer of 0 bytes");
@@ -217,7 +255,11 @@ Buffer Context::MakeBuffer(std::size_t bytes, const void* data) {
                               std::to_string(impl_->info.max_allocation >> 20) + " MiB)");
     }
     // Counted before the driver allocates (many allocate lazily, and fail only at first use).
-    const std::uint64_t in_use = impl_->in_use->fetch_add(bytes) + bytes;
+    std::uint64_t in_use = impl_->in_use->fetch_add(bytes) + bytes;
+    if (in_use > impl_->memory_limit) {  // the kept scratch buffers make room first
+        impl_->ReleaseScratch();
+        in_use = *impl_->in_use;
+    }
     if (in_use > impl_->memory_limit) {
         *impl_->in_use -= bytes;
         const bool device_limit = impl_->memory_limit == impl_->info.global_memory;

@@ -44,7 +44,7 @@ void BlurInto(ImageBuffers& image, BufferKind kind, float sigma, const Buffer& o
     Context& ctx = image.context();
     const Buffer w = ctx.Upload(weights.data(), weights.size() * sizeof(float));
     const Buffer& data = image.Get(kind);
-    const Buffer temp = ctx.Allocate(data.bytes());
+    const Buffer temp = ctx.Scratch(data.bytes());
     const int channels = BufferChannels(kind);
     const int lanes = ctx.filter_lanes();
     for (int axis = 0; axis < 2; ++axis) {
@@ -88,7 +88,7 @@ void ApplyUnsharp(ImageBuffers& image, const Unsharp& u) {
     Require(std::isfinite(u.threshold) && u.threshold >= 0.0f,
             "unsharp: threshold must be 0 or more");
     RequireBuffer(image, u.buffer, "unsharp");
-    const Buffer blurred = image.context().Allocate(image.Get(u.buffer).bytes());
+    const Buffer blurred = image.context().Scratch(image.Get(u.buffer).bytes());
     BlurInto(image, u.buffer, u.sigma, blurred);
     const int count = image.width() * image.height() * BufferChannels(u.buffer);
     detail::Kernel(image.context(), "image/unsharp", "unsharp", ChannelOptions(u.buffer))

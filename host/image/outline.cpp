@@ -38,7 +38,7 @@ void ApplyOutline(ImageBuffers& image, const Outline& o) {
     const std::string options =
         " -DLANES=" + std::to_string(lanes) + " -DREACH=" + std::to_string(reach);
     const glm::ivec3 size{image.width(), image.height(), 1};
-    const Buffer planes = ctx.Allocate(image.Get(BufferKind::kNormal).bytes());
+    const Buffer planes = ctx.Scratch(image.Get(BufferKind::kNormal).bytes());
     detail::Kernel(ctx, "image/outline", "outline_planes", options)
         .Args(image.Get(BufferKind::kNormal), cl_int(image.width()), cl_int(image.height()), planes)
         .LaunchRows(size, lanes);

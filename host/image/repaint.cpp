@@ -70,7 +70,7 @@ void ApplyRepaint(ImageBuffers& image, const Repaint& r) {
     const int pixels = image.width() * image.height();
     const std::vector<float>& ranks = detail::BlueNoiseRanks();
     const Buffer priorities = ctx.Upload(ranks.data(), ranks.size() * sizeof(float));
-    Buffer ink = ctx.Allocate(std::size_t(pixels) * sizeof(cl_uint));
+    Buffer ink = ctx.Scratch(std::size_t(pixels) * sizeof(cl_uint));
     const Buffer& depth = image.Get(BufferKind::kDepth);
     ctx.FillFloat(ink, 0.0f);  // the ink sums: 0.0f's bits are those of 0u
     detail::Kernel(ctx, "image/repaint", "repaint_strokes", options)

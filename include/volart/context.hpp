@@ -86,7 +86,13 @@ class Context {
     // or a buffer that would take the context's buffers beyond its memory limit (the sizes named,
     // before the device does any work with it).
     Buffer Allocate(std::size_t bytes);
-    // The bytes of the context's buffers alive now, and the most they may hold together: the
+    // The same for a pass's temporaries: a buffer of `bytes` left by an earlier scratch buffer of
+    // that size, if the context kept one, else a new one; its contents are undefined either way.
+    // When a scratch buffer goes the context may keep it (up to a quarter of its memory limit),
+    // still counted in memory_in_use, until an allocation needs the room.
+    Buffer Scratch(std::size_t bytes);
+    // The bytes of the context's buffers alive now (and of the scratch buffers it keeps), and the
+    // most they may hold together: the
     // device's global memory, or less (a service that shares the device, a test of what happens
     // when memory runs out). set_memory_limit throws InvalidArgument for 0 or more than the
     // device's global memory.

@@ -140,6 +140,45 @@ TEST_CASE("buffers beyond the memory limit are refused before any work, naming t
     CHECK(ctx.memory_in_use() < 100 * mib);
 }
 
+TEST_CASE("scratch buffers are kept for the next of their size, and make room when needed",
+          "[error]") {
+    Context ctx(std::getenv("VOLART_DEVICE") ? "" : "cpu");
+    const std::uint64_t mib = 1 << 20;
+    ctx.set_memory_limit(100 * mib);  // keeps at most 25 MiB
+    std::vector<float> marks(20 * mib / sizeof(float));
+    for (std::size_t i = 0; i < marks.size(); ++i) marks[i] = float(i % 1000);
+    {
+        Buffer a = ctx.Scratch(20 * mib);
+        ctx.Write(a, marks.data(), 20 * mib);
+    }
+    CHECK(ctx.memory_in_use() == 20 * mib);  // kept, and counted
+    {
+        Buffer a = ctx.Scratch(20 * mib);  // the kept one: its contents show it
+        CHECK(ctx.memory_in_use() == 20 * mib);
+        std::vector<float> back(marks.size());
+        ctx.Download(a, back.data(), 20 * mib);
+        CHECK(back == marks);
+        Buffer b = ctx.Scratch(20 * mib);  // none kept now: a new one
+        CHECK(ctx.memory_in_use() == 40 * mib);
+    }
+    CHECK(ctx.memory_in_use() == 20 * mib);  // one kept; two would pass a quarter of the limit
+    {
+        Buffer c = ctx.Scratch(4 * mib);  // another size: a new one, kept beside the other
+    }
+    CHECK(ctx.memory_in_use() == 24 * mib);
+    {
+        // An allocation that needs the room releases what is kept.
+        Buffer big = ctx.Allocate(90 * mib);
+        CHECK(ctx.memory_in_use() == 90 * mib);
+    }
+    CHECK(ctx.memory_in_use() == 0);
+    // A lower limit releases what is kept.
+    { Buffer a = ctx.Scratch(mib); }
+    CHECK(ctx.memory_in_use() == mib);
+    ctx.set_memory_limit(50 * mib);
+    CHECK(ctx.memory_in_use() == 0);
+}
+
 TEST_CASE("a kernel that fails to build reports program, device, options and log", "[error]") {
     Context& ctx = test::TestContext();
     try {
