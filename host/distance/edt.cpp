@@ -172,15 +172,15 @@ void VoxelMode(Context& ctx, const Grid& g, const Buffer& in, Buffer& out, float
     // Outside voxels' squared distance to the inside (0 inside), then inside voxels' distance to
     // the outside (0 outside): exactly one of the two is 0 at every voxel, so their difference
     // of square roots is the signed distance.
-    Buffer outside = ctx.Allocate(out.bytes());
+    Buffer outside = ctx.Scratch(out.bytes());
     transform(outside, 0, 0, nullptr);
     transform(out, 1, 2, &outside);
 }
 
 void SurfaceMode(Context& ctx, const Grid& g, const Buffer& in, Buffer& out, float iso,
                  bool signed_distance, std::size_t voxels) {
-    Buffer feature = ctx.Allocate(voxels * sizeof(cl_uint));
-    Buffer plane = ctx.Allocate(voxels * 4 * sizeof(cl_half));
+    Buffer feature = ctx.Scratch(voxels * sizeof(cl_uint));
+    Buffer plane = ctx.Scratch(voxels * 4 * sizeof(cl_half));
     const cl_float4 spacing = detail::Float4(g.h);
     const float near = kNearVoxels * std::max({g.h.x, g.h.y, g.h.z});
     detail::Kernel(ctx, "distance/edt", "edt_seed_surface")

@@ -25,7 +25,7 @@ void Smooth(Volume& volume, const std::string& channel, float sigma, const std::
     const std::string into = output.empty() ? channel : output;
     if (!volume.HasChannel(into)) volume.AddChannel(into);
     const std::size_t bytes = volume.channel(channel).bytes();
-    Buffer ping = context.Allocate(bytes), pong = context.Allocate(bytes);
+    Buffer ping = context.Scratch(bytes), pong = context.Scratch(bytes);
     // x: the channel -> ping, y: ping -> pong, z: pong -> the output (which may be the channel).
     const Buffer* sources[3] = {&volume.channel(channel), &ping, &pong};
     for (int axis = 0; axis < 3; ++axis) {

@@ -143,7 +143,7 @@ void PaintNpr(Context& context, const NprPlan& plan, const RenderParams& params,
     const cl_float4 flat{};
     const Buffer plane = context.Upload(&flat, sizeof flat);
     const int pixels = params.width * params.height;
-    Buffer ink = context.Allocate(std::size_t(pixels) * sizeof(cl_uint));
+    Buffer ink = context.Scratch(std::size_t(pixels) * sizeof(cl_uint));
     const cl_uint zero = 0;
     Buffer count = context.Upload(&zero, sizeof zero);
     // T1 for the curvature direction, else a stand-in that the program does not read.

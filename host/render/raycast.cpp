@@ -386,7 +386,7 @@ void Launch(Context& context, const RenderSettings& s, const detail::NprPlan* np
     if (!points) return;
     // Each pixel takes the nearest ray's record (render/splat.cl).
     const int pixels = params.width * params.height;
-    Buffer claims = context.Allocate(std::size_t(pixels) * sizeof(cl_int));
+    Buffer claims = context.Scratch(std::size_t(pixels) * sizeof(cl_int));
     detail::Kernel(context, "render/splat", "splat_clear", options, write)
         .Args(claims, cl_int(pixels))
         .Launch1D(std::size_t(pixels), 64);

@@ -3,9 +3,9 @@
 // property |grad d| ~ 1, the documented values for volumes with no surface and NaN voxels, and
 // the error paths.
 #include <cmath>
-#include <limits>
-
+#include <cstring>
 #include <glm/gtc/matrix_transform.hpp>
+#include <limits>
 
 #include "tests/reference/edt_ref.hpp"
 #include "tests/support/compare.hpp"
@@ -401,6 +401,31 @@ TEST_CASE("surface distances on a line are the linear crossings", "[kernel]") {
     VOLART_CHECK_CLOSE(Distance(Geometry(glm::ivec3(1)), {3.0f}, DistanceMode::kSurface, 1.0f,
                                 false),
                        (std::vector<float>{kInf}), (test::Tolerance{}));
+}
+
+TEST_CASE("distances do not depend on what their scratch buffers held", "[kernel]") {
+    // The temporaries come from Context::Scratch, whose contents are undefined: the same input
+    // gives the same bytes after the kept buffers of every size it uses are filled with NaN.
+    VOLART_SEEDED_RNG(rng);
+    const VolumeGeometry g = Geometry(glm::ivec3(19, 14, 11), RandomSpacing(rng));
+    const std::vector<float> values = Noise(rng, g.VoxelCount());
+    Context& ctx = test::TestContext();
+    const std::size_t voxels = g.VoxelCount();
+    for (DistanceMode mode : {DistanceMode::kVoxel, DistanceMode::kSurface}) {
+        INFO("mode " << DistanceModeName(mode));
+        const std::vector<float> first = Distance(g, values, mode, 0.5f, true);
+        {
+            std::vector<Buffer> poisoned;
+            for (std::size_t bytes : {voxels * 4, voxels * 8}) {
+                for (int k = 0; k < 2; ++k) {
+                    poisoned.push_back(ctx.Scratch(bytes));
+                    ctx.FillFloat(poisoned.back(), kNaN);
+                }
+            }
+        }
+        const std::vector<float> again = Distance(g, values, mode, 0.5f, true);
+        CHECK(std::memcmp(again.data(), first.data(), first.size() * sizeof(float)) == 0);
+    }
 }
 
 TEST_CASE("distance volumes reject bad options before any device work", "[error]") {
