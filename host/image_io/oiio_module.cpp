@@ -30,11 +30,91 @@ using volart::detail::SliceInfo;
 
 namespace {
 
+// Why the `value` of an OpenEXR attribute of type `type` does not fill its size in the layout
+// OpenEXR 3.1 reads that type by (Header::readFrom calls the type's readValueFrom, which reads its
+// own layout whatever the size the file gives: where the two disagree, the next attribute is read
+// from inside this value); empty where it does. Types OpenEXR does not know are read by the size.
+std::string ExrValueProblem(const std::string& type, const std::string& value) {
+    static const std::pair<const char*, std::size_t> kFixed[] = {{"box2i", 16},
+                                                                 {"box2f", 16},
+                                                                 {"chromaticities", 32},
+                                                                 {"compression", 1},
+                                                                 {"deepImageState", 1},
+                                                                 {"double", 8},
+                                                                 {"envmap", 1},
+                                                                 {"float", 4},
+                                                                 {"int", 4},
+                                                                 {"keycode", 28},
+                                                                 {"lineOrder", 1},
+                                                                 {"m33f", 36},
+                                                                 {"m33d", 72},
+                                                                 {"m44f", 64},
+                                                                 {"m44d", 128},
+                                                                 {"rational", 8},
+                                                                 {"tiledesc", 9},
+                                                                 {"timecode", 8},
+                                                                 {"v2i", 8},
+                                                                 {"v2f", 8},
+                                                                 {"v2d", 16},
+                                                                 {"v3i", 12},
+                                                                 {"v3f", 12},
+                                                                 {"v3d", 24}};
+    const std::size_t size = value.size();
+    const auto u32 = [&](std::size_t at) {
+        std::uint32_t v = 0;
+        std::memcpy(&v, value.data() + at, 4);
+        return v;
+    };
+    for (const auto& [name, bytes] : kFixed)
+        if (type == name)
+            return size == bytes ? std::string()
+                                 : "its type has " + std::to_string(bytes) + " bytes";
+    if (type == "chlist") {  // channels (a name, then 16 bytes) to an empty name
+        std::size_t at = 0;
+        for (;;) {
+            const std::size_t end = value.find('\0', at);
+            if (end == std::string::npos || end - at > 255) return "a channel name runs on";
+            if (end == at) return end + 1 == size ? std::string() : "data after its last channel";
+            at = end + 1 + 16;
+            if (at > size) return "a channel's fields run past it";
+        }
+    }
+    if (type == "preview") {  // width, height, then 4 bytes a pixel
+        if (size < 8) return "no width and height";
+        const std::uint64_t pixels = std::uint64_t(u32(0)) * u32(4);
+        return pixels == (size - 8) / 4 && (size - 8) % 4 == 0
+                   ? std::string()
+                   : "a preview of " + std::to_string(u32(0)) + " x " + std::to_string(u32(4)) +
+                         " pixels does not fill it";
+    }
+    if (type == "stringvector") {  // strings, each its length then its characters
+        for (std::size_t at = 0; at < size;) {
+            if (size - at < 4) return "a string's length runs past it";
+            const std::uint32_t length = u32(at);
+            at += 4;
+            if (length > size - at)
+                return "a string of " + std::to_string(length) + " bytes runs past it";
+            at += length;
+        }
+        return {};
+    }
+    if (type == "floatvector")
+        return size % 4 == 0 ? std::string() : "not a whole number of floats";
+    if (type == "idmanifest") {  // its data's size uncompressed, then zlib's stream
+        if (size < 4) return "no uncompressed size";
+        return u32(0) <= 1032 * (size - 4) + 1024 ? std::string()
+                                                  : "it claims " + std::to_string(u32(0)) +
+                                                        " bytes uncompressed, beyond zlib's ratio";
+    }
+    return {};  // string, bytes and types OpenEXR does not know: read by the size
+}
+
 // OpenEXR 3.1 allocates each header attribute at the size the file gives, unchecked: an 822-byte
 // file whose "Software" string said 2 GB took 2.4 GB and 7.6 s to refuse (fuzz_image). So an
 // OpenEXR file has its headers walked first, after its magic number and `version` (each attribute
 // a name, a type name, a size and a value, to an empty name; a multi-part file's headers to an
-// empty one), and is refused where an attribute does not fit in the file's `size`.
+// empty one), and is refused where an attribute does not fit in the file's `size`, or its value
+// not in its size as OpenEXR reads the type (ExrValueProblem).
 std::string CheckExrHeaders(std::istream& in, std::int64_t size, std::uint32_t version) {
     const bool multipart = version & 0x1000;
     // A null-terminated name of at most 255 characters (OpenEXR's long names).
@@ -65,7 +145,12 @@ std::string CheckExrHeaders(std::istream& in, std::int64_t size, std::uint32_t v
                 return corrupt + what + " of type " + volart::io_detail::Printable(type) +
                        " says " + std::to_string(bytes) + " bytes, more than the " +
                        std::to_string(left) + " left of the file's " + std::to_string(size);
-            in.seekg(bytes, std::ios::cur);
+            std::string value(std::size_t(bytes), '\0');
+            in.read(value.data(), bytes);
+            const std::string problem = ExrValueProblem(type, value);
+            if (!problem.empty())
+                return corrupt + what + " of type " + volart::io_detail::Printable(type) +
+                       " says " + std::to_string(bytes) + " bytes, and " + problem;
         }
         if (!multipart || empty) return {};
     }

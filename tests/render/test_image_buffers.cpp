@@ -221,6 +221,29 @@ TEST_CASE("ReadExr names what is wrong with a file", "[error]") {
     CHECK_THROWS_WITH(ReadExr(ctx, dir / "huge.exr"), Contains("a corrupt OpenEXR header") &&
                                                           Contains("says 2016813106 bytes") &&
                                                           Contains("huge.exr"));
+    // OpenEXR reads a known type's value by the type's layout, not by the size the file gives: a
+    // compression of 2 bytes would make it read the next attribute from the second.
+    {
+        std::ifstream file(dir / "rgb.exr", std::ios::binary);
+        std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+        const std::string field("compression\0compression\0", 24);
+        const std::size_t at = bytes.find(field);
+        REQUIRE(at != std::string::npos);
+        const std::int32_t two = 2;
+        std::memcpy(&bytes[at + field.size()], &two, 4);
+        bytes.insert(at + field.size() + 5, 1, '\0');
+        std::ofstream(dir / "long.exr", std::ios::binary) << bytes;
+    }
+    CHECK_THROWS_WITH(ReadExr(ctx, dir / "long.exr"),
+                      Contains("attribute 'compression' of type compression says 2 bytes, and its "
+                               "type has 1 bytes"));
+    // tests/io/data/short_chlist.exr (fuzz_image): its channel list ends at byte 39 of the 151 it
+    // says, where OpenEXR read the next attribute: a string whose size said 1.9 GB.
+    std::filesystem::copy_file(VOLART_SOURCE_DIR "/tests/io/data/short_chlist.exr",
+                               dir / "short.exr");
+    CHECK_THROWS_WITH(ReadExr(ctx, dir / "short.exr"),
+                      Contains("attribute 'channels' of type chlist says 151 bytes, and data after "
+                               "its last channel"));
     // tests/io/data/huge_claim.webp: 63 bytes that OpenImageIO's WebP reader takes for a 12663 x
     // 14457 image of 4 channels (fuzz_image): refused before 2.9 GB of floats are allocated.
     std::filesystem::copy_file(VOLART_SOURCE_DIR "/tests/io/data/huge_claim.webp",
