@@ -269,18 +269,28 @@ Buffer Context::MakeBuffer(std::size_t bytes, const void* data) {
             "', beyond " + (device_limit ? "its global memory (" : "the context's memory limit (") +
             std::to_string(impl_->memory_limit >> 20) + " MiB)");
     }
-    try {
-        Buffer b;
-        b.impl_ = std::make_unique<Buffer::Impl>();
-        b.impl_->in_use = impl_->in_use;
-        b.impl_->bytes = bytes;
-        b.impl_->buffer =
-            cl::Buffer(impl_->context, CL_MEM_READ_WRITE | (data ? CL_MEM_COPY_HOST_PTR : 0),
-                       bytes, const_cast<void*>(data));
-        b.bytes_ = bytes;
-        return b;
-    } catch (const cl::Error&) {
-        detail::RethrowAsVolartError();
+    Buffer b;
+    b.impl_ = std::make_unique<Buffer::Impl>();
+    b.impl_->in_use = impl_->in_use;
+    b.impl_->bytes = bytes;
+    b.bytes_ = bytes;
+    for (bool retried = false;; retried = true) {
+        try {
+            b.impl_->buffer =
+                cl::Buffer(impl_->context, CL_MEM_READ_WRITE | (data ? CL_MEM_COPY_HOST_PTR : 0),
+                           bytes, const_cast<void*>(data));
+            return b;
+        } catch (const cl::Error&) {
+            // The device's memory may be short of its limit (other programs use it): the kept
+            // scratch buffers go before the failure is reported.
+            bool kept = false;
+            {
+                const std::lock_guard<std::mutex> lock(impl_->scratch->mutex);
+                kept = impl_->scratch->total > 0;
+            }
+            if (retried || !kept) detail::RethrowAsVolartError();
+            impl_->ReleaseScratch();
+        }
     }
 }
 

@@ -92,10 +92,9 @@ class Context {
     // still counted in memory_in_use, until an allocation needs the room.
     Buffer Scratch(std::size_t bytes);
     // The bytes of the context's buffers alive now (and of the scratch buffers it keeps), and the
-    // most they may hold together: the
-    // device's global memory, or less (a service that shares the device, a test of what happens
-    // when memory runs out). set_memory_limit throws InvalidArgument for 0 or more than the
-    // device's global memory.
+    // most they may hold together: the device's global memory, or less (a service that shares the
+    // device, a test of what happens when memory runs out). set_memory_limit throws
+    // InvalidArgument for 0 or more than the device's global memory.
     std::uint64_t memory_in_use() const;
     std::uint64_t memory_limit() const;
     void set_memory_limit(std::uint64_t bytes);
