@@ -37,7 +37,7 @@ inline bool edt_inside(float x, float iso) { return x >= iso; }
 
 // dX/dx along one axis (world units) by central, else one-sided, differences of finite values;
 // 0 when there are none.
-inline float edt_slope(float xp, float xm, float xn, bool has_m, bool has_n, float h) {
+VOLART_INLINE float edt_slope(float xp, float xm, float xn, bool has_m, bool has_n, float h) {
     const bool ok_m = has_m && isfinite(xm), ok_n = has_n && isfinite(xn);
     if (ok_m && ok_n) return (xn - xm) / (2.0f * h);
     if (ok_n && isfinite(xp)) return (xn - xp) / h;
@@ -50,22 +50,23 @@ inline float edt_slope(float xp, float xm, float xn, bool has_m, bool has_n, flo
 // extrapolated slope, limited to intercepts of at least one voxel towards a neighbour (no edge
 // crossed there). `crossed` is set when an edge of this axis crosses; `on_surface` when a
 // crossing sits at the voxel itself.
-inline float edt_axis_reciprocal(float xp, float xm, float xn, bool has_m, bool has_n, float iso,
-                                 float h, bool* crossed, bool* on_surface) {
+VOLART_INLINE float edt_axis_reciprocal(float xp, float xm, float xn, bool has_m, bool has_n,
+                                        float iso, float h, bool* crossed, bool* on_surface) {
+    // Without branches, so that PoCL vectorises the seeding across work-items. The edge towards
+    // m wins a tie. A linear crossing along an edge; one with a NaN or infinite end crosses
+    // halfway.
     const bool in_p = edt_inside(xp, iso);
-    float best_t = 2.0f, best_dir = 0.0f;
-    for (int side = 0; side < 2; ++side) {
-        const bool has = side ? has_n : has_m;
-        const float xq = side ? xn : xm;
-        if (!has || edt_inside(xq, iso) == in_p) continue;
-        // Linear crossing along the edge; an edge with a NaN or infinite end crosses halfway.
-        float t = (isfinite(xp) && isfinite(xq)) ? (iso - xp) / (xq - xp) : 0.5f;
-        t = clamp(t, 0.0f, 1.0f);
-        if (t < best_t) {
-            best_t = t;
-            best_dir = side ? 1.0f : -1.0f;
-        }
-    }
+    const bool cross_m = has_m && edt_inside(xm, iso) != in_p;
+    const bool cross_n = has_n && edt_inside(xn, iso) != in_p;
+    const float tm =
+        cross_m ? clamp(isfinite(xp) && isfinite(xm) ? (iso - xp) / (xm - xp) : 0.5f, 0.0f, 1.0f)
+                : 2.0f;
+    const float tn =
+        cross_n ? clamp(isfinite(xp) && isfinite(xn) ? (iso - xp) / (xn - xp) : 0.5f, 0.0f, 1.0f)
+                : 2.0f;
+    const bool n_wins = tn < tm;
+    const float best_t = n_wins ? tn : tm;
+    const float best_dir = cross_m || cross_n ? (n_wins ? 1.0f : -1.0f) : 0.0f;
     if (best_dir != 0.0f) {
         *crossed = true;
         *on_surface |= best_t == 0.0f;
