@@ -209,21 +209,23 @@ std::unique_ptr<OIIO::ImageInput> Open(const std::string& path, std::string& rea
 }
 
 // Reads channels [begin, end) of `subimage` (the one sought) into `out` as `want`. OpenImageIO
-// 2.4 converts types through a buffer of at least 256 scanlines whatever the image's height
-// (ImageInput::read_scanlines): 3.5 GB for a 4-row TIFF of 129 32-bit channels 26483 wide
-// (fuzz_image). So pixels are read in the file's own types, which go straight to the buffer
-// given, and converted here.
+// 2.4 reads a type conversion or a subset of the channels through a buffer of at least 256
+// scanlines whatever the image's height (ImageInput::read_scanlines): 3.5 GB for a 4-row TIFF of
+// 129 32-bit channels 26483 wide, 2.1 GB for one channel of a 1-row EXR 2097408 wide
+// (fuzz_image). So every channel is read in the file's own types, which go straight to the buffer
+// given, and the channels wanted are taken and converted here.
 bool ReadPixels(OIIO::ImageInput& in, int subimage, int begin, int end, OIIO::TypeDesc want,
                 std::byte* out) {
     const OIIO::ImageSpec& spec = in.spec();
     const bool uniform = spec.channelformats.empty();
-    if (uniform && spec.format == want) return in.read_image(subimage, 0, begin, end, want, out);
-    const std::size_t pixel = spec.pixel_bytes(begin, end, true);
+    if (uniform && spec.format == want && begin == 0 && end == spec.nchannels)
+        return in.read_image(subimage, 0, 0, spec.nchannels, want, out);
+    const std::size_t pixel = spec.pixel_bytes(true);
     std::vector<std::byte> native(pixel * std::size_t(spec.width) * std::size_t(spec.height));
-    if (!in.read_image(subimage, 0, begin, end, OIIO::TypeDesc::UNKNOWN, native.data()))
+    if (!in.read_image(subimage, 0, 0, spec.nchannels, OIIO::TypeDesc::UNKNOWN, native.data()))
         return false;
     const OIIO::stride_t out_pixel = OIIO::stride_t(want.size()) * (end - begin);
-    std::size_t offset = 0;  // of the channel in a native pixel
+    std::size_t offset = spec.pixel_bytes(0, begin, true);  // of channel c in a native pixel
     for (int c = begin; c < end; ++c) {
         const OIIO::TypeDesc from = uniform ? spec.format : spec.channelformats[std::size_t(c)];
         if (!OIIO::convert_image(1, spec.width, spec.height, 1, native.data() + offset, from,

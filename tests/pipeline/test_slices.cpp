@@ -160,6 +160,12 @@ TEST_CASE("bad slice stacks are refused, naming the file", "[pipeline][error]") 
                   dir.path() / "chunk" / "a.png");
     CHECK_THROWS_WITH(ReadSliceStack(dir.path() / "chunk"),
                       Contains("a corrupt PNG: chunk 'tEXt' says 1768713312 bytes"));
+    // tests/io/data/wide_row.exr, named .tif (fuzz_image): OpenImageIO's EXR reader takes it for
+    // 2097408 x 1 pixels of 8 channels, and read channel 0 of them through 256 scanlines, 2.1 GB.
+    fs::create_directories(dir.path() / "row");
+    fs::copy_file(VOLART_SOURCE_DIR "/tests/io/data/wide_row.exr", dir.path() / "row" / "a.tif");
+    CHECK_THROWS_WITH(ReadSliceStack(dir.path() / "row"),
+                      Contains("a.tif: reading its pixels failed"));
 }
 
 TEST_CASE("a scene's slices source renders as the same volume from a NRRD", "[pipeline]") {
