@@ -221,14 +221,16 @@ bool ReadPixels(OIIO::ImageInput& in, int subimage, int begin, int end, OIIO::Ty
     if (uniform && spec.format == want && begin == 0 && end == spec.nchannels)
         return in.read_image(subimage, 0, 0, spec.nchannels, want, out);
     const std::size_t pixel = spec.pixel_bytes(true);
-    std::vector<std::byte> native(pixel * std::size_t(spec.width) * std::size_t(spec.height));
-    if (!in.read_image(subimage, 0, 0, spec.nchannels, OIIO::TypeDesc::UNKNOWN, native.data()))
+    // Not zero-filled: every byte is read into.
+    const std::unique_ptr<std::byte[]> native(
+        new std::byte[pixel * std::size_t(spec.width) * std::size_t(spec.height)]);
+    if (!in.read_image(subimage, 0, 0, spec.nchannels, OIIO::TypeDesc::UNKNOWN, native.get()))
         return false;
     const OIIO::stride_t out_pixel = OIIO::stride_t(want.size()) * (end - begin);
     std::size_t offset = spec.pixel_bytes(0, begin, true);  // of channel c in a native pixel
     for (int c = begin; c < end; ++c) {
         const OIIO::TypeDesc from = uniform ? spec.format : spec.channelformats[std::size_t(c)];
-        if (!OIIO::convert_image(1, spec.width, spec.height, 1, native.data() + offset, from,
+        if (!OIIO::convert_image(1, spec.width, spec.height, 1, native.get() + offset, from,
                                  OIIO::stride_t(pixel), OIIO::AutoStride, OIIO::AutoStride,
                                  out + std::size_t(c - begin) * want.size(), want, out_pixel,
                                  OIIO::AutoStride, OIIO::AutoStride))
