@@ -59,6 +59,7 @@ add_library(volart
     host/image/outline.cpp
     host/image/blue_noise.cpp
     host/image/repaint.cpp
+    host/model/chain.cpp
     host/model/control.cpp
     host/model/convert.cpp
     host/model/cvg.cpp
@@ -93,7 +94,7 @@ add_library(volart
 volart_embed_kernels(TARGET volart
     KERNELS distance/edt image/adjust image/blur image/composite image/depth_curvature
             image/outline image/posterize image/repaint image/sobel image/unsharp
-            model/convert model/cvg model/distort model/lookup model/materialise model/procedural
+            model/chain model/convert model/cvg model/distort model/lookup model/materialise model/procedural
             model/probe model/scale model/smooth model/stroke
             render/gradient render/nan_fill render/npr_strokes render/occupancy render/raycast render/raycast_packets
             render/splat

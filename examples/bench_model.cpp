@@ -15,6 +15,8 @@
 // alternate with those of the copy kernel and of its stored-control run
 // (bench::MeasureInterleaved), so each ratio compares the same stretches of time; the copy line is
 // the scale group's.
+// The chain4 lines give a fused chain of four point-wise filters, and the same unfused, against
+// its first filter alone (vs_one_filter), with the peak device memory of each.
 // --lanes 1 or 16 overrides the filters' lanes (Context::set_filter_lanes; default: the device's).
 // Usage: bench_model [--size N] [--iters N] [--warmup N] [--device SEL] [--lanes 1|16]
 #include <cmath>
@@ -26,6 +28,7 @@
 #include "tests/reference/control_ref.hpp"
 #include "tests/reference/cvg_ref.hpp"
 #include "tests/reference/stroke_ref.hpp"
+#include "volart/chain.hpp"
 #include "volart/cvg.hpp"
 #include "volart/filters.hpp"
 #include "volart/stroke.hpp"
@@ -216,6 +219,76 @@ int main(int argc, char** argv) try {
         warmup, iters, {run_copy, lookup(lookup_source), lookup(factor_expr)});
     Print("lookup", "stored", size, 8, tl[1], tl[0], none, iters, ctx);
     Print("lookup", "expression", size, 4, tl[2], tl[0], tl[1], iters, ctx);
+
+    // Chains of four point-wise filters (include/volart/chain.hpp), fused and unfused, against
+    // the chains' first filter alone: "classify" looks up X (opacity) and scales it by a
+    // procedure, an expression and a stored channel; "two_lookups" (Fig 4 style) is t = lookup
+    // of X, t *= the procedure, t *= the expression, out = lookup of t, t temporary. Peak device
+    // memory is the most the context's buffers held during a run (Context::memory_peak), every
+    // channel here included.
+    struct ChainCase {
+        const char* name;
+        const char* steps;
+        std::function<void(FilterChain&)> add;
+    };
+    using LC = LookupComponent;
+    const std::vector<ChainCase> chains = {
+        {"classify", "lookup,scale(procedure),scale(expression),scale(stored)",
+         [&](FilterChain& c) {
+             c.Lookup(ChainControl::Own({"geo"}), table, {{"out", LC::kOpacity}})
+                 .Scale("out", factor_procedure)
+                 .Scale("out", factor_expr)
+                 .Scale("out", factor_stored);
+         }},
+        {"two_lookups", "lookup,scale(procedure),scale(expression),lookup",
+         [&](FilterChain& c) {
+             c.Lookup(ChainControl::Own({"geo"}), table, {{"t", LC::kOpacity}})
+                 .Scale("t", factor_procedure)
+                 .Scale("t", factor_expr)
+                 .Lookup(ChainControl::Own({"t"}), table, {{"out", LC::kOpacity}})
+                 .Temporary("t");
+         }},
+    };
+    const auto peak_of = [&](const std::function<void()>& work) {
+        ctx.Finish();
+        ctx.reset_memory_peak();
+        work();
+        return double(ctx.memory_peak()) / double(1 << 20);
+    };
+    for (const ChainCase& cc : chains) {
+        const auto chain = [&](bool fuse) {
+            return [&, fuse] {
+                ctx.set_fuse_filters(fuse);
+                FilterChain c(v);
+                cc.add(c);
+                c.Run();
+                ctx.Finish();
+            };
+        };
+        chain(false)();
+        const std::vector<float> unfused = v.Download("out");
+        chain(true)();
+        const std::vector<float> fused = v.Download("out");
+        Check(cc.name,
+              SampledError(v, fused, [&](std::size_t at, auto, auto) { return unfused[at]; }),
+              1e-6);
+        const auto t = bench::MeasureInterleaved(
+            warmup, iters, {run_copy, lookup(lookup_source), chain(true), chain(false)});
+        const double peak_one = peak_of(lookup(lookup_source));
+        const double peak[2] = {peak_of(chain(true)), peak_of(chain(false))};
+        ctx.set_fuse_filters(true);
+        for (int k = 0; k < 2; ++k) {
+            const bench::Timing& c = t[2 + std::size_t(k)];
+            std::printf(
+                "bench=model filter=chain4 chain=%s steps=\"%s\" fused=%d size=%d^3 "
+                "median_ms=%.2f min_ms=%.2f cpu_ms=%.1f one_filter_ms=%.2f vs_one_filter=%.2f "
+                "vs_one_filter_cpu=%.2f peak_mb=%.0f one_filter_peak_mb=%.0f iters=%d lanes=%d "
+                "device=\"%s\"\n",
+                cc.name, cc.steps, k == 0, size, c.median_ms, c.min_ms, c.cpu_median_ms,
+                t[1].median_ms, c.median_ms / t[1].median_ms, c.cpu_median_ms / t[1].cpu_median_ms,
+                peak[k], peak_one, iters, ctx.filter_lanes(), ctx.device().name.c_str());
+        }
+    }
 
     // f_distort: reads X (trilinear) and a 3-component C, writes X'.
     const auto distort = [&](const ControlVolume& c) {

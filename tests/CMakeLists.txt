@@ -39,7 +39,7 @@ endfunction()
 volart_add_test(NAME test_core LABEL kernel SOURCES core/test_context.cpp)
 volart_add_test(NAME test_model LABEL kernel SOURCES
     model/test_control.cpp model/test_convert.cpp model/test_cvg.cpp model/test_expression.cpp
-    model/test_filters.cpp model/test_lookup.cpp model/test_noise.cpp model/test_probe.cpp
+    model/test_chain.cpp model/test_filters.cpp model/test_lookup.cpp model/test_noise.cpp model/test_probe.cpp
     model/test_procedural.cpp model/test_smooth.cpp model/test_stroke.cpp)
 # A kernel suite again at each other width of the CPU kernels' vector code (kernels/common/lanes.clh:
 # 1 is what GPUs run, 4 and 8 what SSE, NEON and AVX2 devices could pick), which the test device

@@ -67,9 +67,11 @@ struct Context::Impl {
     DeviceInfo info;
     TransferStats stats;
     int filter_lanes = 1;
+    bool fuse_filters = true;
     std::shared_ptr<std::atomic<std::uint64_t>> in_use =
         std::make_shared<std::atomic<std::uint64_t>>(0);
     std::uint64_t memory_limit = 0;  // the device's global memory unless set lower
+    std::atomic<std::uint64_t> memory_peak{0};  // Context::memory_peak
     std::shared_ptr<ScratchPool> scratch = std::make_shared<ScratchPool>();
     // Releases the kept scratch buffers (their bytes leave in_use).
     void ReleaseScratch();

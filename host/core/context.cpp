@@ -164,6 +164,12 @@ Context::Context(const std::string& selector) : impl_(std::make_unique<Impl>()) 
             }
             impl_->filter_lanes = std::stoi(lanes);
         }
+        if (const char* env = std::getenv("VOLART_FUSE_FILTERS")) {
+            const std::string fuse = env;
+            if (fuse != "0" && fuse != "1")
+                throw InvalidArgument("VOLART_FUSE_FILTERS is '" + fuse + "', want 0 or 1");
+            impl_->fuse_filters = fuse == "1";
+        }
         impl_->context = cl::Context(c.device);
         impl_->queue = cl::CommandQueue(impl_->context, c.device);
     } catch (const cl::Error&) {
@@ -204,6 +210,12 @@ void Context::set_filter_lanes(int lanes) {
         throw InvalidArgument("filter lanes: " + std::to_string(lanes) + ", want 1, 4, 8 or 16");
     impl_->filter_lanes = lanes;
 }
+
+std::uint64_t Context::memory_peak() const { return impl_->memory_peak; }
+void Context::reset_memory_peak() { impl_->memory_peak = impl_->in_use->load(); }
+
+bool Context::fuse_filters() const { return impl_->fuse_filters; }
+void Context::set_fuse_filters(bool fuse) { impl_->fuse_filters = fuse; }
 
 std::uint64_t Context::memory_in_use() const { return *impl_->in_use; }
 std::uint64_t Context::memory_limit() const { return impl_->memory_limit; }
@@ -269,6 +281,8 @@ Buffer Context::MakeBuffer(std::size_t bytes, const void* data) {
             "', beyond " + (device_limit ? "its global memory (" : "the context's memory limit (") +
             std::to_string(impl_->memory_limit >> 20) + " MiB)");
     }
+    for (std::uint64_t peak = impl_->memory_peak; peak < in_use;)
+        if (impl_->memory_peak.compare_exchange_weak(peak, in_use)) break;
     Buffer b;
     b.impl_ = std::make_unique<Buffer::Impl>();
     b.impl_->in_use = impl_->in_use;

@@ -115,6 +115,12 @@ Buffer& Volume::AddChannel(const std::string& name) {
     return channels_.insert_or_assign(name, std::move(b)).first->second;
 }
 
+void Volume::RemoveChannel(const std::string& name) {
+    std::as_const(*this).channel(name);  // throws, naming the channels there are
+    DropDerived(name);
+    channels_.erase(name);
+}
+
 std::vector<std::string> Volume::ChannelNames() const {
     std::vector<std::string> names;
     for (const auto& [n, b] : channels_) names.push_back(n);

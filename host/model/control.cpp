@@ -235,6 +235,15 @@ bool ReadsAnywhereInLanes(const ControlVolume& control) {
     return false;
 }
 
+const Volume* StoredVolume(const ControlVolume& control) {
+    const auto& c = control.impl();
+    return c.kind == ControlVolume::Kind::kStored ? c.volume : nullptr;
+}
+
+const std::vector<std::string>& StoredChannels(const ControlVolume& control) {
+    return control.impl().channels;
+}
+
 std::string LanesOption(const FilterShape& shape) {
     return " -DLANES=" + std::to_string(shape.lanes);
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "host/core/cl.hpp"
 #include "volart/control.hpp"
@@ -58,6 +59,9 @@ bool ReadsBuffer(const ControlVolume& control, const Buffer& buffer);
 // grids the vector gathers reach and procedures, not expressions (whose lane code takes v and w
 // from the row being filtered).
 bool ReadsAnywhereInLanes(const ControlVolume& control);
+// The volume a stored control volume reads (null for the other kinds), and its channels.
+const Volume* StoredVolume(const ControlVolume& control);
+const std::vector<std::string>& StoredChannels(const ControlVolume& control);
 // Appends CONTROL_ARGS for `control`.
 void BindControl(Kernel& kernel, const ControlVolume& control);
 // For a filter whose control volume is optional: OpenCL C defining control `name` as 1 in its

@@ -3,6 +3,7 @@
 // FilterSpec::Kind value).
 #include "host/scene/model_parse.hpp"
 
+#include <algorithm>
 #include <vector>
 
 #include "volart/distance.hpp"
@@ -82,13 +83,18 @@ struct Kind {
     const char* control_key;        // the key naming its control volume
     std::function<void(const Node&, FilterSpec&)> parse;
     std::function<int(const FilterSpec&)> arity;
+    // How it runs: point-wise kinds as a step of a filter chain, the others on their own.
+    std::function<void(FilterChain&, const FilterSpec&, const FilterRuntime&)> chain;
     std::function<void(Volume&, const FilterSpec&, const FilterRuntime&)> apply;
 };
 
 const std::vector<Kind>& Kinds() {
     using K = FilterSpec::Kind;
     static const std::vector<Kind> kKinds = {
-        {K::kLookup, "lookup", {"transfer_function", "source", "control", "into"}, "control",
+        {K::kLookup,
+         "lookup",
+         {"transfer_function", "source", "control", "into"},
+         "control",
          [](const Node& n, FilterSpec& f) {
              f.transfer_function = n.At("transfer_function").String();
              if (n.Has("source") && n.Has("control"))
@@ -106,21 +112,24 @@ const std::vector<Kind>& Kinds() {
              }
          },
          [](const FilterSpec& f) { return f.control.empty() ? 0 : 1; },
-         [](Volume& volume, const FilterSpec& f, const FilterRuntime& rt) {
+         [](FilterChain& chain, const FilterSpec& f, const FilterRuntime& rt) {
              const DeviceTransferFunction& table = rt.table(f.transfer_function);
              if (f.control.empty() && f.into.empty()) {
-                 Classify(volume, table, f.source);
+                 chain.Classify(table, f.source);
                  return;
              }
              using C = LookupComponent;
              const std::vector<LookupTarget> all = {
                  {"opacity", C::kOpacity}, {"red", C::kRed}, {"green", C::kGreen}, {"blue", C::kBlue}};
-             Lookup(volume,
-                    f.control.empty() ? ControlVolume::Stored(volume, {f.source})
-                                      : rt.control(f.control),
-                    table, f.into.empty() ? all : f.into);
-         }},
-        {K::kDistance, "distance", {"iso", "mode", "signed", "source", "output"}, "control",
+             chain.Lookup(
+                 f.control.empty() ? ChainControl::Own({f.source}) : rt.chain_control(f.control),
+                 table, f.into.empty() ? all : f.into);
+         },
+         nullptr},
+        {K::kDistance,
+         "distance",
+         {"iso", "mode", "signed", "source", "output"},
+         "control",
          [](const Node& n, FilterSpec& f) {
              f.distance.iso = n.At("iso").Float();
              if (auto m = n.Get("mode"))
@@ -131,41 +140,59 @@ const std::vector<Kind>& Kinds() {
              f.output = "distance";
          },
          [](const FilterSpec&) { return 0; },
+         nullptr,
          [](Volume& volume, const FilterSpec& f, const FilterRuntime&) {
              DistanceVolume(volume, f.distance, f.source, f.output);
          }},
-        {K::kSmooth, "smooth", {"channel", "sigma", "output"}, "control",
+        {K::kSmooth,
+         "smooth",
+         {"channel", "sigma", "output"},
+         "control",
          [](const Node& n, FilterSpec& f) { f.sigma = n.At("sigma").Float(1e-6, 1e6); },
          [](const FilterSpec&) { return 0; },
+         nullptr,
          [](Volume& volume, const FilterSpec& f, const FilterRuntime&) {
              Smooth(volume, f.channel, f.sigma, f.output);
          }},
-        {K::kScale, "scale", {"channel", "control"}, "control",
+        {K::kScale,
+         "scale",
+         {"channel", "control"},
+         "control",
          [](const Node& n, FilterSpec& f) { f.control = n.At("control").String(); },
          [](const FilterSpec&) { return 1; },
-         [](Volume& volume, const FilterSpec& f, const FilterRuntime& rt) {
-             Scale(volume, f.channel, rt.control(f.control));
-         }},
-        {K::kDistort, "distort", {"channel", "control", "boundary", "output"}, "control",
+         [](FilterChain& chain, const FilterSpec& f, const FilterRuntime& rt) {
+             chain.Scale(f.channel, rt.chain_control(f.control));
+         },
+         nullptr},
+        {K::kDistort,
+         "distort",
+         {"channel", "control", "boundary", "output"},
+         "control",
          [](const Node& n, FilterSpec& f) {
              f.control = n.At("control").String();
              if (auto b = n.Get("boundary")) f.boundary = ParseBoundary(*b);
          },
          [](const FilterSpec&) { return 3; },
+         nullptr,
          [](Volume& volume, const FilterSpec& f, const FilterRuntime& rt) {
              Distort(volume, f.channel, rt.control(f.control), f.boundary, f.output);
          }},
-        {K::kMaterialise, "materialise", {"control", "channels"}, "control",
+        {K::kMaterialise,
+         "materialise",
+         {"control", "channels"},
+         "control",
          [](const Node& n, FilterSpec& f) {
              f.control = n.At("control").String();
              for (const Node& ch : OneToFour(n.At("channels"), "channel names"))
                  f.channels.push_back(ch.String());
          },
          [](const FilterSpec& f) { return int(f.channels.size()); },
-         [](Volume& volume, const FilterSpec& f, const FilterRuntime& rt) {
-             Materialise(volume, rt.control(f.control), f.channels);
-         }},
-        {K::kStroke, "stroke",
+         [](FilterChain& chain, const FilterSpec& f, const FilterRuntime& rt) {
+             chain.Materialise(rt.chain_control(f.control), f.channels);
+         },
+         nullptr},
+        {K::kStroke,
+         "stroke",
          {"channel", "output", "shape", "radius", "length", "orientation", "direction", "spacing",
           "jitter", "density", "density_control", "attractors", "min_value", "max_value", "value",
           "value_from_source", "softness", "blend", "seed"},
@@ -175,6 +202,7 @@ const std::vector<Kind>& Kinds() {
              if (auto c = n.Get("density_control")) f.control = c->String();
          },
          [](const FilterSpec& f) { return f.control.empty() ? 0 : 1; },
+         nullptr,
          [](Volume& volume, const FilterSpec& f, const FilterRuntime& rt) {
              StrokeSettings settings = f.stroke;
              if (!f.control.empty()) settings.density_control = rt.control(f.control);
@@ -210,8 +238,47 @@ int WantedArity(const FilterSpec& f) { return KindOf(f).arity(f); }
 
 const char* ControlKey(const FilterSpec& f) { return KindOf(f).control_key; }
 
-void ApplyModelFilter(Volume& volume, const FilterSpec& f, const FilterRuntime& runtime) {
-    KindOf(f).apply(volume, f, runtime);
+void ApplyModelFilters(
+    Volume& volume, const std::vector<FilterSpec>& filters,
+    const std::vector<std::string>& temporary,
+    const std::function<std::vector<std::string>(const std::string&)>& own_channels,
+    const FilterRuntime& runtime) {
+    // The object's channels filter f names (FilterSpec's channel fields mean the same in every
+    // kind; unused ones keep their defaults, which at worst keeps a temporary stored).
+    const auto names = [&](const FilterSpec& f, const std::string& channel) {
+        std::vector<std::string> n = own_channels(f.control);
+        for (const auto& c : {f.source, f.channel, f.output}) n.push_back(c);
+        for (const auto& c : f.channels) n.push_back(c);
+        for (const auto& t : f.into) n.push_back(t.channel);
+        return std::find(n.begin(), n.end(), channel) != n.end();
+    };
+    FilterChain chain(volume);
+    // The pending steps, followed by filters [next, end): a temporary they write that no later
+    // filter names need not be stored.
+    const auto run = [&](std::size_t next) {
+        const std::vector<std::string> written = chain.Writes();
+        for (const auto& t : temporary) {
+            bool later = false;
+            for (std::size_t i = next; i < filters.size(); ++i)
+                later = later || names(filters[i], t);
+            if (!later && !volume.HasChannel(t) &&
+                std::find(written.begin(), written.end(), t) != written.end())
+                chain.Temporary(t);
+        }
+        chain.Run();
+    };
+    for (std::size_t i = 0; i < filters.size(); ++i) {
+        const Kind& kind = KindOf(filters[i]);
+        if (kind.chain) {
+            kind.chain(chain, filters[i], runtime);
+            continue;
+        }
+        run(i);
+        kind.apply(volume, filters[i], runtime);
+    }
+    run(filters.size());
+    for (const auto& t : temporary)
+        if (volume.HasChannel(t)) volume.RemoveChannel(t);
 }
 
 }  // namespace volart::detail

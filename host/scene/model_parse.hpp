@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "host/scene/json_node.hpp"
+#include "volart/chain.hpp"
 #include "volart/scene.hpp"
 
 namespace volart::detail {
@@ -17,6 +18,9 @@ namespace volart::detail {
 struct FilterRuntime {
     std::function<const DeviceTransferFunction&(const std::string&)> table;
     std::function<ControlVolume(const std::string&)> control;
+    // The same as a chain step reads it: a stored one naming the object being filtered reads its
+    // channels as the earlier steps leave them (ChainControl::Own).
+    std::function<ChainControl(const std::string&)> chain_control;
 };
 
 FilterSpec ParseModelFilter(const Node& n);
@@ -27,6 +31,15 @@ std::vector<Node> OneToFour(const Node& n, const char* what);
 // The components the filter wants of its control volume (0: it reads none), and the key naming it.
 int WantedArity(const FilterSpec& f);
 const char* ControlKey(const FilterSpec& f);
-void ApplyModelFilter(Volume& volume, const FilterSpec& f, const FilterRuntime& runtime);
+// Runs an object's filters in order, each run of point-wise ones (scale, lookup, materialise) as
+// one FilterChain, fused unless the context says otherwise. The `temporary` channels go once the
+// filters have run; one written and read only within one such run is never stored.
+// `own_channels(name)` gives the object's channels that control volume `name` reads (none unless
+// it is stored and names the object itself).
+void ApplyModelFilters(
+    Volume& volume, const std::vector<FilterSpec>& filters,
+    const std::vector<std::string>& temporary,
+    const std::function<std::vector<std::string>(const std::string&)>& own_channels,
+    const FilterRuntime& runtime);
 
 }  // namespace volart::detail

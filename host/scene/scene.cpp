@@ -718,9 +718,9 @@ Scene detail::ParseScene(const json& doc, const std::filesystem::path& base_dir,
     for (const auto& [name, n] : root.At("objects").Items()) {
         ObjectSpec obj;
         if (n.Has("cvg")) {
-            n.Object(
-                {"cvg", "evaluation", "grid", "filters"});  // the term is in world space  // no
-                                                            // transform: the term is in the world
+            n.Object({"cvg", "evaluation", "grid", "filters",
+                      "temporary"});  // the term is in world space  // no
+                                      // transform: the term is in the world
             obj.cvg = ParseCvgTerm(n.At("cvg"));
             if (auto e = n.Get("evaluation"))
                 obj.deferred = e->Choice<bool>({{"materialised", false}, {"deferred", true}});
@@ -740,12 +740,18 @@ Scene detail::ParseScene(const json& doc, const std::filesystem::path& base_dir,
                     "a deferred CVG object has no voxels to filter: make it "
                     "\"evaluation\": \"materialised\"");
         } else {
-            n.Object({"volume", "transform", "filters"});
+            n.Object({"volume", "transform", "filters", "temporary"});
             obj.volume = n.At("volume").String();
         }
         if (auto t = n.Get("transform")) obj.transform = ParseTransform(*t);
         if (auto f = n.Get("filters"))
             for (const auto& e : f->Array()) obj.filters.push_back(detail::ParseModelFilter(e));
+        if (auto t = n.Get("temporary")) {
+            for (const auto& c : t->Array()) {
+                obj.temporary.push_back(c.String());
+                if (obj.temporary.back().empty()) c.Fail("expected a channel name");
+            }
+        }
         scene.objects.emplace(name, std::move(obj));
     }
     // Macro-filters: named lists of render filters (render.filters may name them).
@@ -821,7 +827,7 @@ class SceneBuilder {
         building_.push_back(name);
         const ObjectSpec& obj = scene_.objects.at(name);
         Volume& volume = built_.emplace(name, Make(obj)).first->second;
-        for (const FilterSpec& f : obj.filters) Apply(volume, name, f);
+        ApplyFilters(volume, name, obj);
         building_.pop_back();
         return volume;
     }
@@ -942,12 +948,26 @@ class SceneBuilder {
         throw InvalidArgument("control volume: unknown kind");
     }
 
-    void Apply(Volume& volume, const std::string& self, const FilterSpec& f) {
-        detail::ApplyModelFilter(
-            volume, f,
+    void ApplyFilters(Volume& volume, const std::string& self, const ObjectSpec& obj) {
+        const auto reads_self = [&](const ControlSpec& c) {
+            return c.kind == ControlVolume::Kind::kStored && c.object == self;
+        };
+        detail::ApplyModelFilters(
+            volume, obj.filters, obj.temporary,
+            [&](const std::string& name) {
+                const auto it = scene_.controls.find(name);
+                return it != scene_.controls.end() && reads_self(it->second)
+                           ? it->second.channels
+                           : std::vector<std::string>{};
+            },
             {[&](const std::string& name) -> const DeviceTransferFunction& { return Table(name); },
              [&](const std::string& name) {
                  return Control(scene_.controls.at(name), self, &volume);
+             },
+             [&](const std::string& name) {
+                 const ControlSpec& c = scene_.controls.at(name);
+                 return reads_self(c) ? ChainControl::Own(c.channels)
+                                      : ChainControl(Control(c, self, &volume));
              }});
     }
 

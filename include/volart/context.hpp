@@ -98,6 +98,10 @@ class Context {
     std::uint64_t memory_in_use() const;
     std::uint64_t memory_limit() const;
     void set_memory_limit(std::uint64_t bytes);
+    // The most memory_in_use has been since the context was made or reset_memory_peak was called
+    // (what a pass or a chain of passes needed at once).
+    std::uint64_t memory_peak() const;
+    void reset_memory_peak();
     // A new buffer holding `bytes` of `data` (copied when the buffer is made, so it waits for
     // nothing enqueued before; parameter blocks between passes cost no synchronisation); counted as
     // an upload.
@@ -124,6 +128,12 @@ class Context {
     // kernels on any device. InvalidArgument for other values.
     int filter_lanes() const;
     void set_filter_lanes(int lanes);
+
+    // Whether a FilterChain (chain.hpp) runs its point-wise steps as one kernel (true unless the
+    // VOLART_FUSE_FILTERS environment variable is 0 when the context is made), or one filter at
+    // a time: the same results, for comparison and for finding a fault.
+    bool fuse_filters() const;
+    void set_fuse_filters(bool fuse);
 
     struct Impl;
     Impl& impl() const { return *impl_; }

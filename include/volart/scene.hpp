@@ -97,6 +97,10 @@ struct ObjectSpec {
     std::optional<float> grid_spacing;
     glm::mat4 transform{1.0f};
     std::vector<FilterSpec> filters;
+    // Channels its filters make only for later filters: removed once they have run, and never
+    // stored when only the run of point-wise filters (scale, lookup, materialise) that writes one
+    // reads it (FilterChain, chain.hpp).
+    std::vector<std::string> temporary;
 };
 
 // A render filter of the scene (render.filters): made when the scene renders, with the named

@@ -61,6 +61,8 @@ class Volume {
     Buffer& channel(const std::string& name);
     // Allocates (or reallocates) channel `name`, uninitialised, and returns it.
     Buffer& AddChannel(const std::string& name);
+    // Frees channel `name` and the data derived from it; InvalidArgument if there is none.
+    void RemoveChannel(const std::string& name);
     std::vector<std::string> ChannelNames() const;
 
     // Device data derived from channel `channel` and cached with the volume (for example the

@@ -93,6 +93,63 @@ TEST_CASE("a scene's filter chain gives what the C++ calls give", "[pipeline]") 
     CHECK(std::count(geo.begin(), geo.end(), 0.0f) < long(geo.size()));
 }
 
+TEST_CASE("a scene's point-wise filters run fused, its temporary channels never stored",
+          "[pipeline]") {
+    // docs/scene-format.md's example: veins materialised, faded, looked up through a stored
+    // control of the object itself, then a distortion (which ends the fused run) and two scales.
+    const std::string text = R"js({
+      "volumes": { "block": { "procedure": "box", "size": [24, 20, 16], "half_size": [8, 7, 5] } },
+      "transfer_functions": { "marble": { "color": [[-1, 0.2, 0.2, 0.3], [1, 1, 0.9, 0.8]],
+                                          "opacity": [[-1, 0], [1, 1]] } },
+      "controls": {
+        "turbulence": { "procedure": "turbulence", "frequency": 0.2, "octaves": 3 },
+        "fade": { "expression": "0.5 + 0.5 * sin(z / 4)" },
+        "veins_of_marble": { "object": "marble", "channels": "veins" },
+        "sway": { "expression": ["sin(z)", "0", "0"] },
+        "kept": { "object": "marble", "channels": "kept" }
+      },
+      "objects": { "marble": {
+        "volume": "block",
+        "temporary": ["veins", "kept"],
+        "filters": [
+          { "type": "materialise", "control": "turbulence", "channels": "veins" },
+          { "type": "scale", "channel": "veins", "control": "fade" },
+          { "type": "lookup", "transfer_function": "marble", "control": "veins_of_marble",
+            "into": { "red": "red", "green": "green", "blue": "blue" } },
+          { "type": "materialise", "control": "fade", "channels": "kept" },
+          { "type": "distort", "channel": "red", "control": "sway" },
+          { "type": "scale", "channel": "blue", "control": "kept" },
+          { "type": "scale", "channel": "green", "control": "fade" }
+        ] } },
+      "render": { "object": "marble", "transfer_function": "marble", "width": 8, "height": 8 }
+    })js";
+    Context& ctx = test::TestContext();
+    const Scene scene = Parse(text);
+    const bool saved = ctx.fuse_filters();
+    TransferStats before = ctx.stats();
+    ctx.set_fuse_filters(false);
+    const Volume alone = ModelScene(ctx, scene, "marble");
+    const std::uint64_t alone_launches = ctx.stats().kernel_launches - before.kernel_launches;
+    ctx.set_fuse_filters(true);
+    before = ctx.stats();
+    const Volume fused = ModelScene(ctx, scene, "marble");
+    const std::uint64_t fused_launches = ctx.stats().kernel_launches - before.kernel_launches;
+    ctx.set_fuse_filters(saved);
+    // The box, the first four filters as one kernel, the distortion, the last two as one.
+    CHECK(fused_launches == 4);
+    CHECK(alone_launches == 8);
+    // Both temporaries are gone: veins was never stored, kept (read after the distortion) was.
+    const std::vector<std::string> want_channels{"blue", "geo", "green", "red"};
+    CHECK(fused.ChannelNames() == want_channels);
+    CHECK(alone.ChannelNames() == want_channels);
+    for (const auto& c : want_channels) {
+        INFO("channel " << c);
+        const auto want = alone.Download(c);
+        VOLART_CHECK_CLOSE(fused.Download(c), std::vector<double>(want.begin(), want.end()),
+                           (test::Tolerance{1e-6, 1e-6}));
+    }
+}
+
 TEST_CASE("a control volume reading an object that needs it is a cycle", "[error]") {
     const std::string cyclic = Replace(
         kModel, R"js("shell": { "volume": "box", "transform": { "rotate": [30, 0, 0, 1] } })js",
