@@ -73,7 +73,6 @@ VOLART_INLINE pkf pk_power(pkf x, float w, float cut) {
 // The gradient volume's xyz, interpolated like sample_trilinear4.
 VOLART_INLINE Pk3 pk_gradient(__global const float4* gradients, const PkCell* c) {
     __global const float* gv = (__global const float*)gradients;
-#if defined(PK_GATHER_PAIRS)
     // x and y of a voxel as one 64-bit element: 2 gathers of half the lanes read what 2 of all
     // the lanes read.
     pkf x[8], y[8], z[8];
@@ -85,9 +84,6 @@ VOLART_INLINE Pk3 pk_gradient(__global const float4* gradients, const PkCell* c)
         z[k] = PK_GATHER(gv, 4 * i + 2);
     }
     return pk3(pk_lerp8(x, c), pk_lerp8(y, c), pk_lerp8(z, c));
-#else
-    return pk3(pk_trilinear(gv, c, 4, 0), pk_trilinear(gv, c, 4, 1), pk_trilinear(gv, c, 4, 2));
-#endif
 }
 
 // tf_entry for a packet of values; the returned fraction is 0 and `transparent` set where a value
@@ -106,17 +102,11 @@ VOLART_INLINE pki pk_entry(const RenderParams* P, pkf value, pkf* f, pki* transp
 // interpolates them.
 VOLART_INLINE void pk_table2(__global const float4* lut, pki i, pkf f, int comp, pkf* a, pkf* b) {
     __global const float* table = (__global const float*)lut;
-#if defined(PK_GATHER_PAIRS)
     const pki at = 4 * i + comp;
     const pkf lo0 = PK_GATHER_PAIRS4(table, at.lo), hi0 = PK_GATHER_PAIRS4(table, at.hi);
     const pkf lo1 = PK_GATHER_PAIRS4(table, at.lo + 4), hi1 = PK_GATHER_PAIRS4(table, at.hi + 4);
     const pkf a0 = PK_EVEN(lo0, hi0), a1 = PK_EVEN(lo1, hi1);
     const pkf b0 = PK_ODD(lo0, hi0), b1 = PK_ODD(lo1, hi1);
-#else
-    const pkf a0 = PK_GATHER(table, 4 * i + comp), a1 = PK_GATHER(table, 4 * i + 4 + comp);
-    const pkf b0 = PK_GATHER(table, 4 * i + comp + 1);
-    const pkf b1 = PK_GATHER(table, 4 * i + 4 + comp + 1);
-#endif
     *a = a0 + (a1 - a0) * f;
     *b = b0 + (b1 - b0) * f;
 }
