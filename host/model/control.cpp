@@ -151,14 +151,12 @@ namespace {
 // The opening of control function `name`'s definition, as CONTROL_DECLARE declares it.
 std::string ControlHead(const std::string& name) { return "CONTROL_DECLARE(" + name + ") {\n"; }
 
-// Whether `volume`'s grid can be gathered from in lanes: the pair reads along x need two voxels,
-// the indices are 32-bit.
+}  // namespace
+
 bool GathersInLanes(const Volume& volume) {
     const glm::ivec3 n = volume.geometry().size;
     return n.x >= 2 && double(n.x) * double(n.y) * double(n.z) < 2147483647.0;
 }
-
-}  // namespace
 
 bool ReadsVoxelByVoxel(const ControlVolume& control, const Volume* target) {
     const auto& c = control.impl();

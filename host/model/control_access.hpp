@@ -37,6 +37,9 @@ struct FilterShape {
     int lanes = 1;
     bool yz_in_rows = false;
 };
+// Whether `volume`'s grid can be gathered from in lanes: the pair reads along x need two voxels,
+// the indices are 32-bit.
+bool GathersInLanes(const Volume& volume);
 // The shape of a filter over `volume` walking `grid`, driven by `control` (null: none): the
 // context's filter_lanes(), or 1 lane where a grid it gathers from has one voxel across x or 2^31
 // voxels (the vector reads take pairs along x, with 32-bit indices), or an expression has no

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "host/model/control_access.hpp"
 #include "volart/error.hpp"
 
 namespace volart {
@@ -127,8 +128,9 @@ namespace detail {
 
 std::string CvgCode(const CvgTree& tree, const std::vector<bool>& voxel_leaves) {
     std::string code =
-        "VOLART_INLINE CvgValue cvg_sample(float3 x, size_t at, __global const float4* table,\n"
-        "                                  CVG_LEAF_PARAM(0), CVG_MORE_LEAF_PARAMS) {\n";
+        "VOLART_INLINE CvgValue cvg_sample(VPoint x, size_t at, int count,\n"
+        "                                  __global const float4* table, CVG_LEAF_PARAM(0),\n"
+        "                                  CVG_MORE_LEAF_PARAMS) {\n";
     const auto& nodes = tree.nodes();
     for (std::size_t i = 0; i < nodes.size(); ++i) {
         const CvgTree::Node& n = nodes[i];
@@ -137,7 +139,7 @@ std::string CvgCode(const CvgTree& tree, const std::vector<bool>& voxel_leaves) 
             const std::string leaf = std::to_string(n.index);
             const bool voxel = std::size_t(n.index) < voxel_leaves.size() && voxel_leaves[n.index];
             code += "    const CvgValue " + v + " = cvg_with_id(" +
-                    (voxel ? "cvg_leaf_voxel(at, " : "cvg_leaf(x, table, " + leaf + ", ") +
+                    (voxel ? "cvg_leaf_voxel(at, count, " : "cvg_leaf(x, table, " + leaf + ", ") +
                     "CVG_LEAF_ARG(" + leaf + ")), " + leaf + ");\n";
         } else {
             code += "    const CvgValue " + v + " = cvg_" + CvgOpName(n.op) + "(v" +
@@ -207,13 +209,17 @@ void MaterialiseCvg(const CvgTree& tree, Volume& out) {
     for (const char* c : {"geo", "opacity", "red", "green", "blue"})
         if (!out.HasChannel(c)) out.AddChannel(c);
     const Buffer table = detail::CvgTable(context, tree, i2w);
-    detail::Kernel kernel(context, "model/cvg", "cvg_materialise", {},
-                          detail::CvgCode(tree, voxel_leaves));
+    // Lanes where every grid it gathers from allows them (common/lanes.clh).
+    int lanes = detail::GathersInLanes(out) ? context.filter_lanes() : 1;
+    for (const Volume* leaf : tree.objects())
+        if (!detail::GathersInLanes(*leaf)) lanes = 1;
+    detail::Kernel kernel(context, "model/cvg", "cvg_materialise",
+                          detail::LanesOption({lanes, false}), detail::CvgCode(tree, voxel_leaves));
     kernel.Args(table);
     detail::BindCvgLeaves(kernel, tree, 0);
     kernel.Args(detail::Int4(out.geometry().size), out.channel("geo"), out.channel("opacity"),
                 out.channel("red"), out.channel("green"), out.channel("blue"));
-    kernel.Launch3D(out.geometry().size, detail::Kernel::kRowGroup);
+    kernel.LaunchRows(out.geometry().size, lanes);
     // `table` is released while the kernel may still run: OpenCL keeps it until the kernel ends.
 }
 

@@ -5,31 +5,36 @@
 // cvg_at_index, like the ray caster.
 #include "common/cvg.clh"
 
+// LANES voxels of a row a work-item (common/lanes.clh).
 __kernel void cvg_materialise(__global const float4* table, CVG_LEAF_PARAM(0), CVG_MORE_LEAF_PARAMS,
                               const int4 size, __global float* geo_out, __global float* opacity_out,
                               __global float* red_out, __global float* green_out,
                               __global float* blue_out) {
-    const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
+    const int x = (int)get_global_id(0) * LANES, y = get_global_id(1), z = get_global_id(2);
     if (x >= size.x || y >= size.y || z >= size.z) return;
-    const size_t i = voxel_index(size, x, y, z);
-    const CvgValue v = cvg_at_index((float3)((float)x, (float)y, (float)z), i, table,
-                                    CVG_LEAF_ARG(0), CVG_MORE_LEAF_ARGS);
-    geo_out[i] = v.geo;
-    opacity_out[i] = v.opacity;
-    red_out[i] = v.red;
-    green_out[i] = v.green;
-    blue_out[i] = v.blue;
+    const size_t at = voxel_index(size, x, y, z);
+    const int count = min(LANES, size.x - x);
+    const VPoint p = VPOINT((float)x + VLANE, (vfloat)(float)y, (vfloat)(float)z);
+    const CvgValue v = cvg_at_index(p, at, count, table, CVG_LEAF_ARG(0), CVG_MORE_LEAF_ARGS);
+    row_store(v.geo, geo_out, at, count);
+    row_store(v.opacity, opacity_out, at, count);
+    row_store(v.red, red_out, at, count);
+    row_store(v.green, green_out, at, count);
+    row_store(v.blue, blue_out, at, count);
 }
 
-// out: geo, opacity, red, green, blue per point.
+#if LANES == 1
+// out: geo, opacity, red, green, blue per point (a program of one lane: the points are anywhere).
 __kernel void cvg_probe(__global const float4* table, CVG_LEAF_PARAM(0), CVG_MORE_LEAF_PARAMS,
                         __global const float4* points, const int count, __global float* out) {
     const int i = get_global_id(0);
     if (i >= count) return;
-    const CvgValue v = cvg_at_index(points[i].xyz, 0, table, CVG_LEAF_ARG(0), CVG_MORE_LEAF_ARGS);
+    const CvgValue v =
+        cvg_at_index(points[i].xyz, 0, 1, table, CVG_LEAF_ARG(0), CVG_MORE_LEAF_ARGS);
     out[5 * i + 0] = v.geo;
     out[5 * i + 1] = v.opacity;
     out[5 * i + 2] = v.red;
     out[5 * i + 3] = v.green;
     out[5 * i + 4] = v.blue;
 }
+#endif

@@ -138,6 +138,14 @@ TEST_CASE("materialised CVG terms match the CPU reference on random objects", "[
             CheckAgainstReference(
                 MaterialiseCvg(ctx, tree, TiltedGrid(tree.WorldBounds(), {61, 53, 47})), term);
         }
+        // Without the one-voxel leaf, whose grid has no pairs along x, the kernel runs in the
+        // context's lanes (rows of 37: whole pieces of 4, 8 and 16 lanes and a short one).
+        const CvgTree pair =
+            CvgTree::Apply(op, CvgTree::Leaf(a.volume, "A"), CvgTree::Leaf(b.volume, "B"));
+        const ref::CvgTerm pair_term =
+            ref::CvgApply(op, ref::CvgLeaf(a.data), ref::CvgLeaf(b.data));
+        CheckAgainstReference(MaterialiseCvg(ctx, pair, TiltedGrid(pair.WorldBounds(), {37, 9, 8})),
+                              pair_term);
     }
 }
 
