@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "host/model/control_access.hpp"
+#include "host/model/cvg.hpp"
 #include "volart/error.hpp"
 #include "volart/model.hpp"
 
@@ -52,13 +53,19 @@ struct Step {
     // The channels it writes, and those it reads besides its control.
     virtual std::vector<std::string> Writes() const = 0;
     virtual std::vector<std::string> Reads() const { return {}; }
+    // Whether it runs in lanes (common/lanes.clh), the OpenCL C its code calls and the build
+    // options of a kernel holding it.
+    virtual bool InLanes() const { return true; }
+    virtual std::string Definitions() const { return {}; }
+    virtual std::string Options() const { return {}; }
     // Statements applying the step to the registers, its control's value being the VFloat4 `c`
     // and its own kernel parameters named with prefix `p`.
     virtual std::string Code(const std::string& p, const RegisterOf& reg) const = 0;
     virtual std::string Params(const std::string& /*p*/) const { return {}; }
     virtual std::size_t ParamBytes() const { return 0; }
     virtual void Bind(detail::Kernel& /*kernel*/) const {}
-    virtual void RunAlone(Volume& volume, const ControlVolume& control) const = 0;
+    // The filter alone; `control` is null for a step that reads none.
+    virtual void RunAlone(Volume& volume, const ControlVolume* control) const = 0;
 };
 
 struct ScaleStep : Step {
@@ -68,8 +75,8 @@ struct ScaleStep : Step {
     std::string Code(const std::string&, const RegisterOf& reg) const override {
         return reg(channel) + " = " + reg(channel) + " * c.x;\n";  // as kernels/model/scale.cl
     }
-    void RunAlone(Volume& volume, const ControlVolume& control) const override {
-        volart::Scale(volume, channel, control);
+    void RunAlone(Volume& volume, const ControlVolume* control) const override {
+        volart::Scale(volume, channel, *control);
     }
 };
 
@@ -100,11 +107,11 @@ struct LookupStep : Step {
         kernel.Args(lut->table(), lut->entry_pairs(), cl_int(DeviceTransferFunction::kTableSize),
                     lut->lo(), lut->inv_range());
     }
-    void RunAlone(Volume& volume, const ControlVolume& control) const override {
+    void RunAlone(Volume& volume, const ControlVolume* control) const override {
         if (keep_nan)
             volart::Classify(volume, *lut, input.own[0]);
         else
-            volart::Lookup(volume, control, *lut, targets);
+            volart::Lookup(volume, *control, *lut, targets);
     }
 };
 
@@ -117,8 +124,47 @@ struct MaterialiseStep : Step {
             s += reg(channels[k]) + " = c." + kComponent[k] + ";\n";
         return s;
     }
-    void RunAlone(Volume& volume, const ControlVolume& control) const override {
-        volart::Materialise(volume, control, channels);
+    void RunAlone(Volume& volume, const ControlVolume* control) const override {
+        volart::Materialise(volume, *control, channels);
+    }
+};
+
+// f_CVG: the five channels from the tree at the voxel centres, as kernels/model/cvg.cl computes
+// them (the same index points, through cvg_at_index).
+struct CvgStep : Step {
+    explicit CvgStep(const CvgTree& t) : tree(t) {}
+    CvgTree tree;
+    Buffer table;                    // detail::CvgTable for the chain's volume
+    std::vector<bool> voxel_leaves;  // leaves on the volume's grid
+    std::vector<std::string> Writes() const override {
+        return {"geo", "opacity", "red", "green", "blue"};
+    }
+    bool InLanes() const override {
+        for (const Volume* leaf : tree.objects())
+            if (!detail::GathersInLanes(*leaf)) return false;
+        return true;
+    }
+    std::string Definitions() const override { return detail::CvgCode(tree, voxel_leaves); }
+    std::string Options() const override { return " -DCHAIN_CVG=1"; }
+    std::string Code(const std::string& p, const RegisterOf& reg) const override {
+        std::string s =
+            "const VPoint index = VPOINT((float)((int)get_global_id(0) * LANES) + VLANE, "
+            "(vfloat)(float)y, (vfloat)(float)z);\n"
+            "const CvgValue v = cvg_at_index(index, t.at, t.count, " +
+            p + "table, CVG_LEAF_ARG(0), CVG_MORE_LEAF_ARGS);\n";
+        for (const auto& c : Writes()) s += reg(c) + " = v." + c + ";\n";
+        return s;
+    }
+    std::string Params(const std::string& p) const override {
+        return ", __global const float4* " + p + "table, CVG_LEAF_PARAM(0), CVG_MORE_LEAF_PARAMS";
+    }
+    std::size_t ParamBytes() const override { return 8 + 5 * 8 * CvgTree::kMaxLeaves; }
+    void Bind(detail::Kernel& kernel) const override {
+        kernel.Args(table);
+        detail::BindCvgLeaves(kernel, tree, 0);
+    }
+    void RunAlone(Volume& volume, const ControlVolume*) const override {
+        MaterialiseCvg(tree, volume);
     }
 };
 
@@ -140,21 +186,25 @@ struct FilterChain::Impl {
     std::vector<std::unique_ptr<Step>> steps;
     std::set<std::string> temporary;
 
-    // Takes `step`, checking its control volume as the filter `filter` checks it.
-    void Add(std::unique_ptr<Step> step, const ChainControl& control, int arity,
+    // Takes `step`, checking its control volume (null: it reads none) as the filter `filter`
+    // checks it.
+    void Add(std::unique_ptr<Step> step, const ChainControl* control, int arity,
              const std::string& filter) {
         step->name = "step " + std::to_string(steps.size() + 1) + " (" + filter + ")";
-        step->input = control.impl();
-        if (step->input.control) {
-            const ControlVolume& c = *step->input.control;
+        if (control && control->impl().control) {
+            const ControlVolume& c = *control->impl().control;
             detail::CheckControl(c, arity, *volume, step->name);
             // The volume's own channels are read as the earlier steps leave them.
-            if (detail::StoredVolume(c) == volume)
-                step->input = ChainControl::Own(detail::StoredChannels(c)).impl();
-        } else if (int(step->input.own.size()) != arity) {
-            throw InvalidArgument(step->name + ": the control (own channels) has " +
-                                  std::to_string(step->input.own.size()) + " components, " +
-                                  filter + " needs " + std::to_string(arity));
+            step->input = detail::StoredVolume(c) == volume
+                              ? ChainControl::Own(detail::StoredChannels(c)).impl()
+                              : control->impl();
+        } else if (control) {
+            step->input = control->impl();
+            if (int(step->input.own.size()) != arity) {
+                throw InvalidArgument(step->name + ": the control (own channels) has " +
+                                      std::to_string(step->input.own.size()) + " components, " +
+                                      filter + " needs " + std::to_string(arity));
+            }
         }
         steps.push_back(std::move(step));
     }
@@ -196,8 +246,12 @@ struct FilterChain::Impl {
 
     void RunUnfused() {
         for (const auto& s : steps) {
-            s->RunAlone(*volume, s->input.control ? *s->input.control
-                                                  : ControlVolume::Stored(*volume, s->input.own));
+            if (s->input.control || s->input.own.empty()) {
+                s->RunAlone(*volume, s->input.control ? &*s->input.control : nullptr);
+            } else {
+                const ControlVolume own = ControlVolume::Stored(*volume, s->input.own);
+                s->RunAlone(*volume, &own);
+            }
         }
         for (const auto& t : temporary) volume->RemoveChannel(t);
     }
@@ -253,13 +307,14 @@ struct FilterChain::Impl {
                     body += "    " + reg[r] + " = row_load(b" + reg[r].substr(1) +
                             ", t.at, t.count);\n";
             }
+            controls += s.Definitions();
             std::string value;
             if (s.input.control) {
                 const std::string name = p + "control";
                 controls += detail::ControlCode(*s.input.control, name, volume, shape);
                 params += ", CONTROL_ARGS(" + name + ")";
                 value = name + "(&t, CONTROL_PASS(" + name + "))";
-            } else {
+            } else if (!s.input.own.empty()) {
                 value = "VFLOAT4(";
                 for (int c = 0; c < 4; ++c) {
                     const bool has = c < int(s.input.own.size());
@@ -270,7 +325,8 @@ struct FilterChain::Impl {
                 value += ")";
             }
             params += s.Params(p);
-            body += "    {  // " + s.name + "\n        const VFloat4 c = " + value + ";\n";
+            body += "    {  // " + s.name + "\n";
+            if (!value.empty()) body += "        const VFloat4 c = " + value + ";\n";
             std::istringstream code(s.Code(p, [&](const std::string& c) { return reg.at(c); }));
             for (std::string line; std::getline(code, line);) body += "        " + line + "\n";
             body += "    }\n";
@@ -306,6 +362,7 @@ struct FilterChain::Impl {
             if (s->input.control)
                 shape.lanes = std::min(
                     shape.lanes, detail::FilterShapeOf(*volume, grid, &*s->input.control).lanes);
+            if (!s->InLanes()) shape.lanes = 1;
         }
         // Kernels as long as the device's parameter space allows (1024 bytes at least).
         const std::size_t limit = context.impl().device.getInfo<CL_DEVICE_MAX_PARAMETER_SIZE>();
@@ -335,8 +392,9 @@ struct FilterChain::Impl {
                 if (!temporary.count(c) && !volume->HasChannel(c)) volume->AddChannel(c);
         }
         for (const Kernel& k : kernels) {
-            detail::Kernel kernel(context, "model/chain", "chain", detail::LanesOption(shape),
-                                  Code(k, shape));
+            std::string options = detail::LanesOption(shape);
+            for (std::size_t i = k.begin; i < k.end; ++i) options += steps[i]->Options();
+            detail::Kernel kernel(context, "model/chain", "chain", options, Code(k, shape));
             kernel.Args(grid);
             for (std::size_t i = k.begin; i < k.end; ++i) {
                 if (steps[i]->input.control) detail::BindControl(kernel, *steps[i]->input.control);
@@ -366,7 +424,7 @@ FilterChain& FilterChain::operator=(FilterChain&&) noexcept = default;
 FilterChain& FilterChain::Scale(const std::string& channel, const ChainControl& factor) {
     auto s = std::make_unique<ScaleStep>();
     s->channel = channel;
-    impl_->Add(std::move(s), factor, 1, "scale");
+    impl_->Add(std::move(s), &factor, 1, "scale");
     return *this;
 }
 
@@ -384,7 +442,7 @@ FilterChain& FilterChain::Lookup(const ChainControl& source, const DeviceTransfe
     }
     s->lut = &lut;
     s->targets = targets;
-    impl_->Add(std::move(s), source, 1, "lookup");
+    impl_->Add(std::move(s), &source, 1, "lookup");
     return *this;
 }
 
@@ -406,7 +464,28 @@ FilterChain& FilterChain::Materialise(const ChainControl& control,
                               " channels for a control of " + std::to_string(n) + " components");
     }
     s->channels = channels;
-    impl_->Add(std::move(s), control, n, "materialise");
+    impl_->Add(std::move(s), &control, n, "materialise");
+    return *this;
+}
+
+FilterChain& FilterChain::Cvg(const CvgTree& tree) {
+    Volume& volume = *impl_->volume;
+    if (!impl_->steps.empty())
+        throw InvalidArgument("filter chain: the CVG step must be the first (" +
+                              std::to_string(impl_->steps.size()) + " steps come before it)");
+    detail::CheckCvg(tree, volume.geometry(), &volume.context());
+    auto s = std::make_unique<CvgStep>(tree);
+    const glm::mat4 i2w = volume.IndexToWorld();
+    for (const Volume* leaf : tree.objects()) {
+        if (leaf == &volume) {
+            throw InvalidArgument("CVG term " + tree.ToString() +
+                                  ": the output volume is one of its leaves");
+        }
+        s->voxel_leaves.push_back(leaf->geometry().size == volume.geometry().size &&
+                                  leaf->IndexToWorld() == i2w);
+    }
+    s->table = detail::CvgTable(volume.context(), tree, i2w);
+    impl_->Add(std::move(s), nullptr, 0, "cvg");
     return *this;
 }
 

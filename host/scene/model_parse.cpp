@@ -242,7 +242,7 @@ void ApplyModelFilters(
     Volume& volume, const std::vector<FilterSpec>& filters,
     const std::vector<std::string>& temporary,
     const std::function<std::vector<std::string>(const std::string&)>& own_channels,
-    const FilterRuntime& runtime) {
+    const FilterRuntime& runtime, const CvgTree* cvg) {
     // The object's channels filter f names (FilterSpec's channel fields mean the same in every
     // kind; unused ones keep their defaults, which at worst keeps a temporary stored).
     const auto names = [&](const FilterSpec& f, const std::string& channel) {
@@ -253,6 +253,7 @@ void ApplyModelFilters(
         return std::find(n.begin(), n.end(), channel) != n.end();
     };
     FilterChain chain(volume);
+    if (cvg) chain.Cvg(*cvg);
     // The pending steps, followed by filters [next, end): a temporary they write that no later
     // filter names need not be stored.
     const auto run = [&](std::size_t next) {

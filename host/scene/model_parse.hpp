@@ -32,7 +32,8 @@ std::vector<Node> OneToFour(const Node& n, const char* what);
 int WantedArity(const FilterSpec& f);
 const char* ControlKey(const FilterSpec& f);
 // Runs an object's filters in order, each run of point-wise ones (scale, lookup, materialise) as
-// one FilterChain, fused unless the context says otherwise. The `temporary` channels go once the
+// one FilterChain, fused unless the context says otherwise; `cvg`, if given, is the first step,
+// the object's voxels from its CVG term. The `temporary` channels go once the
 // filters have run; one written and read only within one such run is never stored.
 // `own_channels(name)` gives the object's channels that control volume `name` reads (none unless
 // it is stored and names the object itself).
@@ -40,6 +41,6 @@ void ApplyModelFilters(
     Volume& volume, const std::vector<FilterSpec>& filters,
     const std::vector<std::string>& temporary,
     const std::function<std::vector<std::string>(const std::string&)>& own_channels,
-    const FilterRuntime& runtime);
+    const FilterRuntime& runtime, const CvgTree* cvg = nullptr);
 
 }  // namespace volart::detail

@@ -826,8 +826,12 @@ class SceneBuilder {
         if (auto it = built_.find(name); it != built_.end()) return it->second;
         building_.push_back(name);
         const ObjectSpec& obj = scene_.objects.at(name);
-        Volume& volume = built_.emplace(name, Make(obj)).first->second;
-        ApplyFilters(volume, name, obj);
+        // A CVG object's term is the first step of its filters' chain, on its grid.
+        std::optional<CvgTree> term;
+        if (obj.cvg) term.emplace(Term(*obj.cvg));
+        Volume& volume = built_.emplace(name, term ? Volume(context_, Grid(obj, *term)) : Make(obj))
+                             .first->second;
+        ApplyFilters(volume, name, obj, term ? &*term : nullptr);
         building_.pop_back();
         return volume;
     }
@@ -919,12 +923,8 @@ class SceneBuilder {
     }
 
   private:
-    // The object's voxels before its filters: loaded, generated, or its CVG term materialised.
+    // The voxels of an object made from a volume source before its filters: loaded or generated.
     Volume Make(const ObjectSpec& obj) {
-        if (obj.cvg) {
-            const CvgTree term = Term(*obj.cvg);
-            return MaterialiseCvg(context_, term, Grid(obj, term));
-        }
         const VolumeSource& src = scene_.volumes.at(obj.volume);
         Volume volume = src.procedure ? Volume(context_, src.geometry)
                                       : Volume::FromHost(context_, ReadSource(src));
@@ -948,7 +948,8 @@ class SceneBuilder {
         throw InvalidArgument("control volume: unknown kind");
     }
 
-    void ApplyFilters(Volume& volume, const std::string& self, const ObjectSpec& obj) {
+    void ApplyFilters(Volume& volume, const std::string& self, const ObjectSpec& obj,
+                      const CvgTree* term) {
         const auto reads_self = [&](const ControlSpec& c) {
             return c.kind == ControlVolume::Kind::kStored && c.object == self;
         };
@@ -968,7 +969,8 @@ class SceneBuilder {
                  const ControlSpec& c = scene_.controls.at(name);
                  return reads_self(c) ? ChainControl::Own(c.channels)
                                       : ChainControl(Control(c, self, &volume));
-             }});
+             }},
+            term);
     }
 
     Context& context_;

@@ -1,11 +1,12 @@
 // Chains of point-wise modelling filters (the paper's future work: "hierarchical specification of
-// filters ... less storage ... faster computation"). The steps of a FilterChain (f_scale, f_lookup,
-// Classify and Materialise, each driven by a control volume of any kind) change one volume object
-// voxel by voxel, so when the context fuses filters (Context::fuse_filters, on by default) they run
-// as one kernel: each voxel's channels stay in registers from step to step, every channel the
-// chain reads is loaded once and every channel it keeps is stored once, and its temporary channels
-// are never stored. Unfused, the steps run one after another as the filters of filters.hpp,
-// model.hpp and control.hpp, with the same results (tests/model/test_chain.cpp).
+// filters ... less storage ... faster computation"). The steps of a FilterChain (f_CVG of objects
+// onto the volume's grid, then f_scale, f_lookup, Classify and Materialise, each driven by a
+// control volume of any kind) change one volume object voxel by voxel, so when the context fuses
+// filters (Context::fuse_filters, on by default) they run as one kernel: each voxel's channels stay
+// in registers from step to step, every channel the chain reads is loaded once and every channel it
+// keeps is stored once, and its temporary channels are never stored. Unfused, the steps run one
+// after another as the filters of filters.hpp, model.hpp and control.hpp, with the same results
+// (tests/model/test_chain.cpp).
 #pragma once
 
 #include <memory>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "volart/control.hpp"
+#include "volart/cvg.hpp"
 #include "volart/filters.hpp"
 #include "volart/transfer_function.hpp"
 
@@ -56,6 +58,10 @@ class FilterChain {
     FilterChain& Classify(const DeviceTransferFunction& tf, const std::string& source = "geo");
     // Materialise (control.hpp): one channel per component of `control` (made if missing).
     FilterChain& Materialise(const ChainControl& control, const std::vector<std::string>& channels);
+    // f_CVG (cvg.hpp): geo, opacity, red, green and blue (made if missing) from `tree` at the
+    // voxel centres, as MaterialiseCvg(tree, volume), with its checks; the first step only (a
+    // chain evaluates one tree). The leaves must outlive Run, and the volume's placement stay.
+    FilterChain& Cvg(const CvgTree& tree);
     // A channel that lives only while the chain runs: a step writes it before any step reads it,
     // and the volume has no channel of that name before or after. Fused, it is never stored.
     FilterChain& Temporary(const std::string& channel);

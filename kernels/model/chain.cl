@@ -5,7 +5,12 @@
 // reading its control volume's value c as the filter's kernel reads it
 // (common/control.clh: an appended control function, or the registers of the volume's own
 // channels, NaN read as 0 unless the step is Classify) and writing registers with the filter's
-// own arithmetic (model/scale.cl, model/lookup.cl, model/materialise.cl), so that the fused chain
-// computes what the filters compute one by one. The channels the chain keeps are stored last.
+// own arithmetic (model/cvg.cl, model/scale.cl, model/lookup.cl, model/materialise.cl), so that the
+// fused chain computes what the filters compute one by one. The channels the chain keeps are stored
+// last.
 #include "common/control.clh"
 #include "common/transfer.clh"
+// The tree function of a CVG step is appended only to the programs of chains that have one.
+#if CHAIN_CVG
+#include "common/cvg.clh"
+#endif

@@ -9,6 +9,7 @@
 #include "tests/support/compare.hpp"
 #include "tests/support/fixtures.hpp"
 #include "volart/chain.hpp"
+#include "volart/cvg.hpp"
 #include "volart/error.hpp"
 
 using namespace volart;
@@ -363,6 +364,54 @@ TEST_CASE("a chain longer than the device's kernel parameters runs as several ke
         if (v == &fused) CHECK(launches < std::uint64_t(steps) / 2);
     }
     CheckSameChannels(fused, alone);
+}
+
+TEST_CASE("a CVG step leads a fused chain as MaterialiseCvg leads the filters", "[kernel]") {
+    // Leaf a on the chain's grid (read voxel by voxel), leaf b on another (trilinear).
+    VOLART_SEEDED_RNG(rng);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    const auto leaf = [&](const Volume& grid_of) {
+        Volume v(ctx(), grid_of.geometry());
+        v.set_transform(grid_of.transform());
+        for (const char* c : {"geo", "opacity", "red", "green", "blue"}) {
+            std::vector<float> values(v.voxel_count());
+            for (auto& x : values) x = unit(rng);
+            ctx().Write(v.AddChannel(c), values.data(), values.size() * sizeof(float));
+        }
+        return v;
+    };
+    for (const glm::ivec3 size : {glm::ivec3(37, 6, 5), glm::ivec3(1, 4, 3)}) {
+        Volume fused = RandomVolume(rng, size);
+        Volume alone = CloneVolume(fused);
+        const Volume a = leaf(fused), b = leaf(RandomVolume(rng, {9, 8, 7}));
+        for (const CvgOp op : {CvgOp::kUnion, CvgOp::kBlend}) {
+            const CvgTree tree = CvgTree::Apply(op, CvgTree::Leaf(a, "a"), CvgTree::Leaf(b, "b"));
+            const DeviceTransferFunction table(ctx(), RandomTable(rng));
+            const auto wave = ControlVolume::Expressions(ctx(), {Expression::Parse("sin(x) + v")});
+            for (Volume* v : {&fused, &alone}) {
+                const FuseFor fuse(v == &fused);
+                FilterChain chain(*v);
+                chain.Cvg(tree)
+                    .Scale("opacity", wave)
+                    .Lookup(ChainControl::Own({"geo"}), table, {{"red", LookupComponent::kRed}})
+                    .Scale("green", ChainControl::Own({"opacity"}));
+                const TransferStats before = ctx().stats();
+                chain.Run();
+                CHECK(ctx().stats().kernel_launches - before.kernel_launches ==
+                      (v == &fused ? 1u : 4u));
+            }
+            INFO("size " << size.x << "x" << size.y << "x" << size.z << ", " << tree.ToString());
+            CheckSameChannels(fused, alone);
+        }
+    }
+    Volume v = RandomVolume(rng, {4, 4, 4});
+    const Volume a = leaf(v);
+    FilterChain chain(v);
+    chain.Scale("geo", ChainControl::Own({"aux"}));
+    CHECK_THROWS_WITH(chain.Cvg(CvgTree::Leaf(a, "a")), Contains("the CVG step must be the first"));
+    Volume w = leaf(v);
+    FilterChain own(w);
+    CHECK_THROWS_WITH(own.Cvg(CvgTree::Leaf(w, "w")), Contains("one of its leaves"));
 }
 
 TEST_CASE("filter chains reject what their steps cannot run", "[kernel][error]") {
