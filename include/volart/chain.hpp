@@ -46,9 +46,8 @@ class FilterChain {
     FilterChain(FilterChain&&) noexcept;
     FilterChain& operator=(FilterChain&&) noexcept;
 
-    // The steps, with the checks of the filters they stand for (InvalidArgument before any device
-    // work, naming the step): the channels a step reads must be the volume's or made by an earlier
-    // step, its control volume must have the filter's arity and live in the volume's context.
+    // The steps, with the checks of the filters they stand for (InvalidArgument naming the step):
+    // a step's control volume must have the filter's arity and live in the volume's context.
     // f_scale: channel *= factor.
     FilterChain& Scale(const std::string& channel, const ChainControl& factor);
     // f_lookup: the targets (made if missing) from the table at the source's value.
@@ -69,8 +68,9 @@ class FilterChain {
     std::size_t size() const;                 // the steps
     std::vector<std::string> Writes() const;  // the channels they write, in the order of steps
     // Runs the steps (fused or not, as the context says) and clears them; the kernels are enqueued
-    // and Run returns without waiting, as the filters do. Throws InvalidArgument when a temporary
-    // channel is read before a step writes it, or never written.
+    // and Run returns without waiting, as the filters do. Throws InvalidArgument, before any device
+    // work, when a step reads a channel that neither the volume nor an earlier step has, or a
+    // temporary channel is read before a step writes it, never written, or a channel already.
     void Run();
 
     struct Impl;
