@@ -66,6 +66,27 @@ TEST_CASE("VOLART_FILTER_LANES sets the filters' lanes, and other values are err
         ::unsetenv("VOLART_FILTER_LANES");
 }
 
+TEST_CASE("VOLART_FUSE_FILTERS turns fused filter chains off, and other values are errors",
+          "[error]") {
+    const char* outer = std::getenv("VOLART_FUSE_FILTERS");
+    const std::string saved = outer ? outer : "";
+    ::unsetenv("VOLART_FUSE_FILTERS");
+    CHECK(Context("cpu").fuse_filters());
+    for (const char* fuse : {"0", "1"}) {
+        ::setenv("VOLART_FUSE_FILTERS", fuse, 1);
+        CHECK(Context("cpu").fuse_filters() == (fuse[0] == '1'));
+    }
+    for (const char* fuse : {"2", "yes", ""}) {
+        ::setenv("VOLART_FUSE_FILTERS", fuse, 1);
+        CHECK_THROWS_WITH(Context("cpu"), Contains("VOLART_FUSE_FILTERS is '" + std::string(fuse) +
+                                                   "', want 0 or 1"));
+    }
+    if (outer)
+        ::setenv("VOLART_FUSE_FILTERS", saved.c_str(), 1);
+    else
+        ::unsetenv("VOLART_FUSE_FILTERS");
+}
+
 TEST_CASE("uploads and downloads round-trip and are counted", "[kernel]") {
     Context& ctx = test::TestContext();
     VOLART_SEEDED_RNG(rng);

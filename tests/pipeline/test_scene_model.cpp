@@ -161,6 +161,11 @@ TEST_CASE("a control volume reading an object that needs it is a cycle", "[error
 }
 
 TEST_CASE("bad control volumes and filters name the key path", "[error]") {
+    const std::string ball = R"js("ball": { "volume": "ball", )js";
+    ExpectError(Replace(kModel, ball, ball + R"js("temporary": "n", )js"),
+                "objects.ball.temporary: expected an array");
+    ExpectError(Replace(kModel, ball, ball + R"js("temporary": ["n", ""], )js"),
+                "objects.ball.temporary[1]: expected a channel name");
     ExpectError(Replace(kModel, R"js("a * sin(y / 3)")js", R"js("a * sine(y / 3)")js"),
                 "controls.wave.expression[0]: col 5: unknown function 'sine'");
     ExpectError(Replace(kModel, R"js("a * sin(y / 3)")js", R"js("c * sin(y / 3)")js"),
