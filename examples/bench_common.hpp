@@ -123,9 +123,9 @@ inline std::string Machine() {
 }
 
 inline void PrintHeader(const Context& ctx) {
-    std::printf("# machine: %s\n# device: %s (%s, %s)\n", Machine().c_str(),
-                ctx.device().name.c_str(), ctx.device().platform.c_str(),
-                ctx.device().version.c_str());
+    std::printf("# machine: %s\n# device: %s (%s, %s)\n# lanes: filters %d, rays %d\n",
+                Machine().c_str(), ctx.device().name.c_str(), ctx.device().platform.c_str(),
+                ctx.device().version.c_str(), ctx.filter_lanes(), ctx.ray_lanes());
 }
 
 }  // namespace volart::bench

@@ -6,10 +6,13 @@
 //                                dvr_illustration,dvr_curved_plane,
 //                                hypertexture_shell,hypertexture_melt,npr]
 //                     [--png PREFIX] [--device SELECTOR] [--packets 0|1] [--orbit N]
+//                     [--ray_lanes N[,N...]]
 // --png writes each configuration's last frame to PREFIX<config>.png (examples/compare_vtk.py
 // uses it). --packets 0 renders DVR with the one-ray-per-work-item kernel on CPU devices too
-// (RenderSettings::ray_packets). The camera, lights and transfer function are printed in the
-// header lines.
+// (RenderSettings::ray_packets). --ray_lanes renders each configuration at each of these ray
+// lanes (Context::set_ray_lanes), frame after frame in turn, so that the machine's changing load
+// hits every width alike: one line each, with its `ray_lanes`. The camera, lights and transfer
+// function are printed in the header lines.
 // `npr` renders the pencil and hatching of examples/scenes/fig7{a,b}_*.json (the bone iso-surface)
 // interleaved with shaded DVR and with the same iso-surface without strokes, printing each one's
 // time over DVR's, the strokes drawn and the stroke pass's time (the render with strokes less the
@@ -38,8 +41,18 @@ int main(int argc, char** argv) try {
     const std::string png_prefix = flags.Get("png", "");
     const bool packets = flags.Int("packets", 1) != 0;
     const int orbit = flags.Int("orbit", 8);
+    const std::string lanes_list = flags.Get("ray_lanes", "");
     Context ctx(flags.Get("device", ""));
     flags.CheckAllUsed();
+    std::vector<int> ray_lanes;
+    for (std::size_t at = 0; at < lanes_list.size();) {
+        const std::size_t end = std::min(lanes_list.find(',', at), lanes_list.size());
+        ray_lanes.push_back(std::stoi(lanes_list.substr(at, end - at)));
+        ctx.set_ray_lanes(ray_lanes.back());  // InvalidArgument for a width the kernels lack
+        at = end + 1;
+    }
+    if (ray_lanes.empty()) ray_lanes.push_back(ctx.ray_lanes());
+    ctx.set_ray_lanes(ray_lanes.front());
     bench::PrintHeader(ctx);
 
     bench::CtHead ct = bench::LoadCtHead(ctx, volume_path);
@@ -119,16 +132,26 @@ int main(int argc, char** argv) try {
         const double samples = std::accumulate(per_pixel.begin(), per_pixel.end(), 0.0);
         s.buffers = {BufferKind::kDepth};
         std::optional<ImageBuffers> last;
-        const bench::Timing t = bench::Measure(warmup, iters, [&] {
-            last.emplace(Render(head, &tf, camera, s));
-            ctx.Finish();
-        });
+        std::vector<std::function<void()>> works;
+        for (const int lanes : ray_lanes) {
+            works.push_back([&, lanes] {
+                ctx.set_ray_lanes(lanes);
+                last.emplace(Render(head, &tf, camera, s));
+                ctx.Finish();
+            });
+        }
+        const std::vector<bench::Timing> times = bench::MeasureInterleaved(warmup, iters, works);
+        ctx.set_ray_lanes(ray_lanes.front());
         if (!png_prefix.empty()) WritePng(png_prefix + c.name + ".png", *last);
-        std::printf(
-            "bench=render mode=%s size=%dx%d step=0.5 median_ms=%.2f min_ms=%.2f "
-            "cpu_ms=%.1f samples=%.0f msamples_per_s=%.1f iters=%d device=\"%s\"\n",
-            c.name, width, height, t.median_ms, t.min_ms, t.cpu_median_ms, samples,
-            samples / (t.median_ms * 1e3), iters, ctx.device().name.c_str());
+        for (std::size_t k = 0; k < times.size(); ++k) {
+            const bench::Timing& t = times[k];
+            std::printf(
+                "bench=render mode=%s size=%dx%d step=0.5 median_ms=%.2f min_ms=%.2f "
+                "cpu_ms=%.1f samples=%.0f msamples_per_s=%.1f iters=%d ray_lanes=%d "
+                "device=\"%s\"\n",
+                c.name, width, height, t.median_ms, t.min_ms, t.cpu_median_ms, samples,
+                samples / (t.median_ms * 1e3), iters, ray_lanes[k], ctx.device().name.c_str());
+        }
     }
     if (configs.find(",npr,") != std::string::npos) {
         RenderSettings dvr = bench::ShadedDvr(ct, width, height);

@@ -4,11 +4,12 @@ target_link_libraries(volart_test_main PUBLIC Catch2::Catch2)
 target_include_directories(volart_test_main PUBLIC ${PROJECT_SOURCE_DIR})
 
 
-# volart_add_test(NAME <exe> LABEL <label> [SLOW] SOURCES <file>...)
+# volart_add_test(NAME <exe> LABEL <label> [SLOW] [SET <var>=<value>] SOURCES <file>...)
 # Every Catch2 test case becomes a CTest test. Its label comes from its tags: [error] cases are
-# labelled "error", [slow] ones "slow" (suites marked SLOW have some), the others <label>.
+# labelled "error", [slow] ones "slow" (suites marked SLOW have some), the others <label>. SET
+# sets one more environment variable for the suite's default run.
 function(volart_add_test)
-    cmake_parse_arguments(ARG "SLOW" "NAME;LABEL" "SOURCES" ${ARGN})
+    cmake_parse_arguments(ARG "SLOW" "NAME;LABEL;SET" "SOURCES" ${ARGN})
     add_executable(${ARG_NAME} ${ARG_SOURCES})
     target_include_directories(${ARG_NAME} PRIVATE ${PROJECT_SOURCE_DIR})
     target_link_libraries(${ARG_NAME} PRIVATE volart volart_test_main Catch2::Catch2
@@ -18,22 +19,27 @@ function(volart_add_test)
         VOLART_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
         VOLART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     if(ARG_SLOW)
-        volart_discover_tests(${ARG_NAME} ${ARG_LABEL} SLOW)
+        volart_discover_tests(${ARG_NAME} ${ARG_LABEL} SLOW SET "${ARG_SET}")
     else()
-        volart_discover_tests(${ARG_NAME} ${ARG_LABEL})
+        volart_discover_tests(${ARG_NAME} ${ARG_LABEL} SET "${ARG_SET}")
     endif()
 endfunction()
 
-# volart_discover_tests(<target> <label> [SLOW]): the tag-to-label rule above for any Catch2 target.
+# volart_discover_tests(<target> <label> [SLOW] [SET <var>=<value>]): the tag-to-label rule above
+# for any Catch2 target. (One variable, as a modification: Catch's discovery splits a list given
+# as one property's value into separate arguments.)
 function(volart_discover_tests target label)
-    cmake_parse_arguments(ARG "SLOW" "" "" ${ARGN})
-    set(env "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache")
-    catch_discover_tests(${target} TEST_SPEC "[error]" PROPERTIES LABELS error ENVIRONMENT "${env}")
-    if(ARG_SLOW)
-        catch_discover_tests(${target} TEST_SPEC "[slow]" PROPERTIES LABELS slow ENVIRONMENT "${env}")
+    cmake_parse_arguments(ARG "SLOW" "SET" "" ${ARGN})
+    set(env ENVIRONMENT "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache")
+    if(ARG_SET)
+        string(REPLACE "=" "=set:" modification "${ARG_SET}")
+        list(APPEND env ENVIRONMENT_MODIFICATION "${modification}")
     endif()
-    catch_discover_tests(${target} TEST_SPEC "~[error]~[slow]"
-                         PROPERTIES LABELS ${label} ENVIRONMENT "${env}")
+    catch_discover_tests(${target} TEST_SPEC "[error]" PROPERTIES LABELS error ${env})
+    if(ARG_SLOW)
+        catch_discover_tests(${target} TEST_SPEC "[slow]" PROPERTIES LABELS slow ${env})
+    endif()
+    catch_discover_tests(${target} TEST_SPEC "~[error]~[slow]" PROPERTIES LABELS ${label} ${env})
 endfunction()
 
 volart_add_test(NAME test_core LABEL kernel SOURCES core/test_context.cpp)
@@ -55,7 +61,9 @@ function(volart_add_lanes_runs target)
     endforeach()
 endfunction()
 volart_add_lanes_runs(test_model)
-volart_add_test(NAME test_render LABEL kernel SOURCES
+# The default run marches rays at 16 lanes, which AVX2 devices do not pick themselves (their ray
+# lanes are 8, the lanes8 run's); the pipeline and regression suites run the device's own.
+volart_add_test(NAME test_render LABEL kernel SET VOLART_RAY_LANES=16 SOURCES
     render/test_curvature.cpp render/test_hypertexture.cpp render/test_image_buffers.cpp
     render/test_npr.cpp
     render/test_nan_fill.cpp render/test_occupancy.cpp

@@ -67,6 +67,7 @@ struct Context::Impl {
     DeviceInfo info;
     TransferStats stats;
     int filter_lanes = 1;
+    int ray_lanes = 1;
     bool fuse_filters = true;
     std::shared_ptr<std::atomic<std::uint64_t>> in_use =
         std::make_shared<std::atomic<std::uint64_t>>(0);
@@ -91,12 +92,18 @@ namespace detail {
 // The text of kernels/<name>.cl with its includes expanded; empty if there is no such kernel.
 std::string_view EmbeddedKernelSource(std::string_view name);
 
-// The vector lanes for a CPU device of native float width `width` (kernels/common/lanes.clh):
-// 16 from AVX2's 8 up, 4 for SSE and NEON, else 1. 16 rather than 8 on AVX2: on the Zen 1 EPYC
-// measured (docs/performance.md, "Lanes") 16 lanes beat 8 in every modelling filter, the noise
-// and the ray packets (the work of a loop iteration hides the latency of its gathers; Zen 1
-// splits 256-bit operations in two anyway).
-constexpr int LanesOfWidth(int width) { return width >= 8 ? 16 : width >= 4 ? 4 : 1; }
+// The vector lanes for a CPU device of native float width `width` (kernels/common/lanes.clh).
+// Filters (and image passes): 16 from AVX2's 8 up, 4 for SSE and NEON, else 1. 16 rather than 8
+// on AVX2: on the Zen 1 EPYC measured (docs/performance.md, "Lanes") 16 lanes beat 8 in every
+// modelling filter and the noise (the work of a loop iteration hides the latency of its gathers;
+// Zen 1 splits 256-bit operations in two anyway).
+constexpr int FilterLanesOfWidth(int width) { return width >= 8 ? 16 : width >= 4 ? 4 : 1; }
+// Ray packets: the native width itself. Rays stop at different depths, and a packet runs until
+// its last ray stops: on the same EPYC 8 lanes (4 x 2 rays) took shaded DVR of the CT head 102-152
+// ms against 178-192 at 16 (docs/performance.md, "Ray lanes").
+constexpr int RayLanesOfWidth(int width) {
+    return width >= 16 ? 16 : width >= 8 ? 8 : width >= 4 ? 4 : 1;
+}
 
 // Rethrows the cl::Error in flight as OpenCLError (call `what`), or any other exception unchanged.
 [[noreturn]] void RethrowAsVolartError();

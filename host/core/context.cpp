@@ -9,6 +9,18 @@
 namespace volart {
 namespace {
 
+bool IsLanes(int lanes) { return lanes == 1 || lanes == 4 || lanes == 8 || lanes == 16; }
+
+// The lanes an environment variable sets (1, 4, 8 or 16), 0 when it is unset.
+int LanesFromEnvironment(const char* name) {
+    const char* env = std::getenv(name);
+    if (env == nullptr) return 0;
+    const std::string lanes = env;
+    if (lanes != "1" && lanes != "4" && lanes != "8" && lanes != "16")
+        throw InvalidArgument(std::string(name) + " is '" + lanes + "', want 1, 4, 8 or 16");
+    return std::stoi(lanes);
+}
+
 std::string Lower(std::string s) {
     std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
     return s;
@@ -155,15 +167,14 @@ Context::Context(const std::string& selector) : impl_(std::make_unique<Impl>()) 
         impl_->info = c.info;
         impl_->memory_limit = c.info.global_memory;
         impl_->scratch->max_total = impl_->memory_limit / 4;
-        impl_->filter_lanes =
-            c.info.type == "cpu" ? detail::LanesOfWidth(c.info.native_float_width) : 1;
-        if (const char* env = std::getenv("VOLART_FILTER_LANES")) {
-            const std::string lanes = env;
-            if (lanes != "1" && lanes != "4" && lanes != "8" && lanes != "16") {
-                throw InvalidArgument("VOLART_FILTER_LANES is '" + lanes + "', want 1, 4, 8 or 16");
-            }
-            impl_->filter_lanes = std::stoi(lanes);
+        const bool cpu = c.info.type == "cpu";
+        impl_->filter_lanes = cpu ? detail::FilterLanesOfWidth(c.info.native_float_width) : 1;
+        impl_->ray_lanes = cpu ? detail::RayLanesOfWidth(c.info.native_float_width) : 1;
+        if (const int lanes = LanesFromEnvironment("VOLART_FILTER_LANES")) {
+            impl_->filter_lanes = lanes;
+            impl_->ray_lanes = lanes;
         }
+        if (const int lanes = LanesFromEnvironment("VOLART_RAY_LANES")) impl_->ray_lanes = lanes;
         if (const char* env = std::getenv("VOLART_FUSE_FILTERS")) {
             const std::string fuse = env;
             if (fuse != "0" && fuse != "1")
@@ -206,9 +217,17 @@ TransferStats Context::stats() const { return impl_->stats; }
 int Context::filter_lanes() const { return impl_->filter_lanes; }
 
 void Context::set_filter_lanes(int lanes) {
-    if (lanes != 1 && lanes != 4 && lanes != 8 && lanes != 16)
+    if (!IsLanes(lanes))
         throw InvalidArgument("filter lanes: " + std::to_string(lanes) + ", want 1, 4, 8 or 16");
     impl_->filter_lanes = lanes;
+}
+
+int Context::ray_lanes() const { return impl_->ray_lanes; }
+
+void Context::set_ray_lanes(int lanes) {
+    if (!IsLanes(lanes))
+        throw InvalidArgument("ray lanes: " + std::to_string(lanes) + ", want 1, 4, 8 or 16");
+    impl_->ray_lanes = lanes;
 }
 
 std::uint64_t Context::memory_peak() const { return impl_->memory_peak; }

@@ -192,6 +192,11 @@ std::string BuildOptions(const Plan& plan) {
 // requested, and those NPR shading reads).
 constexpr int kOutputSlots = 8;
 
+// Bands of the ray packets' rows of work-groups (Launch): a run of 4 rows of work-groups (PoCL's
+// 64 at 2 threads, 16 across a 512-pixel image at 16 lanes) then takes one from each quarter of
+// the image.
+constexpr int kPacketBands = 4;
+
 ImageBuffers MakeImage(Context& context, const RenderSettings& s, std::vector<BufferKind>* slots) {
     ImageBuffers out(context, s.width, s.height);
     out.Add(BufferKind::kColor);
@@ -369,10 +374,18 @@ void Launch(Context& context, const RenderSettings& s, const detail::NprPlan* np
     if (bind_more) bind_more(kernel);
     if (packets) {
         // The tiles of raycast_packets.cl (common/packet.clh's PK_TILE_X): 4 x 4 rays at 16
-        // lanes, 4 x 2 at 8, 2 x 2 at 4.
+        // lanes, 4 x 2 at 8, 2 x 2 at 4; work-groups of 8 x 8 tiles. Their rows of work-groups
+        // go as kPacketBands bands (the second index) of rows (the third; pk_tile_row in the
+        // kernel): PoCL's pthread device deals a kernel's work-groups to its threads in runs of
+        // consecutive ones (64 at 2 threads, x fastest), which then take a row from each band,
+        // not a quarter of the image that may hold all of the head (one thread marched it while
+        // the other sat idle: shaded DVR of the CT head at 16 lanes took 1.25x its CPU time over
+        // two threads, docs/performance.md "Ray packets' work-groups").
         const int lanes = plan.packet_lanes, tile_x = lanes == 4 ? 2 : 4, tile_y = lanes / tile_x;
-        kernel.Launch2D(std::size_t(params.width + tile_x - 1) / std::size_t(tile_x),
-                        std::size_t(params.height + tile_y - 1) / std::size_t(tile_y), 8, 8);
+        const int tiles_x = (params.width + tile_x - 1) / tile_x,
+                  tiles_y = (params.height + tile_y - 1) / tile_y;
+        const int group_rows = (tiles_y + 7) / 8, bands = std::min(group_rows, kPacketBands);
+        kernel.Launch3D({tiles_x, bands * 8, (group_rows + bands - 1) / bands}, {8, 8, 1});
     } else if (points)
         kernel.Launch1D(count, 64);
     else
@@ -507,13 +520,13 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     const Buffer& gradients =
         plan.gradient_volume ? detail::GradientVolume(volume, s.normal_channel) : minmax;
 
-    // Packets of the context's filter lanes of rays on CPU devices (raycast_packets.cl says why)
+    // Packets of Context::ray_lanes rays on CPU devices (raycast_packets.cl says why)
     // for post-classified DVR (with filters that have a lane form) and filter-free iso, over pixel
     // ray sets, where the corner indices of the gradient volume's floats fit their 32-bit gathers
     // and x has two voxels (pairs along x are read as one element). Their hooks are then generated
     // at those lanes.
     const glm::ivec3 n = volume.geometry().size;
-    const int lanes = context.filter_lanes();
+    const int lanes = context.ray_lanes();
     const bool packets =
         s.ray_packets && context.device().type == "cpu" && lanes > 1 &&
         ((s.mode == RenderMode::kDvr && !pre && tf && filters.lane_form && !filters.no_skip) ||

@@ -118,16 +118,21 @@ class Context {
     // Waits for every enqueued pass.
     void Finish() const;
 
-    // The lanes of the CPU kernels' vector code (kernels/common/lanes.clh): the voxels of a row one
-    // work-item of the modelling filters handles, and the rays of the ray caster's packets. On CPU
-    // devices, from the device's native float width: 16 with AVX-512 and with AVX2 (measured
-    // faster than 8 there, docs/performance.md), 4 with SSE or NEON, where explicit vectors beat
-    // PoCL's implicit vectoriser; 1 on other devices (GPUs) and where the width is under 4. The
-    // VOLART_FILTER_LANES environment variable (1, 4, 8 or 16) overrides that when the context is
-    // made. Any of these runs on any CPU device (the tests check each); 1 picks the one-voxel
-    // kernels on any device. InvalidArgument for other values.
+    // The lanes of the CPU kernels' vector code (kernels/common/lanes.clh). filter_lanes: the
+    // voxels of a row one work-item of the modelling filters handles (and the pixels of the image
+    // passes); on CPU devices, from the device's native float width: 16 with AVX-512 and with AVX2
+    // (measured faster than 8 there, docs/performance.md), 4 with SSE or NEON, where explicit
+    // vectors beat PoCL's implicit vectoriser; 1 on other devices (GPUs) and where the width is
+    // under 4. ray_lanes: the rays of the ray caster's packets, the native width itself (8 with
+    // AVX2: a packet runs until its last ray stops, and 16 rays lost more to that there). The
+    // VOLART_FILTER_LANES environment variable (1, 4, 8 or 16) sets both when the context is made,
+    // VOLART_RAY_LANES then the rays' alone. Any of these runs on any CPU device (the tests check
+    // each); 1 picks the one-voxel (one-ray) kernels on any device. InvalidArgument for other
+    // values.
     int filter_lanes() const;
     void set_filter_lanes(int lanes);
+    int ray_lanes() const;
+    void set_ray_lanes(int lanes);
 
     // Whether a FilterChain (chain.hpp) runs its point-wise steps as one kernel (true unless the
     // VOLART_FUSE_FILTERS environment variable is 0 when the context is made), or one filter at

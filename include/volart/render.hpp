@@ -128,7 +128,7 @@ struct RenderSettings {
     // cached with it) when it fits the device; else compute them per sample. Same result.
     bool gradient_volume = true;
     Gradients gradients = Gradients::kCentral;
-    // On CPU devices with filter lanes above 1 (Context::filter_lanes), march post-classified DVR
+    // On CPU devices with ray lanes above 1 (Context::ray_lanes), march post-classified DVR
     // and iso-surfaces in packets of that many rays (4 x 4 at 16 lanes, 4 x 2 at 8, 2 x 2 at 4)
     // in SIMD lanes (the kernel raycast_packets); false keeps the one-ray-per-work-item kernel.
     // Same images.

@@ -159,18 +159,27 @@ typedef struct {
     pkf grid_near, grid_far;     // the grid's own box
 } PkRays;
 
+// The row of the work-item's tile: the host launches the rows of work-groups as bands (the second
+// index) of get_global_size(2) rows each (the third), so that runs of consecutive work-groups
+// span the image (host/render/raycast.cpp says why).
+VOLART_INLINE int pk_tile_row(void) {
+    return ((int)get_group_id(1) * (int)get_global_size(2) + (int)get_global_id(2)) *
+               (int)get_local_size(1) +
+           (int)get_local_id(1);
+}
+
 VOLART_INLINE PkRays pk_rays(const RenderParams* P, __constant const RenderParams* P_constant,
                              __constant const float4* plane) {
     PkRays R;
     const pki px = (int)get_global_id(0) * PK_TILE_X + PK_LANE_INDEX % PK_TILE_X;
-    const pki py = (int)get_global_id(1) * PK_TILE_Y + PK_LANE_INDEX / PK_TILE_X;
+    const pki py = pk_tile_row() * PK_TILE_Y + PK_LANE_INDEX / PK_TILE_X;
     // Each lane's ray from the one-ray stages (render/ray.clh): the ray set and the image plane,
     // flat or curved; a lane whose pixel fires no ray is not valid.
     float o[3][LANES], d[3][LANES], oi[3][LANES], di[3][LANES];
     int valid[LANES];
     for (int l = 0; l < LANES; ++l) {
         const int x = (int)get_global_id(0) * PK_TILE_X + l % PK_TILE_X;
-        const int y = (int)get_global_id(1) * PK_TILE_Y + l / PK_TILE_X;
+        const int y = pk_tile_row() * PK_TILE_Y + l / PK_TILE_X;
         float2 image;
         const uint id = (uint)y * (uint)P->width + (uint)x;
         Ray ray;
@@ -333,7 +342,7 @@ VOLART_INLINE void pk_store(__constant const RenderParams* P, pkf acc_r, pkf acc
     PK_VSTORE(shade, 0, out[8]);
     PK_VSTORE(PK_TO_FLOAT(samples), 0, out[9]);
     PK_VSTORE(hit_id, 0, out[10]);
-    const int x0 = (int)get_global_id(0) * PK_TILE_X, y0 = (int)get_global_id(1) * PK_TILE_Y;
+    const int x0 = (int)get_global_id(0) * PK_TILE_X, y0 = pk_tile_row() * PK_TILE_Y;
     for (int l = 0; l < LANES; ++l) {
         const int x = x0 + l % PK_TILE_X, y = y0 + l / PK_TILE_X;
         if (x >= P->width || y >= P->height) continue;

@@ -39,31 +39,56 @@ TEST_CASE("VOLART_DEVICE chooses the device and a bad selector names the devices
     REQUIRE_THROWS_WITH(Context("gpu-that-is-not-here"), Contains("the device argument"));
 }
 
-TEST_CASE("VOLART_FILTER_LANES sets the filters' lanes, and other values are errors naming it",
-          "[error]") {
-    // The variable may be set for the whole run (the lanes1 suite): restore it afterwards.
-    const char* outer = std::getenv("VOLART_FILTER_LANES");
-    const std::string saved = outer ? outer : "";
-    ::unsetenv("VOLART_FILTER_LANES");
+TEST_CASE(
+    "VOLART_FILTER_LANES sets the lanes, VOLART_RAY_LANES the rays' alone, and other "
+    "values are errors naming them",
+    "[error]") {
+    // The variables may be set for the whole run (the lanes1 suite): restore them afterwards.
+    const char* names[2] = {"VOLART_FILTER_LANES", "VOLART_RAY_LANES"};
+    std::string saved[2];
+    bool was_set[2];
+    for (int i = 0; i < 2; ++i) {
+        const char* outer = std::getenv(names[i]);
+        was_set[i] = outer != nullptr;
+        saved[i] = outer ? outer : "";
+        ::unsetenv(names[i]);
+    }
     {
-        // Unset: from the CPU device's float width (16 with AVX-512 and AVX2, 4 with SSE or NEON).
+        // Unset: from the CPU device's float width (filters 16 with AVX-512 and AVX2, 4 with SSE
+        // or NEON; rays the width itself).
         const Context plain("cpu");
         const int width = plain.device().native_float_width;
         CHECK(plain.filter_lanes() == (width >= 8 ? 16 : width >= 4 ? 4 : 1));
+        CHECK(plain.ray_lanes() == (width >= 16 ? 16 : width >= 8 ? 8 : width >= 4 ? 4 : 1));
     }
     for (const char* lanes : {"1", "4", "8", "16"}) {
         ::setenv("VOLART_FILTER_LANES", lanes, 1);
-        CHECK(Context("cpu").filter_lanes() == std::stoi(lanes));
+        const Context both("cpu");
+        CHECK(both.filter_lanes() == std::stoi(lanes));
+        CHECK(both.ray_lanes() == std::stoi(lanes));
+        ::setenv("VOLART_RAY_LANES", "4", 1);
+        const Context rays("cpu");
+        CHECK(rays.filter_lanes() == std::stoi(lanes));
+        CHECK(rays.ray_lanes() == 4);
+        ::unsetenv("VOLART_RAY_LANES");
     }
-    for (const char* lanes : {"2", "32", "8x", ""}) {
-        ::setenv("VOLART_FILTER_LANES", lanes, 1);
-        CHECK_THROWS_WITH(Context("cpu"), Contains("VOLART_FILTER_LANES is '" + std::string(lanes) +
-                                                   "', want 1, 4, 8 or 16"));
+    ::unsetenv("VOLART_FILTER_LANES");
+    for (const char* name : names) {
+        for (const char* lanes : {"2", "32", "8x", ""}) {
+            ::setenv(name, lanes, 1);
+            CHECK_THROWS_WITH(Context("cpu"),
+                              Contains(std::string(name) + " is '" + std::string(lanes) +
+                                       "', want 1, 4, 8 or 16"));
+        }
+        ::unsetenv(name);
     }
-    if (outer)
-        ::setenv("VOLART_FILTER_LANES", saved.c_str(), 1);
-    else
-        ::unsetenv("VOLART_FILTER_LANES");
+    Context ctx("cpu");
+    CHECK_THROWS_WITH(ctx.set_ray_lanes(2), Contains("ray lanes: 2, want 1, 4, 8 or 16"));
+    ctx.set_ray_lanes(16);
+    CHECK(ctx.ray_lanes() == 16);
+    for (int i = 0; i < 2; ++i) {
+        if (was_set[i]) ::setenv(names[i], saved[i].c_str(), 1);
+    }
 }
 
 TEST_CASE("VOLART_FUSE_FILTERS turns fused filter chains off, and other values are errors",
