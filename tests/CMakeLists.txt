@@ -81,6 +81,7 @@ volart_add_lanes_runs(test_image)
 
 add_subdirectory(io)
 volart_add_test(NAME test_distance LABEL kernel SOURCES distance/test_edt.cpp)
+volart_add_lanes_runs(test_distance)  # the surface mode's seeding takes the filters' lanes
 
 # volart distance, as a user runs it: the CT head (1 x 1 x 2), an iso-value with no surface, and
 # usage errors.

@@ -183,9 +183,10 @@ void SurfaceMode(Context& ctx, const Grid& g, const Buffer& in, Buffer& out, flo
     Buffer plane = ctx.Scratch(voxels * 4 * sizeof(cl_half));
     const cl_float4 spacing = detail::Float4(g.h);
     const float near = kNearVoxels * std::max({g.h.x, g.h.y, g.h.z});
-    detail::Kernel(ctx, "distance/edt", "edt_seed_surface")
+    const int lanes = ctx.filter_lanes();
+    detail::Kernel(ctx, "distance/edt", "edt_seed_surface", "-DLANES=" + std::to_string(lanes))
         .Args(in, feature, plane, g.size, FeatureBits(g), iso, spacing)
-        .Launch3D(g.n);
+        .LaunchRows(g.n, lanes);
     // The second round starts from every voxel's nearest foot of the first: whole lines of
     // candidates, measured exactly along each line, correct the first round's winners.
     for (int round = 0; round < kFeatureRounds; ++round) {

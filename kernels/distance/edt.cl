@@ -17,7 +17,7 @@
 // Build options: TILE, LINE_CAP >= the line length (private scratch), FINAL for the last
 // voxel-mode pass: 0 (squared distance), 1 (distance) or 2 (sqrt(other) - distance: the signed
 // voxel mode).
-#include "common/volume.clh"
+#include "common/lanes.clh"  // the seeding's lanes (LANES 1 unless the host sets it)
 
 // Surface-mode features (the nearest seed of a voxel) are packed voxel coordinates, x in the low
 // bits.x bits, then y in bits.y bits, then z: decoding needs no division. EDT_NONE is no seed.
@@ -77,16 +77,14 @@ VOLART_INLINE float edt_axis_reciprocal(float xp, float xm, float xn, bool has_m
     return ((r > 0.0f && has_n) || (r < 0.0f && has_m)) ? clamp(r, -1.0f / h, 1.0f / h) : r;
 }
 
-// Surface mode, seeding: a voxel with a 6-neighbour on the other side of the iso-value is a seed
-// (feature = its own coordinates) and gets its local iso-surface: the plane through its axis
-// intercepts, stored as the unit normal n towards the plane and the distance d0 to it (r_a = 1 /
-// intercept_a: n = r / |r|, d0 = 1 / |r|). A seed on the surface itself (X = iso) takes the
-// gradient's direction. Other voxels get EDT_NONE.
-__kernel void edt_seed_surface(__global const float* geo, __global uint* feature,
-                               __global half* plane, int4 size, int2 bits, float iso,
-                               float4 spacing) {
-    const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
-    if (x >= size.x || y >= size.y || z >= size.z) return;
+// Surface mode, seeding of voxel (x, y, z): a voxel with a 6-neighbour on the other side of the
+// iso-value is a seed (feature = its own coordinates) and gets its local iso-surface: the plane
+// through its axis intercepts, stored as the unit normal n towards the plane and the distance d0
+// to it (r_a = 1 / intercept_a: n = r / |r|, d0 = 1 / |r|). A seed on the surface itself (X = iso)
+// takes the gradient's direction. Other voxels get EDT_NONE.
+VOLART_INLINE void edt_seed_voxel(__global const float* geo, __global uint* feature,
+                                  __global half* plane, int4 size, int2 bits, float iso,
+                                  float4 spacing, int x, int y, int z) {
     const size_t i = voxel_index(size, x, y, z);
     const size_t sy = (size_t)size.x, sz = (size_t)size.x * (size_t)size.y;
     const float xp = geo[i];
@@ -118,6 +116,41 @@ __kernel void edt_seed_surface(__global const float* geo, __global uint* feature
         n_d0 = (float4)(r / len, 1.0f / len);
     }
     vstore_half4(n_d0, i, plane);
+}
+
+// Surface mode, seeding: LANES voxels of a row a work-item (common/lanes.clh, launched by
+// Kernel::LaunchRows). In lanes, a packet first tests in vectors whether any of its voxels has
+// a 6-neighbour across the iso-value; most packets have none (a seed lies next to the surface)
+// and only store EDT_NONE, so the intercepts' divisions are paid near the surface alone (one
+// voxel a work-item, PoCL's vectoriser computed them for every voxel: 150 of 1060 ms at 256^3).
+__kernel void edt_seed_surface(__global const float* geo, __global uint* feature,
+                               __global half* plane, int4 size, int2 bits, float iso,
+                               float4 spacing) {
+    const int x0 = (int)get_global_id(0) * LANES, y = get_global_id(1), z = get_global_id(2);
+    if (x0 >= size.x || y >= size.y || z >= size.z) return;
+#if LANES > 1
+    const int count = min(LANES, size.x - x0);
+    const size_t at = voxel_index(size, x0, y, z);
+    const size_t sy = (size_t)size.x, sz = (size_t)size.x * (size_t)size.y;
+    // Lanes beyond the row's end repeat its last voxel (row_load), so they cross nothing.
+    const vint in = row_load(geo, at, count) >= iso;
+    vint across = in != (vint)in[0];  // a crossing between two voxels of the packet
+    if (y > 0) across |= (row_load(geo, at - sy, count) >= iso) != in;
+    if (y + 1 < size.y) across |= (row_load(geo, at + sy, count) >= iso) != in;
+    if (z > 0) across |= (row_load(geo, at - sz, count) >= iso) != in;
+    if (z + 1 < size.z) across |= (row_load(geo, at + sz, count) >= iso) != in;
+    const bool before = x0 > 0 && edt_inside(geo[at - 1], iso) != (in[0] != 0);
+    const bool after =
+        x0 + count < size.x && edt_inside(geo[at + (size_t)count], iso) != (in[count - 1] != 0);
+    if (!VANY(across) && !before && !after) {
+        for (int k = 0; k < count; ++k) feature[at + (size_t)k] = EDT_NONE;
+        return;
+    }
+    for (int k = 0; k < count; ++k)
+        edt_seed_voxel(geo, feature, plane, size, bits, iso, spacing, x0 + k, y, z);
+#else
+    edt_seed_voxel(geo, feature, plane, size, bits, iso, spacing, x0, y, z);
+#endif
 }
 
 #ifdef TILE

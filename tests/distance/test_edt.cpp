@@ -1,7 +1,7 @@
 // DistanceVolume: the voxel mode against the brute-force reference on random volumes (up to 32^3,
 // anisotropic, thin and 1x1x1), the surface mode against analytic spheres and boxes, the Eikonal
 // property |grad d| ~ 1, the documented values for volumes with no surface and NaN voxels, and
-// the error paths.
+// the error paths; the surface mode's lanes against its one-voxel kernel.
 #include <cmath>
 #include <cstring>
 #include <glm/gtc/matrix_transform.hpp>
@@ -401,6 +401,46 @@ TEST_CASE("surface distances on a line are the linear crossings", "[kernel]") {
     VOLART_CHECK_CLOSE(Distance(Geometry(glm::ivec3(1)), {3.0f}, DistanceMode::kSurface, 1.0f,
                                 false),
                        (std::vector<float>{kInf}), (test::Tolerance{}));
+}
+
+TEST_CASE("surface distances in the filters' lanes are those of one voxel a work-item",
+          "[kernel]") {
+    // The seeding skips packets of LANES voxels with no crossing (kernels/distance/edt.cl): rows
+    // of odd lengths (partial packets, rows shorter than a packet), crossings only between
+    // packets or at a row's ends, NaN voxels, and noise where every packet crosses.
+    VOLART_SEEDED_RNG(rng);
+    Context& ctx = test::TestContext();
+    const int saved = ctx.filter_lanes();
+    std::uniform_int_distribution<int> pick(0, 2);
+    for (const glm::ivec3 size :
+         {glm::ivec3(37, 9, 6), glm::ivec3(3, 11, 7), glm::ivec3(33, 1, 1), glm::ivec3(16, 5, 4)}) {
+        const VolumeGeometry g = Geometry(size, RandomSpacing(rng));
+        std::vector<std::vector<float>> fields = {Noise(rng, g.VoxelCount())};
+        // Blocks of w voxels along x, alternately in and out: at w lanes every packet is uniform
+        // and its crossings lie on its borders alone (at a row's ends too); some NaN voxels.
+        for (int w : {4, 8, 16}) {
+            std::vector<float> blocks(g.VoxelCount());
+            for (std::size_t i = 0; i < blocks.size(); ++i) {
+                const int x = int(i % std::size_t(size.x));
+                blocks[i] = (x / w) % 2 == 0 ? 0.0f : 1.0f;
+                if (pick(rng) == 0 && x % 7 == 3) blocks[i] = kNaN;
+            }
+            fields.push_back(blocks);
+        }
+        for (const std::vector<float>& values : fields) {
+            ctx.set_filter_lanes(1);
+            const std::vector<float> one = Distance(g, values, DistanceMode::kSurface, 0.5f, true);
+            for (int lanes : {4, 8, 16}) {
+                ctx.set_filter_lanes(lanes);
+                const std::vector<float> got =
+                    Distance(g, values, DistanceMode::kSurface, 0.5f, true);
+                INFO("size " << size.x << " x " << size.y << " x " << size.z << ", lanes "
+                             << lanes);
+                CHECK(std::memcmp(got.data(), one.data(), one.size() * sizeof(float)) == 0);
+            }
+        }
+    }
+    ctx.set_filter_lanes(saved);
 }
 
 TEST_CASE("distances do not depend on what their scratch buffers held", "[kernel]") {
