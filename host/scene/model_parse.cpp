@@ -238,6 +238,13 @@ int WantedArity(const FilterSpec& f) { return KindOf(f).arity(f); }
 
 const char* ControlKey(const FilterSpec& f) { return KindOf(f).control_key; }
 
+bool NamesChannel(const FilterSpec& f, const std::string& channel) {
+    std::vector<std::string> n = {f.source, f.channel, f.output};
+    n.insert(n.end(), f.channels.begin(), f.channels.end());
+    for (const auto& t : f.into) n.push_back(t.channel);
+    return std::find(n.begin(), n.end(), channel) != n.end();
+}
+
 void ApplyModelFilters(
     Volume& volume, const std::vector<FilterSpec>& filters,
     const std::vector<std::string>& temporary,
@@ -246,11 +253,8 @@ void ApplyModelFilters(
     // The object's channels filter f names (FilterSpec's channel fields mean the same in every
     // kind; unused ones keep their defaults, which at worst keeps a temporary stored).
     const auto names = [&](const FilterSpec& f, const std::string& channel) {
-        std::vector<std::string> n = own_channels(f.control);
-        for (const auto& c : {f.source, f.channel, f.output}) n.push_back(c);
-        for (const auto& c : f.channels) n.push_back(c);
-        for (const auto& t : f.into) n.push_back(t.channel);
-        return std::find(n.begin(), n.end(), channel) != n.end();
+        const std::vector<std::string> own = own_channels(f.control);
+        return NamesChannel(f, channel) || std::find(own.begin(), own.end(), channel) != own.end();
     };
     FilterChain chain(volume);
     if (cvg) chain.Cvg(*cvg);

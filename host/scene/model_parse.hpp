@@ -31,6 +31,9 @@ std::vector<Node> OneToFour(const Node& n, const char* what);
 // The components the filter wants of its control volume (0: it reads none), and the key naming it.
 int WantedArity(const FilterSpec& f);
 const char* ControlKey(const FilterSpec& f);
+// Whether one of the filter's channel fields (source, channel, output, channels, into) names
+// `channel`.
+bool NamesChannel(const FilterSpec& f, const std::string& channel);
 // Runs an object's filters in order, each run of point-wise ones (scale, lookup, materialise) as
 // one FilterChain, fused unless the context says otherwise; `cvg`, if given, is the first step,
 // the object's voxels from its CVG term. The `temporary` channels go once the

@@ -718,9 +718,8 @@ Scene detail::ParseScene(const json& doc, const std::filesystem::path& base_dir,
     for (const auto& [name, n] : root.At("objects").Items()) {
         ObjectSpec obj;
         if (n.Has("cvg")) {
-            n.Object({"cvg", "evaluation", "grid", "filters",
-                      "temporary"});  // the term is in world space  // no
-                                      // transform: the term is in the world
+            // No transform: the term is in world space.
+            n.Object({"cvg", "evaluation", "grid", "filters", "temporary"});
             obj.cvg = ParseCvgTerm(n.At("cvg"));
             if (auto e = n.Get("evaluation"))
                 obj.deferred = e->Choice<bool>({{"materialised", false}, {"deferred", true}});
@@ -749,7 +748,13 @@ Scene detail::ParseScene(const json& doc, const std::filesystem::path& base_dir,
         if (auto t = n.Get("temporary")) {
             for (const auto& c : t->Array()) {
                 obj.temporary.push_back(c.String());
-                if (obj.temporary.back().empty()) c.Fail("expected a channel name");
+                const std::string& channel = obj.temporary.back();
+                if (channel.empty()) c.Fail("expected a channel name");
+                // A name no filter writes is a slip (a misspelt channel would otherwise be kept).
+                if (std::none_of(obj.filters.begin(), obj.filters.end(), [&](const FilterSpec& f) {
+                        return detail::NamesChannel(f, channel);
+                    }))
+                    c.Fail("'" + channel + "' is named by none of the object's filters");
             }
         }
         scene.objects.emplace(name, std::move(obj));

@@ -166,6 +166,8 @@ TEST_CASE("bad control volumes and filters name the key path", "[error]") {
                 "objects.ball.temporary: expected an array");
     ExpectError(Replace(kModel, ball, ball + R"js("temporary": ["n", ""], )js"),
                 "objects.ball.temporary[1]: expected a channel name");
+    ExpectError(Replace(kModel, ball, ball + R"js("temporary": ["n", "nn"], )js"),
+                "objects.ball.temporary[1]: 'nn' is named by none of the object's filters");
     ExpectError(Replace(kModel, R"js("a * sin(y / 3)")js", R"js("a * sine(y / 3)")js"),
                 "controls.wave.expression[0]: col 5: unknown function 'sine'");
     ExpectError(Replace(kModel, R"js("a * sin(y / 3)")js", R"js("c * sin(y / 3)")js"),
