@@ -194,10 +194,10 @@ void SurfaceMode(Context& ctx, const Grid& g, const Buffer& in, Buffer& out, flo
         FeatureEnvelope(ctx, g, 0, RowLines(ctx, g, 4), feature, plane);
         FeatureEnvelope(ctx, g, 2, TiledLines(ctx, g, 2, 4), feature, plane);
     }
-    detail::Kernel(ctx, "distance/edt", "edt_surface_finish")
+    detail::Kernel(ctx, "distance/edt", "edt_surface_finish", "-DLANES=" + std::to_string(lanes))
         .Args(in, feature, plane, out, g.size, FeatureBits(g), iso, spacing, kDiscRadius,
               cl_int(signed_distance ? 1 : 0), near * near)
-        .Launch3D(g.n);
+        .LaunchRows(g.n, lanes);
 }
 
 }  // namespace

@@ -454,53 +454,120 @@ __kernel void edt_feature_envelope(__global uint* feature, __global const half* 
 
 #endif  // TILE
 
-// The distance from voxel centre p to the surface of seed s: the disc of radius
-// disc * (voxel diagonal projected on its plane) around the foot of the plane.
-inline float edt_disc_distance2(float3 p, uint s, int4 size, int2 bits, float4 spacing,
-                                float disc, __global const half* plane) {
-    const int3 c = edt_unpack(s, bits);
-    const float4 n_d0 = vload_half4(voxel_index(size, c.x, c.y, c.z), plane);
-    // From the foot of the seed's plane to this voxel: along the normal, and across.
-    const float3 v = (p - convert_float3(c)) * spacing.xyz - n_d0.w * n_d0.xyz;
-    const float along = dot(v, n_d0.xyz);
-    const float3 h2 = spacing.xyz * spacing.xyz;
-    const float radius = disc * sqrt(dot(h2, 1.0f - n_d0.xyz * n_d0.xyz));
-    const float across = fmax(sqrt(fmax(dot(v, v) - along * along, 0.0f)) - radius, 0.0f);
+// Surface mode, last pass, written once for every width (common/lanes.clh): LANES voxels of a
+// row a work-item, in vector values on CPU devices (one voxel at LANES 1). Seeds are uint bit
+// patterns in vint lanes; EDT_NONE is -1 there.
+
+// A plane entry's two 32-bit words, each two half floats: (n.x, n.y) and (n.z, d0).
+VOLART_INLINE void edt_plane_words(__global const half* plane, vint index, vint* nxy, vint* nzd) {
+#if LANES == 1
+    const uint2 w = ((__global const uint2*)plane)[index];
+    *nxy = (int)w.x;
+    *nzd = (int)w.y;
+#else
+    const pkf lo = PK_GATHER_PAIRS((__global const float*)plane, index.lo),
+              hi = PK_GATHER_PAIRS((__global const float*)plane, index.hi);
+    *nxy = PK_AS_INT(PK_EVEN(lo, hi));
+    *nzd = PK_AS_INT(PK_ODD(lo, hi));
+#endif
+}
+
+// The half float in the low 16 bits of h, exactly (vload_half's value): the seeding writes
+// normal numbers, subnormals and zeros only.
+VOLART_INLINE vfloat edt_half(vint h) {
+    const vint magnitude = h & 0x7fff, sign = (h & 0x8000) << 16;
+#if LANES == 1
+    const float normal = as_float((magnitude << 13) + (112 << 23));
+    const float v = magnitude < 0x400 ? (float)magnitude * 0x1p-24f : normal;
+    return as_float(as_int(v) | sign);
+#else
+    const pkf normal = PK_AS_FLOAT((magnitude << 13) + (112 << 23));
+    const pkf v = VSELECT(normal, VTOFLOAT(magnitude) * 0x1p-24f, magnitude < 0x400);
+    return PK_AS_FLOAT(PK_AS_INT(v) | sign);
+#endif
+}
+
+// The squared distance from voxel centres p (index units) to the surfaces of seeds s (valid
+// seeds in every lane): the disc of radius disc * (voxel diagonal projected on its plane) around
+// the foot of the plane.
+VOLART_INLINE vfloat edt_disc_distance2(VPoint p, vint s, int4 size, int2 bits, float4 spacing,
+                                        float disc, __global const half* plane) {
+    const vint cx = s & ((1 << bits.x) - 1), cy = (s >> bits.x) & ((1 << bits.y) - 1),
+               cz = s >> (bits.x + bits.y);
+    vint nxy, nzd;
+    edt_plane_words(plane, cx + size.x * (cy + size.y * cz), &nxy, &nzd);
+    const vfloat nx = edt_half(nxy), ny = edt_half(nxy >> 16), nz = edt_half(nzd),
+                 d0 = edt_half(nzd >> 16);
+    // From the foot of the seed's plane to the voxel centre: along the normal, and across.
+    const vfloat vx = (p.x - VTOFLOAT(cx)) * spacing.x - d0 * nx,
+                 vy = (p.y - VTOFLOAT(cy)) * spacing.y - d0 * ny,
+                 vz = (p.z - VTOFLOAT(cz)) * spacing.z - d0 * nz;
+    const vfloat along = vx * nx + vy * ny + vz * nz;
+    const vfloat radius = disc * sqrt(spacing.x * spacing.x * (1.0f - nx * nx) +
+                                      spacing.y * spacing.y * (1.0f - ny * ny) +
+                                      spacing.z * spacing.z * (1.0f - nz * nz));
+    const vfloat across =
+        fmax(sqrt(fmax(vx * vx + vy * vy + vz * vz - along * along, 0.0f)) - radius, 0.0f);
     return along * along + across * across;
+}
+
+// The seeds of the voxels (x0 + dx .. x0 + dx + LANES - 1, y, z), x clamped to the grid: vector
+// loads where the packet and its neighbours along x lie inside the row, else lane by lane.
+VOLART_INLINE vint edt_features(__global const uint* feature, int4 size, int x0, int dx, int y,
+                                int z, bool inside) {
+    const size_t row = voxel_index(size, 0, y, z);
+#if LANES == 1
+    return (int)feature[row + (size_t)clamp(x0 + dx, 0, size.x - 1)];
+#else
+    if (inside) return PK_AS_INT(ROW_LOAD((__global const float*)feature + row + x0 + dx));
+    return PK_GATHER_INT(feature + row, clamp(x0 + dx + PK_LANE_INDEX, 0, size.x - 1));
+#endif
 }
 
 // Surface mode, last pass: the distance from the voxel centre to the surfaces of the nearest seed
 // of this voxel and, within sqrt(near2) of the surface, of its 26 neighbours' (there the nearest
 // foot point need not lie on the nearest surface disc), signed by the side of the iso-value when
 // `signed_out`. The discs of seeds about a voxel apart cover the surface without the dents of
-// point samples.
+// point samples. In lanes a packet tries the neighbours only when one of its voxels is near:
+// one voxel a work-item, PoCL's vectoriser had run the 26 for every voxel (23 % of a run).
 __kernel void edt_surface_finish(__global const float* geo, __global const uint* feature,
                                  __global const half* plane, __global float* out, int4 size,
                                  int2 bits, float iso, float4 spacing, float disc,
                                  int signed_out, float near2) {
-    const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
-    if (x >= size.x || y >= size.y || z >= size.z) return;
-    const float3 p = (float3)((float)x, (float)y, (float)z);
-    const size_t index = voxel_index(size, x, y, z);
-    const uint own = feature[index];
-    float best = own == EDT_NONE ? INFINITY
-                                 : edt_disc_distance2(p, own, size, bits, spacing, disc, plane);
-    if (best < near2) {
-        uint previous = own;  // neighbours often share a seed
+    const int x0 = (int)get_global_id(0) * LANES, y = get_global_id(1), z = get_global_id(2);
+    if (x0 >= size.x || y >= size.y || z >= size.z) return;
+    const int count = min(LANES, size.x - x0);
+    const bool inside = x0 >= 1 && x0 + LANES + 1 <= size.x;
+    const vint none = (vint)(int)EDT_NONE;
+    const VPoint p = VPOINT((vfloat)(float)x0 + VLANE, (vfloat)(float)y, (vfloat)(float)z);
+    const vint own = edt_features(feature, size, x0, 0, y, z, x0 + LANES <= size.x);
+    const vint has_own = own != none;
+    // Lanes without a seed read seed 0's plane (any valid address) and discard it.
+    const vint own_safe = VSELECT((vint)0, own, has_own);
+    vfloat best =
+        VSELECT((vfloat)INFINITY, edt_disc_distance2(p, own_safe, size, bits, spacing, disc, plane),
+                has_own);
+    const vint near = best < near2;
+    if (VANY(near)) {
+        vint previous = own;  // neighbours often share a seed
         for (int dz = -1; dz <= 1; ++dz) {
             const int k = clamp(z + dz, 0, size.z - 1);
             for (int dy = -1; dy <= 1; ++dy) {
                 const int j = clamp(y + dy, 0, size.y - 1);
                 for (int dx = -1; dx <= 1; ++dx) {
-                    const int i = clamp(x + dx, 0, size.x - 1);
-                    const uint s = feature[voxel_index(size, i, j, k)];
-                    if (s == EDT_NONE || s == previous || s == own) continue;
-                    previous = s;
-                    best = fmin(best, edt_disc_distance2(p, s, size, bits, spacing, disc, plane));
+                    const vint s = edt_features(feature, size, x0, dx, j, k, inside);
+                    const vint use = near & (s != none) & (s != previous) & (s != own);
+                    if (!VANY(use)) continue;
+                    const vfloat d = edt_disc_distance2(p, VSELECT(own_safe, s, use), size, bits,
+                                                        spacing, disc, plane);
+                    best = VSELECT(best, fmin(best, d), use);
+                    previous = VSELECT(previous, s, use);
                 }
             }
         }
     }
-    const float dist = sqrt(best);
-    out[index] = (signed_out && edt_inside(geo[index], iso)) ? -dist : dist;
+    const size_t at = voxel_index(size, x0, y, z);
+    const vfloat dist = sqrt(best);
+    const vint flip = signed_out ? (row_load(geo, at, count) >= iso) : (vint)0;
+    row_store(VSELECT(dist, -dist, flip), out, at, count);
 }
