@@ -98,9 +98,9 @@ std::string_view EmbeddedKernelSource(std::string_view name);
 // modelling filter and the noise (the work of a loop iteration hides the latency of its gathers;
 // Zen 1 splits 256-bit operations in two anyway).
 constexpr int FilterLanesOfWidth(int width) { return width >= 8 ? 16 : width >= 4 ? 4 : 1; }
-// Ray packets: the native width itself. Rays stop at different depths, and a packet runs until
-// its last ray stops: on the same EPYC 8 lanes (4 x 2 rays) took shaded DVR of the CT head 102-152
-// ms against 178-192 at 16 (docs/performance.md, "Ray lanes").
+// Ray packets: the native width itself. On the same EPYC 8 lanes (4 x 2 rays) render plain DVR
+// and iso as fast as 16 and DVR with many render filters 14-18 % faster (docs/performance.md,
+// "Ray packets: work-groups that balance, and ray lanes").
 constexpr int RayLanesOfWidth(int width) {
     return width >= 16 ? 16 : width >= 8 ? 8 : width >= 4 ? 4 : 1;
 }

@@ -380,7 +380,7 @@ void Launch(Context& context, const RenderSettings& s, const detail::NprPlan* np
         // consecutive ones (64 at 2 threads, x fastest), which then take a row from each band,
         // not a quarter of the image that may hold all of the head (one thread marched it while
         // the other sat idle: shaded DVR of the CT head at 16 lanes took 1.25x its CPU time over
-        // two threads, docs/performance.md "Ray packets' work-groups").
+        // two threads; docs/performance.md, "Ray packets: work-groups that balance").
         const int lanes = plan.packet_lanes, tile_x = lanes == 4 ? 2 : 4, tile_y = lanes / tile_x;
         const int tiles_x = (params.width + tile_x - 1) / tile_x,
                   tiles_y = (params.height + tile_y - 1) / tile_y;

@@ -124,7 +124,7 @@ class Context {
     // (measured faster than 8 there, docs/performance.md), 4 with SSE or NEON, where explicit
     // vectors beat PoCL's implicit vectoriser; 1 on other devices (GPUs) and where the width is
     // under 4. ray_lanes: the rays of the ray caster's packets, the native width itself (8 with
-    // AVX2: a packet runs until its last ray stops, and 16 rays lost more to that there). The
+    // AVX2: as fast as 16 for plain DVR and iso there, faster with many render filters). The
     // VOLART_FILTER_LANES environment variable (1, 4, 8 or 16) sets both when the context is made,
     // VOLART_RAY_LANES then the rays' alone. Any of these runs on any CPU device (the tests check
     // each); 1 picks the one-voxel (one-ray) kernels on any device. InvalidArgument for other
