@@ -88,10 +88,10 @@ std::vector<Driver> Drivers(std::mt19937& rng, int components, const Fixture& ot
     const ref::PlacedGrid grid = Placed(other);
     std::vector<Driver> out;
     out.push_back({"expression", ControlVolume::Expressions(test::TestContext(), exprs),
-                   [exprs](glm::dvec3 p, glm::dvec3 uvw, bool*) {
+                   [exprs](glm::dvec3 p, glm::dvec3 uvw, bool* amb) {
                        glm::dvec4 v(0.0);
                        for (std::size_t k = 0; k < exprs.size(); ++k)
-                           v[int(k)] = exprs[k].Evaluate(p, uvw);
+                           v[int(k)] = ref::ExpressionAt(exprs[k], p, uvw, amb);
                        return v;
                    }});
     out.push_back({"procedure", ControlVolume::Procedures(test::TestContext(), procs),
@@ -237,10 +237,6 @@ TEST_CASE("filters give the reference's values at 1, 4, 8 and 16 lanes, on axis-
         "fbm(y / 4, z / 4, 1, 3) + noise(x / 3, y / 3, z / 5) * smoothstep(0, 1, w)",
         "max(abs(z), 1) ^ 0.5 + bias(0.3, v) - fract(y / 3) * mod(x, 2)"};
     const std::vector<Expression> exprs = Expression::ParseList(texts);
-    const ref::ControlFn want_exprs = [&](glm::dvec3 p, glm::dvec3 uvw, bool*) {
-        return glm::dvec4(exprs[0].Evaluate(p, uvw), exprs[1].Evaluate(p, uvw),
-                          exprs[2].Evaluate(p, uvw), 0.0);
-    };
     for (const bool aligned : {true, false}) {
         for (const int lanes : {1, 4, 8, 16}) {
             const LanesFor scope(lanes);
@@ -253,7 +249,8 @@ TEST_CASE("filters give the reference's values at 1, 4, 8 and 16 lanes, on axis-
                 drivers.push_back({"expression " + texts[k],
                                    ControlVolume::Expressions(test::TestContext(), {exprs[k]}),
                                    [&, k](glm::dvec3 p, glm::dvec3 uvw, bool* a) {
-                                       return glm::dvec4(want_exprs(p, uvw, a)[int(k)], 0, 0, 0);
+                                       return glm::dvec4(ref::ExpressionAt(exprs[k], p, uvw, a), 0,
+                                                         0, 0);
                                    }});
             }
             for (const Driver& d : drivers) {

@@ -10,6 +10,7 @@
 
 #include "tests/reference/noise_ref.hpp"
 #include "tests/reference/volume_ref.hpp"
+#include "volart/expression.hpp"
 #include "volart/model.hpp"
 
 namespace volart::ref {
@@ -102,6 +103,26 @@ inline double ProcedureAt(const Procedure& p, glm::dvec3 q, bool* ambiguous) {
             return Turbulence(float(n.x), float(n.y), float(n.z), p.octaves, p.lacunarity, p.gain);
     }
     return 0.0;
+}
+
+// Expression e at world point p and normalised point uvw, in double. `*ambiguous` is set near a
+// jump (fract, mod, floor, step, a condition): the device computes p and uvw in float, and a
+// point within rounding of the jump may land on its other side. A jump shows as a second
+// difference over a tiny step far beyond any smooth term's (a kink sets it too, harmlessly).
+inline double ExpressionAt(const Expression& e, glm::dvec3 p, glm::dvec3 uvw, bool* ambiguous) {
+    const double v = e.Evaluate(p, uvw);
+    // Wider than float rounding of points ~30 units out (~1e-5), narrow enough that a second
+    // difference of a smooth term (f'' h^2) stays far under the threshold.
+    constexpr double kWorldStep = 1e-3, kUvwStep = 1e-4, kJump = 1e-5;
+    for (int a = 0; a < 3; ++a) {
+        glm::dvec3 dp(0.0), du(0.0);
+        dp[a] = kWorldStep;
+        du[a] = kUvwStep;
+        const double across_p = e.Evaluate(p + dp, uvw) - 2 * v + e.Evaluate(p - dp, uvw);
+        const double across_u = e.Evaluate(p, uvw + du) - 2 * v + e.Evaluate(p, uvw - du);
+        if (!(std::abs(across_p) <= kJump && std::abs(across_u) <= kJump)) *ambiguous = true;
+    }
+    return v;
 }
 
 // A control volume as a function of the world point and the normalised position in the target box;
