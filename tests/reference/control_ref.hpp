@@ -108,12 +108,15 @@ inline double ProcedureAt(const Procedure& p, glm::dvec3 q, bool* ambiguous) {
 // Expression e at world point p and normalised point uvw, in double. `*ambiguous` is set near a
 // jump (fract, mod, floor, step, a condition): the device computes p and uvw in float, and a
 // point within rounding of the jump may land on its other side. A jump shows as a second
-// difference over a tiny step far beyond any smooth term's (a kink sets it too, harmlessly).
+// difference over a tiny step far beyond any smooth term's; a kink within the step sets it too,
+// harmlessly, but the step is small enough that a grid's whole slab rarely lies that close to
+// one (at 1e-3, the slab at z = 0.99936 of max(abs(z), 1) did: seed 663074767).
 inline double ExpressionAt(const Expression& e, glm::dvec3 p, glm::dvec3 uvw, bool* ambiguous) {
     const double v = e.Evaluate(p, uvw);
-    // Wider than float rounding of points ~30 units out (~1e-5), narrow enough that a second
-    // difference of a smooth term (f'' h^2) stays far under the threshold.
-    constexpr double kWorldStep = 1e-3, kUvwStep = 1e-4, kJump = 1e-5;
+    // Steps ten times the float rounding of points ~30 units out (~1e-5) and of uvw; a smooth
+    // term's second difference (f'' h^2) stays far under kJump, and a jump under it moves a
+    // value by less than the tests' tolerances.
+    constexpr double kWorldStep = 1e-4, kUvwStep = 1e-5, kJump = 1e-5;
     for (int a = 0; a < 3; ++a) {
         glm::dvec3 dp(0.0), du(0.0);
         dp[a] = kWorldStep;
