@@ -165,11 +165,16 @@ using Node = Expression::Impl::Node;
 
 // ---- host semantics (the reference; the emitter must match it) ----
 
-double Fract(double a) { return a - std::floor(a); }
-double Mod(double a, double b) { return a - b * std::floor(a / b); }
+// Jumps (floor, ceil, fract, mod, step, the comparisons, a condition) are decided on the float
+// the device holds: a double within float rounding of a jump lies on its other side there
+// (cos(pi) is -1 in float, a hair above in double, and ceil makes that 1 apart).
+double OnFloat(double a) { return double(float(a)); }
+double Floor(double a) { return std::floor(OnFloat(a)); }
+double Fract(double a) { return a - Floor(a); }
+double Mod(double a, double b) { return a - b * Floor(a / b); }
 double Clamp(double x, double lo, double hi) { return std::fmin(std::fmax(x, lo), hi); }
 double Mix(double a, double b, double t) { return a + (b - a) * t; }
-double Step(double edge, double x) { return x < edge ? 0.0 : 1.0; }
+double Step(double edge, double x) { return OnFloat(x) < OnFloat(edge) ? 0.0 : 1.0; }
 double Smoothstep(double e0, double e1, double x) {
     const double t = Clamp((x - e0) / (e1 - e0), 0.0, 1.0);
     return t * t * (3.0 - 2.0 * t);
@@ -281,9 +286,9 @@ double Call(const Node& n, const double* a) {
         case Fn::kAbs:
             return std::fabs(a[0]);
         case Fn::kFloor:
-            return std::floor(a[0]);
+            return Floor(a[0]);
         case Fn::kCeil:
-            return std::ceil(a[0]);
+            return std::ceil(OnFloat(a[0]));
         case Fn::kFract:
             return Fract(a[0]);
         case Fn::kMod:
@@ -359,25 +364,25 @@ double Expression::Impl::EvalNode(int root, glm::dvec3 xyz, glm::dvec3 uvw,
                 r = std::pow(a[0], a[1]);
                 break;
             case Op::kLt:
-                r = a[0] < a[1] ? 1.0 : 0.0;
+                r = OnFloat(a[0]) < OnFloat(a[1]) ? 1.0 : 0.0;
                 break;
             case Op::kLe:
-                r = a[0] <= a[1] ? 1.0 : 0.0;
+                r = OnFloat(a[0]) <= OnFloat(a[1]) ? 1.0 : 0.0;
                 break;
             case Op::kGt:
-                r = a[0] > a[1] ? 1.0 : 0.0;
+                r = OnFloat(a[0]) > OnFloat(a[1]) ? 1.0 : 0.0;
                 break;
             case Op::kGe:
-                r = a[0] >= a[1] ? 1.0 : 0.0;
+                r = OnFloat(a[0]) >= OnFloat(a[1]) ? 1.0 : 0.0;
                 break;
             case Op::kEq:
-                r = a[0] == a[1] ? 1.0 : 0.0;
+                r = OnFloat(a[0]) == OnFloat(a[1]) ? 1.0 : 0.0;
                 break;
             case Op::kNe:
-                r = a[0] != a[1] ? 1.0 : 0.0;
+                r = OnFloat(a[0]) != OnFloat(a[1]) ? 1.0 : 0.0;
                 break;
             case Op::kSelect:
-                r = a[0] != 0.0 ? a[1] : a[2];
+                r = OnFloat(a[0]) != 0.0 ? a[1] : a[2];
                 break;
             case Op::kCall:
                 r = Call(n, a.data());

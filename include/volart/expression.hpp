@@ -44,7 +44,8 @@ class Expression {
                                              const std::vector<std::string>& parameters = {});
 
     // The host reference: the value at world point `xyz` and normalised point `uvw`, in double,
-    // with the device's semantics (literals are rounded to float first, as on the device). Throws
+    // with the device's semantics (literals are rounded to float first, and jumps such as floor,
+    // step, the comparisons and conditions are decided on float values, as on the device). Throws
     // InvalidArgument if `params` does not have one value per parameter.
     double Evaluate(glm::dvec3 xyz, glm::dvec3 uvw, const std::vector<double>& params = {}) const;
 

@@ -319,7 +319,9 @@ TEST_CASE("expression precedence and associativity", "[expression]") {
 TEST_CASE("expression functions match their std:: formulas", "[expression]") {
     VOLART_SEEDED_RNG(rng);
     std::uniform_real_distribution<double> d(-6.0, 6.0), unit(-1.0, 1.0), pos(0.01, 8.0);
-    const auto fract = [](double a) { return a - std::floor(a); };
+    // Jumps are decided on float values, as on the device.
+    const auto on_float = [](double v) { return double(float(v)); };
+    const auto fract = [&](double a) { return a - std::floor(on_float(a)); };
     for (int trial = 0; trial < 200; ++trial) {
         // Parameters carry the values in, so the comparison is exact (no literal rounding).
         const double a = d(rng), b = d(rng), c = d(rng), s = unit(rng), p = pos(rng);
@@ -341,21 +343,21 @@ TEST_CASE("expression functions match their std:: formulas", "[expression]") {
         CHECK(ev("p ^ a") == std::pow(p, a));
         CHECK(ev("sqrt(p)") == std::sqrt(p));
         CHECK(ev("abs(a)") == std::abs(a));
-        CHECK(ev("floor(a)") == std::floor(a));
-        CHECK(ev("ceil(a)") == std::ceil(a));
+        CHECK(ev("floor(a)") == std::floor(on_float(a)));
+        CHECK(ev("ceil(a)") == std::ceil(on_float(a)));
         CHECK(ev("fract(a)") == fract(a));
-        CHECK(ev("mod(a, b)") == a - b * std::floor(a / b));
+        CHECK(ev("mod(a, b)") == a - b * std::floor(on_float(a / b)));
         CHECK(ev("min(a, b)") == std::min(a, b));
         CHECK(ev("max(a, b)") == std::max(a, b));
         CHECK(ev("clamp(a, -1, 2)") == std::clamp(a, -1.0, 2.0));
         CHECK(ev("mix(a, b, s)") == a + (b - a) * s);
-        CHECK(ev("step(a, b)") == (b < a ? 0.0 : 1.0));
+        CHECK(ev("step(a, b)") == (on_float(b) < on_float(a) ? 0.0 : 1.0));
         const double t = std::clamp((c - a) / (b - a), 0.0, 1.0);
         CHECK(ev("smoothstep(a, b, c)") == t * t * (3 - 2 * t));
         CHECK(ev("length(a)") == std::abs(a));
         CHECK(ev("length(a, b)") == Approx(std::hypot(a, b)).epsilon(1e-15));
         CHECK(ev("length(a, b, c)") == Approx(std::sqrt(a * a + b * b + c * c)).epsilon(1e-15));
-        CHECK(ev("a < b") == (a < b ? 1.0 : 0.0));
+        CHECK(ev("a < b") == (on_float(a) < on_float(b) ? 1.0 : 0.0));
         CHECK(ev("a ? b : c") == (a != 0 ? b : c));
     }
     // GLSL conventions, at hand-picked points.
@@ -369,6 +371,12 @@ TEST_CASE("expression functions match their std:: formulas", "[expression]") {
     CHECK(Eval("smoothstep(2, 0, 1.5)") == Approx(0.15625));  // reversed edges ramp down
     CHECK(Eval("clamp(5, 0, 1)") == 1);
     CHECK(Eval("length(3, 4)") == 5);
+    // cos(pi) is -1 in float and a hair above it in double: the jumps see the float (the device
+    // gives -1, -1, 0 and 1; seed 898920636 met the ceil in a random expression).
+    CHECK(Eval("ceil(cos(pi))") == -1);
+    CHECK(Eval("floor(cos(pi))") == -1);
+    CHECK(Eval("fract(cos(pi))") == Approx(0.0).margin(1e-14));
+    CHECK(Eval("cos(pi) <= -1") == 1);
 }
 
 TEST_CASE("expression NaN and infinity semantics", "[expression]") {
@@ -603,7 +611,8 @@ TEST_CASE("GenerateExpression matches the host evaluator for every function", "[
         "length(x) + length(x, y) + length(x, y, z)",
         "(x < y) + 2 * (y <= z) + 4 * (z > x) + 8 * (x >= 0) + 16 * (u == u) + 32 * (v != 0.3)",
         "x > 0 ? (y > 0 ? 1 : 2) : z > 0 ? 3 : 4",
-        "sqrt(x)",  // NaN where x < 0
+        "sqrt(x)",                              // NaN where x < 0
+        "ceil(cos(pi)) + 2 * (cos(pi) <= -1)",  // float rounds cos(pi) onto the jumps
         "1 / (x - x)",
         "pi * e",
         "7",
