@@ -292,11 +292,14 @@ TEST_CASE("a deferred leaf on its own grid renders as the pre-classified volume"
         const std::vector<float> direct = Render(a, nullptr, cam, s).Download(BufferKind::kColor);
         // Seed 2502924539 moved one channel by 1.5e-3 (normals from opacity, at the ramp's end;
         // the same at 3d6946e, before the ray caster's last changes): a channel in a thousand may
-        // pass 1e-3.
+        // pass 1e-3. Past the ramp's inner end the opacity is flat and its gradient exactly 0: a
+        // sample there is unlit (no normal), one a hair before it fully lit along the tiny
+        // gradient, so the round trip's 3e-6 can switch one sample's shading (seed 807645989 at
+        // every lane width: one pixel's R, G and B moved by up to 0.027).
         const auto coarse = test::CompareArrays(deferred, direct, test::Tolerance{1e-3});
         INFO(coarse.message);
         CHECK(coarse.bad <= deferred.size() / 1000);
-        CHECK(coarse.max_error < 5e-3);
+        CHECK(coarse.max_error < 0.05);
         const auto fine = test::CompareArrays(deferred, direct, test::Tolerance{1e-4});
         INFO(fine.message);
         CHECK(fine.bad <= deferred.size() / 500);
