@@ -79,7 +79,10 @@ std::vector<std::vector<double>> Reference(const ref::CvgTerm& term, const Volum
 }
 
 // Checks a materialised term against the reference, leaving out the ambiguous voxels (which must
-// be rare). Float trilinear sampling of values up to 50 after a float transform is good to ~1e-5.
+// be rare). A float transform puts a sample up to ~1e-5 voxel off: 1e-5 of a value for opacity
+// and colour (at most 1 apart from voxel to voxel), but geo's random values change by up to 100
+// from one voxel to the next, so there up to 1e-3 (seed 531802781: 3.3e-4 at one voxel of
+// 151951, over the 2e-4 that opacity and colour keep).
 void CheckAgainstReference(const Volume& got, const ref::CvgTerm& term) {
     std::size_t ambiguous = 0;
     const auto want = Reference(term, got.geometry(), &ambiguous);
@@ -90,7 +93,8 @@ void CheckAgainstReference(const Volume& got, const ref::CvgTerm& term) {
         for (std::size_t i = 0; i < g.size(); ++i)
             if (std::isnan(want[c][i])) g[i] = NAN;
         INFO("channel " << kChannels[c]);
-        VOLART_CHECK_CLOSE(g, want[c], (test::Tolerance{2e-4, 1e-4}));
+        const double within = kChannels[c] == std::string("geo") ? 2e-3 : 2e-4;
+        VOLART_CHECK_CLOSE(g, want[c], (test::Tolerance{within, 1e-4}));
     }
 }
 
