@@ -24,7 +24,6 @@ using Catch::Matchers::StartsWith;
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 double F(double v) { return double(float(v)); }  // the float value of a literal
