@@ -3,6 +3,7 @@
 // expression and procedure control volumes, MaterialiseCvg of the union of two volume objects and
 // f_stroke. The expression is 0.75 + 0.25 sin(z / 7) cos(x / 11), whose z part every voxel of a
 // row shares (computed once a row on axis-aligned grids), and expression_x the same in x alone.
+// f_distort's offsets change along y and z (stored, expression) or along x too (stored_xyz).
 // Each is first checked against a C++ reference at sampled voxels. Prints one parsable
 // line per configuration (the stroke line gives voxels_per_s and the strokes accepted instead):
 //   bench=model filter=NAME control=KIND size=S^3 bytes_per_voxel=B median_ms=... min_ms=...
@@ -297,23 +298,35 @@ int main(int argc, char** argv) try {
             ctx.Finish();
         };
     };
-    for (const ControlVolume* c : {&offset_stored, &offset_expr}) {
+    // The offset above changes along y and z only, so the cells a row of voxels reads follow one
+    // another along x (lanes_trilinear's row loads); stored_xyz changes along x too, so that they
+    // do not: each lane's cell is a gather.
+    const auto offset_xyz_list =
+        Expression::ParseList({"2 * sin(x / 9 + y / 13)", "2 * cos(z / 11 + x / 7)", "sin(y / 5)"});
+    Materialise(v, ControlVolume::Expressions(ctx, offset_xyz_list),
+                {"dx_xyz", "dy_xyz", "dz_xyz"});
+    const auto offset_xyz_stored = ControlVolume::Stored(v, {"dx_xyz", "dy_xyz", "dz_xyz"});
+    for (const auto& [c, list] :
+         {std::pair{&offset_stored, &offset_list}, std::pair{&offset_expr, &offset_list},
+          std::pair{&offset_xyz_stored, &offset_xyz_list}}) {
         distort (*c)();
         Check("distort",
               SampledError(v, v.Download("out"),
-                           [&](std::size_t, glm::dvec3 p, glm::dvec3 uvw) {
-                               const glm::dvec3 d(offset_list[0].Evaluate(p, uvw),
-                                                  offset_list[1].Evaluate(p, uvw),
-                                                  offset_list[2].Evaluate(p, uvw));
+                           [&, list = list](std::size_t, glm::dvec3 p, glm::dvec3 uvw) {
+                               const glm::dvec3 d((*list)[0].Evaluate(p, uvw),
+                                                  (*list)[1].Evaluate(p, uvw),
+                                                  (*list)[2].Evaluate(p, uvw));
                                bool amb = false;
                                return ref::SampleAt(xg, p + d, false, &amb);
                            }),
               1e-3);
     }
     const auto td = bench::MeasureInterleaved(
-        warmup, iters, {run_copy, distort(offset_stored), distort(offset_expr)});
+        warmup, iters,
+        {run_copy, distort(offset_stored), distort(offset_expr), distort(offset_xyz_stored)});
     Print("distort", "stored", size, 20, td[1], td[0], none, iters, ctx);
     Print("distort", "expression", size, 8, td[2], td[0], td[1], iters, ctx);
+    Print("distort", "stored_xyz", size, 20, td[3], td[0], td[1], iters, ctx);
 
     // CVG: the union of two volume objects with all five channels on the same grid, materialised
     // onto that grid; reads 2 x 5 channels (trilinear at voxel centres), writes 5.

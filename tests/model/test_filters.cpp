@@ -281,6 +281,70 @@ TEST_CASE("filters give the reference's values at 1, 4, 8 and 16 lanes, on axis-
     }
 }
 
+TEST_CASE(
+    "trilinear reads of cells that follow one another along a row give the reference's values",
+    "[kernel]") {
+    // On an axis-aligned grid, an offset that is constant along each row moves a row of voxels
+    // onto cells that follow one another along x: lanes_trilinear reads them as rows of floats
+    // (f_distort here; a stored control volume on a grid of the same spacing, shifted, below).
+    // Offsets a few voxels either way put some rows' ends past the grid's first or last x, where
+    // the lanes' cells repeat the edge and the reads are gathers again.
+    VOLART_SEEDED_RNG(rng);
+    std::uniform_real_distribution<float> shift(-3.0f, 3.0f), unit(0.0f, 1.0f);
+    for (const int lanes : {4, 8, 16}) {
+        const LanesFor scope(lanes);
+        for (const glm::ivec3 size : {glm::ivec3(37, 6, 5), glm::ivec3(32, 3, 2)}) {
+            Fixture f = RandomVolume(rng, size);
+            f.volume.set_transform(glm::translate(glm::mat4(1.0f), {0.5f, -1, 2}));
+            const float a = shift(rng), sx = f.volume.geometry().spacing.x;
+            INFO(lanes << " lanes, size " << size.x << "x" << size.y << "x" << size.z
+                       << ", x offset " << a << " voxels");
+            const auto offsets = ControlVolume::Expressions(
+                test::TestContext(),
+                Expression::ParseList({"a + 0.5 * sin(y)", "0.4 * cos(z)", "0.3"}, {"a"}),
+                {a * sx});
+            const auto offsets_ref = [&](glm::dvec3 p, glm::dvec3, bool*) {
+                return glm::dvec4(double(a * sx) + 0.5 * std::sin(p.y), 0.4 * std::cos(p.z), 0.3,
+                                  0);
+            };
+            for (auto boundary :
+                 {ControlVolume::Boundary::kClamp, ControlVolume::Boundary::kZero}) {
+                const bool zero = boundary == ControlVolume::Boundary::kZero;
+                std::vector<bool> ambiguous;
+                const auto want = ref::Distort(Placed(f), offsets_ref, zero, &ambiguous);
+                Distort(f.volume, "geo", offsets, boundary, "moved");
+                INFO("zero outside " << zero);
+                CheckClose(f.volume.Download("moved"), want, ambiguous, {2e-4, 0});
+            }
+
+            // A stored control volume on a grid of the same spacing, moved by a fraction of a
+            // voxel and a few voxels along x.
+            VolumeGeometry cg = f.volume.geometry();
+            cg.size = {size.x + 5, size.y + 2, size.z + 1};
+            cg.origin = -0.5f * glm::vec3(cg.size - 1) * cg.spacing;
+            Fixture c{Volume(test::TestContext(), cg), std::vector<float>(cg.VoxelCount())};
+            for (float& v : c.values) v = unit(rng);
+            test::TestContext().Write(c.volume.AddChannel("geo"), c.values.data(),
+                                      c.values.size() * sizeof(float));
+            c.volume.set_transform(glm::translate(
+                glm::mat4(1.0f),
+                glm::vec3(0.5f, -1, 2) + glm::vec3(a, unit(rng), unit(rng)) * cg.spacing));
+            const ref::PlacedGrid grid = Placed(c);
+            test::TestContext().Write(f.volume.channel("geo"), f.values.data(),
+                                      f.values.size() * sizeof(float));
+            std::vector<bool> ambiguous;
+            const auto want = ref::Scale(
+                Placed(f),
+                [&](glm::dvec3 p, glm::dvec3, bool* amb) {
+                    return glm::dvec4(ref::StoredAt(grid, p, false, amb), 0, 0, 0);
+                },
+                &ambiguous);
+            Scale(f.volume, "geo", ControlVolume::Stored(c.volume, {"geo"}));
+            CheckClose(f.volume.Download("geo"), want, ambiguous, {2e-4, 1e-5});
+        }
+    }
+}
+
 TEST_CASE("filter lanes are 1, 4, 8 or 16", "[error]") {
     const int lanes = test::TestContext().filter_lanes();
     CHECK((lanes == 1 || lanes == 4 || lanes == 8 || lanes == 16));
