@@ -134,8 +134,8 @@ class Kernel {
     static constexpr glm::ivec3 kRowGroup{256, 1, 1};
     // A kernel written for `lanes` voxels of a row per work-item (kernels/common/lanes.clh) over
     // a grid of `size`: whole-row groups at one lane, groups of 256 voxels (256 / lanes
-    // work-items) above.
-    void LaunchRows(glm::ivec3 size, int lanes);
+    // work-items) above; `rows` rows a work-item (FOR_TARGET_ROWS in kernels/common/control.clh).
+    void LaunchRows(glm::ivec3 size, int lanes, int rows = 1);
 
   private:
     void SetArg(cl_uint index, const Buffer& buffer);

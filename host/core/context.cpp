@@ -480,7 +480,8 @@ void Kernel::Launch3D(glm::ivec3 size, glm::ivec3 local) {
            {std::size_t(local.x), std::size_t(local.y), std::size_t(local.z)});
 }
 
-void Kernel::LaunchRows(glm::ivec3 size, int lanes) {
+void Kernel::LaunchRows(glm::ivec3 size, int lanes, int rows) {
+    size.y = (size.y + rows - 1) / rows;
     if (lanes == 1) return Launch3D(size, kRowGroup);
     Launch3D({(size.x + lanes - 1) / lanes, size.y, size.z}, {256 / lanes, 1, 1});
 }

@@ -347,11 +347,10 @@ struct FilterChain::Impl {
         }
         return controls + "__kernel void chain(const TargetGrid grid" + params + buffers +
                ") {\n"
-               "    const int y = get_global_id(1), z = get_global_id(2);\n"
-               "    if (!target_on_grid(&grid, y, z)) return;\n"
+               "    FOR_TARGET_ROWS(&grid, y, z) {\n"
                "    const TargetVoxel t = target_voxel(&grid, y, z);\n"
                "    vfloat " +
-               registers + ";\n" + body + stores + "}\n";
+               registers + ";\n" + body + stores + "    }\n}\n";
     }
 
     void RunFused() {
@@ -359,11 +358,14 @@ struct FilterChain::Impl {
         const detail::TargetGrid grid = detail::MakeTargetGrid(*volume);
         detail::FilterShape shape = detail::FilterShapeOf(*volume, grid, nullptr);
         for (const auto& s : steps) {
-            if (s->input.control)
-                shape.lanes = std::min(
-                    shape.lanes, detail::FilterShapeOf(*volume, grid, &*s->input.control).lanes);
+            if (s->input.control) {
+                const auto step = detail::FilterShapeOf(*volume, grid, &*s->input.control);
+                shape.lanes = std::min(shape.lanes, step.lanes);
+                shape.rows = std::max(shape.rows, step.rows);
+            }
             if (!s->InLanes()) shape.lanes = 1;
         }
+        if (shape.lanes == 1) shape.rows = 1;
         // Kernels as long as the device's parameter space allows (1024 bytes at least).
         const std::size_t limit = context.impl().device.getInfo<CL_DEVICE_MAX_PARAMETER_SIZE>();
         std::vector<Kernel> kernels;
@@ -409,7 +411,7 @@ struct FilterChain::Impl {
                 else
                     kernel.Args(std::as_const(*volume).channel(c));
             }
-            kernel.LaunchRows(volume->geometry().size, shape.lanes);
+            kernel.LaunchRows(volume->geometry().size, shape.lanes, shape.rows);
         }
     }
 };

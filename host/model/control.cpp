@@ -203,11 +203,32 @@ std::string ControlCode(const ControlVolume& control, const std::string& name, c
     return ControlHead(name) + body + "    return " + Float4Of(parts) + ";\n}\n";
 }
 
+namespace {
+
+// The rows a work-item in lanes walks (FilterShape::rows), unrolled (FOR_TARGET_ROWS): 4 where
+// `control` computes something from world x alone, a procedure or an expression that
+// HasColumnParts, on a grid where world x is the same in every row of a column; else 1, since
+// unrolled rows cost build time (tests/model/test_chain.cpp's random chains built in twice the
+// time with 4 rows everywhere) and save nothing. Scale by 0.75 + 0.25 sin(z / 7) cos(x / 11) at
+// 256^3 on the Zen 1 EPYC, 8 lanes: 1.7-2.2x the time of a stored factor at 1 row, 0.9-1.0x at 4
+// (docs/performance.md, "Rows and runs of cells").
+int RowsFor(const FilterShape& shape, const ControlVolume* control) {
+    if (!control || shape.lanes == 1 || !shape.x_in_columns) return 1;
+    const auto& c = control->impl();
+    bool column_parts = c.kind == ControlVolume::Kind::kProcedure;
+    for (const auto& e : c.expressions) column_parts = column_parts || HasColumnParts(e);
+    return column_parts ? 4 : 1;
+}
+
+}  // namespace
+
 FilterShape FilterShapeOf(const Volume& volume, const TargetGrid& grid,
                           const ControlVolume* control) {
     FilterShape shape;
     // Index x moves world y and z by the grid's i2w[1].x and i2w[2].x.
     shape.yz_in_rows = grid.i2w[1].s[0] == 0.0f && grid.i2w[2].s[0] == 0.0f;
+    // Index y and z move world x by i2w[0].y and i2w[0].z.
+    shape.x_in_columns = grid.i2w[0].s[1] == 0.0f && grid.i2w[0].s[2] == 0.0f;
     const int lanes = volume.context().filter_lanes();
     if (lanes == 1 || !GathersInLanes(volume)) return shape;
     if (control) {
@@ -217,6 +238,7 @@ FilterShape FilterShapeOf(const Volume& volume, const TargetGrid& grid,
             if (!RunsInLanes(e)) return shape;
     }
     shape.lanes = lanes;
+    shape.rows = RowsFor(shape, control);
     return shape;
 }
 
@@ -243,7 +265,9 @@ const std::vector<std::string>& StoredChannels(const ControlVolume& control) {
 }
 
 std::string LanesOption(const FilterShape& shape) {
-    return " -DLANES=" + std::to_string(shape.lanes);
+    return " -DLANES=" + std::to_string(shape.lanes) +
+           " -DTARGET_ROWS=" + std::to_string(shape.rows) +
+           " -DTARGET_X_IN_COLUMNS=" + std::to_string(int(shape.x_in_columns));
 }
 
 bool ReadsBuffer(const ControlVolume& control, const Buffer& buffer) {

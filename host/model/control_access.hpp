@@ -36,6 +36,11 @@ std::string ProcedureFunction(Procedure::Kind kind);
 struct FilterShape {
     int lanes = 1;
     bool yz_in_rows = false;
+    // Whether world x is the same in every row of a column of the grid, and the rows a work-item
+    // walks (FOR_TARGET_ROWS), so that the parts of an expression in x alone are computed once
+    // for them: kernel.LaunchRows(size, shape.lanes, shape.rows).
+    bool x_in_columns = false;
+    int rows = 1;
 };
 // Whether `volume`'s grid can be gathered from in lanes: the pair reads along x need two voxels,
 // the indices are 32-bit.

@@ -28,7 +28,7 @@ void Distort(Volume& volume, const std::string& channel, const ControlVolume& of
         detail::ControlCode(offset, "offset", &volume, shape));
     kernel.Args(source, out, grid, w2i);  // AffineMap
     detail::BindControl(kernel, offset);
-    kernel.LaunchRows(volume.geometry().size, shape.lanes);
+    kernel.LaunchRows(volume.geometry().size, shape.lanes, shape.rows);
     if (direct) return;
     if (!volume.HasChannel(target)) volume.AddChannel(target);
     volume.channel(target) = std::move(result);

@@ -1289,6 +1289,22 @@ bool RunsInLanes(const Expression& e) {
     return true;
 }
 
+bool HasColumnParts(const Expression& e) {
+    const auto& nodes = e.impl_->nodes;
+    std::vector<char> in_rows(nodes.size()), calls(nodes.size());
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+        const Node& n = nodes[i];
+        in_rows[i] = n.op == Op::kCoord && n.index != 0 && n.index != 3;  // not x or u
+        calls[i] = n.op == Op::kCall;
+        for (int a : n.args) {
+            in_rows[i] = in_rows[i] || in_rows[std::size_t(a)];
+            calls[i] = calls[i] || calls[std::size_t(a)];
+        }
+        if (calls[i] && !in_rows[i] && !n.constant) return true;
+    }
+    return false;
+}
+
 std::string RenderExpressionCode(const Expression& e, const std::string& function_name) {
     CheckFunctionName(function_name);
     return Emit(*e.impl_, function_name, 1, false, "");

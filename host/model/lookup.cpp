@@ -38,7 +38,7 @@ void LookupImpl(Volume& volume, const ControlVolume& source, const DeviceTransfe
     kernel.Args(*out[0], *out[1], *out[2], *out[3], component, grid, lut.table(), lut.entry_pairs(),
                 cl_int(DeviceTransferFunction::kTableSize), lut.lo(), lut.inv_range());
     detail::BindControl(kernel, source);
-    kernel.LaunchRows(volume.geometry().size, shape.lanes);
+    kernel.LaunchRows(volume.geometry().size, shape.lanes, shape.rows);
 }
 
 }  // namespace

@@ -34,7 +34,7 @@ void MaterialiseAt(Volume& volume, const ControlVolume& control,
         detail::ControlCode(control, "control", world ? &volume : nullptr, shape));
     kernel.Args(*out[0], *out[1], *out[2], *out[3], grid);
     detail::BindControl(kernel, control);
-    kernel.LaunchRows(volume.geometry().size, shape.lanes);
+    kernel.LaunchRows(volume.geometry().size, shape.lanes, shape.rows);
 }
 
 }  // namespace

@@ -168,7 +168,7 @@ void Generate(Volume& volume, const Procedure& procedure, const std::string& cha
         "-DPROCEDURE=" + detail::ProcedureFunction(procedure.kind) + detail::LanesOption(shape);
     detail::Kernel(context, "model/procedural", "procedural_field", options)
         .Args(volume.channel(channel), grid, params)
-        .LaunchRows(size, shape.lanes);
+        .LaunchRows(size, shape.lanes, shape.rows);
 }
 
 }  // namespace volart

@@ -13,7 +13,7 @@ void Scale(Volume& volume, const std::string& channel, const ControlVolume& fact
                           detail::ControlCode(factor, "factor", &volume, shape));
     kernel.Args(volume.channel(channel), grid);
     detail::BindControl(kernel, factor);
-    kernel.LaunchRows(volume.geometry().size, shape.lanes);
+    kernel.LaunchRows(volume.geometry().size, shape.lanes, shape.rows);
 }
 
 }  // namespace volart

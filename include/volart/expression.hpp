@@ -19,6 +19,8 @@ class Expression;
 namespace detail {
 // Internal (host/model/control_access.hpp): the control-volume code of expression components.
 bool RunsInLanes(const Expression& e);
+// Whether `e` calls a function on values of world x or u alone (FilterShape::rows).
+bool HasColumnParts(const Expression& e);
 std::string ExpressionComponentsCode(const std::vector<Expression>& components,
                                      const std::string& name, int lanes, bool yz_in_rows);
 // Internal (host/render/render_filters.cpp): `float name(float3 p, float3 uvw, const float*
@@ -70,6 +72,7 @@ class Expression {
     friend std::string ToOpenCL(const std::vector<Expression>& components,
                                 const std::string& function_name);
     friend bool detail::RunsInLanes(const Expression& e);
+    friend bool detail::HasColumnParts(const Expression& e);
     friend std::string detail::RenderExpressionCode(const Expression& e,
                                                     const std::string& function_name);
     friend std::string detail::ExpressionComponentsCode(const std::vector<Expression>& components,

@@ -12,25 +12,25 @@ __kernel void lookup(__global float* out_0, __global float* out_1, __global floa
                      __global const float* table, __global const float* pairs,
                      const int table_size, const float lo, const float inv_range,
                      CONTROL_ARGS(source)) {
-    const int j = get_global_id(1), k = get_global_id(2);
-    if (!target_on_grid(&grid, j, k)) return;
-    const TargetVoxel t = target_voxel(&grid, j, k);
-    const vfloat v = source(&t, CONTROL_PASS(source)).x;
+    FOR_TARGET_ROWS(&grid, j, k) {
+        const TargetVoxel t = target_voxel(&grid, j, k);
+        const vfloat v = source(&t, CONTROL_PASS(source)).x;
 #ifdef CONTROL_KEEP_NAN
-    const TableEntry e = tf_entry(table_size, lo, inv_range, v, true);
+        const TableEntry e = tf_entry(table_size, lo, inv_range, v, true);
 #else
-    const TableEntry e = tf_entry(table_size, lo, inv_range, v, false);  // control.clh: no NaN
+        const TableEntry e = tf_entry(table_size, lo, inv_range, v, false);  // control.clh: no NaN
 #endif
 #define LOOKUP_OUT(n, c) \
     row_store(tf_component(table, pairs, table_size, e, c), out_##n, t.at, t.count)
-    LOOKUP_OUT(0, component.s0);
+        LOOKUP_OUT(0, component.s0);
 #if OUTPUTS > 1
-    LOOKUP_OUT(1, component.s1);
+        LOOKUP_OUT(1, component.s1);
 #endif
 #if OUTPUTS > 2
-    LOOKUP_OUT(2, component.s2);
+        LOOKUP_OUT(2, component.s2);
 #endif
 #if OUTPUTS > 3
-    LOOKUP_OUT(3, component.s3);
+        LOOKUP_OUT(3, component.s3);
 #endif
+    }
 }

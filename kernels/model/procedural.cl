@@ -6,8 +6,8 @@
 
 __kernel void procedural_field(__global float* out, const TargetGrid grid,
                                __global const ProcedureParams* params) {
-    const int y = get_global_id(1), z = get_global_id(2);
-    if (!target_on_grid(&grid, y, z)) return;
-    const TargetVoxel t = target_voxel(&grid, y, z);
-    row_store(PROCEDURE(params, t.p), out, t.at, t.count);
+    FOR_TARGET_ROWS(&grid, y, z) {
+        const TargetVoxel t = target_voxel(&grid, y, z);
+        row_store(PROCEDURE(params, t.p), out, t.at, t.count);
+    }
 }

@@ -5,9 +5,9 @@
 CONTROL_DECLARE(factor);
 
 __kernel void scale(__global float* x, const TargetGrid grid, CONTROL_ARGS(factor)) {
-    const int j = get_global_id(1), k = get_global_id(2);
-    if (!target_on_grid(&grid, j, k)) return;
-    const TargetVoxel t = target_voxel(&grid, j, k);
-    const vfloat f = factor(&t, CONTROL_PASS(factor)).x;
-    row_store(row_load(x, t.at, t.count) * f, x, t.at, t.count);
+    FOR_TARGET_ROWS(&grid, j, k) {
+        const TargetVoxel t = target_voxel(&grid, j, k);
+        const vfloat f = factor(&t, CONTROL_PASS(factor)).x;
+        row_store(row_load(x, t.at, t.count) * f, x, t.at, t.count);
+    }
 }

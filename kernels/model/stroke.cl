@@ -120,32 +120,32 @@ inline float stroke_coverage(const StrokeParams* P, float3 d, float3 axis) {
 
 __kernel void stroke_apply(__global const float* x, __global float* out, const TargetGrid grid,
                            const StrokeParams P, __global const float4* records) {
-    const int j = get_global_id(1), k = get_global_id(2);
-    if (!target_on_grid(&grid, j, k)) return;
-    const TargetVoxel t = target_voxel(&grid, j, k);
-    const float3 u = (t.p - P.origin.xyz) / P.origin.w;
-    const int3 lo = max(convert_int3(floor(u - P.shape.w)), (int3)(0));
-    const int3 hi = min(convert_int3(floor(u + P.shape.w)), P.cells.xyz - 1);
-    float v = x[t.at];
-    for (int ck = lo.z; ck <= hi.z; ++ck) {
-        for (int cj = lo.y; cj <= hi.y; ++cj) {
-            for (int ci = lo.x; ci <= hi.x; ++ci) {
-                const int cell = ci + P.cells.x * (cj + P.cells.y * ck);
-                const float4 rec = records[2 * cell];
-                if (isnan(rec.w)) continue;
-                const float cov = stroke_coverage(&P, t.p - rec.xyz, records[2 * cell + 1].xyz);
-                if (cov <= 0.0f) continue;
-                if (P.blend == 0) {
-                    v = fmax(v, rec.w * cov);
-                } else if (P.blend == 1) {
-                    v += rec.w * cov;
-                } else {
-                    v = mix(v, rec.w, cov);
+    FOR_TARGET_ROWS(&grid, j, k) {
+        const TargetVoxel t = target_voxel(&grid, j, k);
+        const float3 u = (t.p - P.origin.xyz) / P.origin.w;
+        const int3 lo = max(convert_int3(floor(u - P.shape.w)), (int3)(0));
+        const int3 hi = min(convert_int3(floor(u + P.shape.w)), P.cells.xyz - 1);
+        float v = x[t.at];
+        for (int ck = lo.z; ck <= hi.z; ++ck) {
+            for (int cj = lo.y; cj <= hi.y; ++cj) {
+                for (int ci = lo.x; ci <= hi.x; ++ci) {
+                    const int cell = ci + P.cells.x * (cj + P.cells.y * ck);
+                    const float4 rec = records[2 * cell];
+                    if (isnan(rec.w)) continue;
+                    const float cov = stroke_coverage(&P, t.p - rec.xyz, records[2 * cell + 1].xyz);
+                    if (cov <= 0.0f) continue;
+                    if (P.blend == 0) {
+                        v = fmax(v, rec.w * cov);
+                    } else if (P.blend == 1) {
+                        v += rec.w * cov;
+                    } else {
+                        v = mix(v, rec.w, cov);
+                    }
                 }
             }
         }
+        out[t.at] = v;
     }
-    out[t.at] = v;
 }
 
 __kernel void stroke_count(__global const float4* records, const int cells, __global uint* count) {
