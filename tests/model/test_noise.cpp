@@ -1,7 +1,8 @@
 // The noise family of kernels/common/noise.clh against the plain C++ reference of
 // tests/reference/noise_ref.hpp: the reference itself against Perlin's published value, the device
 // table word by word, the device functions (scalar, and the vector functions at 4, 8 and 16 lanes
-// with the target's hardware gathers and the portable path) at random points, Generate's noise
+// with the target's hardware gathers and the portable path) at random points and along rows of
+// lattice cells, Generate's noise
 // procedures at voxel centres, bias and gain properties, scene files, and the parameter errors.
 #include <cmath>
 #include <limits>
@@ -133,6 +134,26 @@ std::vector<glm::vec3> RandomPoints(std::mt19937& rng, std::size_t n) {
     return pts;
 }
 
+// Groups of 16 points along x as a row of a grid gives them (improved_noise_pk's scalar path for
+// runs of cells): y and z in one lattice cell (their fractions differ), x increasing by a step
+// that spans 1 to 5 cells a group, across the cells 255 and 0, and every fourth group with one
+// point in the next y or z cell (the gathers again).
+std::vector<glm::vec3> RowPoints(std::mt19937& rng, std::size_t groups) {
+    std::uniform_real_distribution<float> frac(0.0f, 0.999f), step(0.01f, 0.3f), start(-3.0f, 3.0f);
+    std::vector<glm::vec3> pts;
+    for (std::size_t g = 0; g < groups; ++g) {
+        const float y0 = float(int(rng() % 600) - 300), z0 = float(int(rng() % 600) - 300);
+        const float x0 = (g % 3 == 0 ? 256.0f : g % 3 == 1 ? 0.0f : 100.0f) + start(rng);
+        const float dx = step(rng);
+        for (int k = 0; k < 16; ++k) {
+            glm::vec3 p{x0 + float(k) * dx, y0 + frac(rng), z0 + frac(rng)};
+            if (g % 4 == 3 && k == int(g % 16)) p[1 + int(g % 2)] += 1.0f;
+            pts.push_back(p);
+        }
+    }
+    return pts;
+}
+
 // A fixed table: lattice points (noise 0), negative coordinates, halves, 1000.5 and beyond, integer
 // coordinates past 2^24 and 2^31 next to fractional ones (the cell index still counts there; Java's
 // (int) saturates), and non-finite points (NaN).
@@ -216,6 +237,7 @@ TEST_CASE("device noise functions match the reference at random points", "[kerne
     VOLART_SEEDED_RNG(rng);
     std::vector<glm::vec3> pts = kTablePoints;
     for (const auto& p : RandomPoints(rng, 16 * 64 - kTablePoints.size())) pts.push_back(p);
+    for (const auto& p : RowPoints(rng, 48)) pts.push_back(p);
     const std::size_t n = pts.size();
     REQUIRE(n % 16 == 0);
     // Octave parameters: random per group of 16 points (the vector kernel's work-items share
@@ -377,12 +399,12 @@ TEST_CASE("bias and gain match the reference and keep their defining properties"
 namespace {
 
 // Voxel centres at exactly representable points: origin a multiple of 1/64, spacing k/64.
-VolumeGeometry DyadicGeometry(std::mt19937& rng, glm::ivec3 size, int range) {
+VolumeGeometry DyadicGeometry(std::mt19937& rng, glm::ivec3 size, int range, int max_k = 96) {
     VolumeGeometry g;
     g.size = size;
     for (int a = 0; a < 3; ++a) {
         g.origin[a] = float(int(rng() % (128 * range)) - 64 * range) / 64.0f;
-        g.spacing[a] = float(1 + rng() % 96) / 64.0f;
+        g.spacing[a] = float(1 + rng() % unsigned(max_k)) / 64.0f;
     }
     return g;
 }
@@ -401,13 +423,16 @@ std::vector<glm::vec3> Centres(const VolumeGeometry& g, float frequency, glm::ve
 TEST_CASE("Generate's noise procedures match the reference at the voxel centres", "[kernel]") {
     VOLART_SEEDED_RNG(rng);
     std::uniform_real_distribution<float> lac(1.5f, 2.5f), gain(0.3f, 0.8f);
+    // The last grid has voxels of at most 1/8 unit at frequencies up to 1: rows of 16 voxels
+    // within one to three lattice cells (improved_noise_pk's runs of cells), and beyond for fBm.
     for (glm::ivec3 size : {glm::ivec3(1, 1, 1), glm::ivec3(19, 7, 11), glm::ivec3(40, 33, 20),
-                            glm::ivec3(16, 2, 3)}) {
-        const VolumeGeometry g = DyadicGeometry(rng, size, 200);
+                            glm::ivec3(16, 2, 3), glm::ivec3(67, 5, 4)}) {
+        const bool fine = size.x == 67;
+        const VolumeGeometry g = DyadicGeometry(rng, size, 200, fine ? 8 : 96);
         Procedure noise;
         noise.kind = Procedure::Kind::kNoise;
         // Powers of two and offsets in 1/8: the scaled points stay exact.
-        noise.frequency = std::ldexp(1.0f, int(rng() % 5) - 2);
+        noise.frequency = std::ldexp(1.0f, fine ? -int(rng() % 3) : int(rng() % 5) - 2);
         noise.offset = glm::vec3(int(rng() % 64), -int(rng() % 64), int(rng() % 8)) / 8.0f;
         Procedure fbm = noise, turb = noise;
         fbm.kind = Procedure::Kind::kFbm;
