@@ -48,8 +48,8 @@ volart_add_test(NAME test_model LABEL kernel SOURCES
     model/test_chain.cpp model/test_filters.cpp model/test_lookup.cpp model/test_noise.cpp model/test_probe.cpp
     model/test_procedural.cpp model/test_smooth.cpp model/test_stroke.cpp)
 # A kernel suite again at each other width of the CPU kernels' vector code (kernels/common/lanes.clh:
-# 1 is what GPUs run, 4 and 8 what SSE, NEON and AVX2 devices could pick), which the test device
-# does not pick itself (VOLART_FILTER_LANES). (Catch names the file of discovered tests after the
+# 1 is what GPUs run, 4 what SSE and NEON devices pick, 8 AVX2's native width), which the test
+# device does not pick itself (VOLART_FILTER_LANES). (Catch names the file of discovered tests after the
 # spec and the extra arguments, not the prefix: the run's name, Catch's --name, keeps them apart.)
 function(volart_add_lanes_runs target)
     foreach(lanes IN ITEMS 1 4 8)
@@ -61,8 +61,8 @@ function(volart_add_lanes_runs target)
     endforeach()
 endfunction()
 volart_add_lanes_runs(test_model)
-# The default run marches rays at 16 lanes, which AVX2 devices do not pick themselves (their ray
-# lanes are 8, the lanes8 run's); the pipeline and regression suites run the device's own.
+# The default run marches rays at 16 lanes on any test machine (AVX2 and AVX-512 devices' own);
+# the pipeline and regression suites run the device's own.
 volart_add_test(NAME test_render LABEL kernel SET VOLART_RAY_LANES=16 SOURCES
     render/test_curvature.cpp render/test_hypertexture.cpp render/test_image_buffers.cpp
     render/test_npr.cpp

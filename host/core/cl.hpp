@@ -92,18 +92,14 @@ namespace detail {
 // The text of kernels/<name>.cl with its includes expanded; empty if there is no such kernel.
 std::string_view EmbeddedKernelSource(std::string_view name);
 
-// The vector lanes for a CPU device of native float width `width` (kernels/common/lanes.clh).
-// Filters (and image passes): 16 from AVX2's 8 up, 4 for SSE and NEON, else 1. 16 rather than 8
-// on AVX2: on the Zen 1 EPYC measured (docs/performance.md, "Lanes") 16 lanes beat 8 in every
-// modelling filter and the noise (the work of a loop iteration hides the latency of its gathers;
-// Zen 1 splits 256-bit operations in two anyway).
-constexpr int FilterLanesOfWidth(int width) { return width >= 8 ? 16 : width >= 4 ? 4 : 1; }
-// Ray packets: the native width itself. On the same EPYC 8 lanes (4 x 2 rays) render plain DVR
-// and iso as fast as 16 and DVR with many render filters 14-18 % faster (docs/performance.md,
-// "Ray packets: work-groups that balance, and ray lanes").
-constexpr int RayLanesOfWidth(int width) {
-    return width >= 16 ? 16 : width >= 8 ? 8 : width >= 4 ? 4 : 1;
-}
+// The vector lanes for a CPU device of native float width `width` (kernels/common/lanes.clh), for
+// the filters (and image passes) and the ray packets alike: 16 from AVX2's 8 up, 4 for SSE and
+// NEON, else 1. 16 rather than 8 on AVX2 (docs/performance.md, "Lanes" and "Ray packets"): on the
+// Zen 1 EPYC measured, 16 lanes beat 8 in every modelling filter and the noise (the work of a loop
+// iteration hides the latency of its gathers) and matched 8 in plain DVR and iso; on a Zen 3 EPYC
+// 16 ray lanes rendered 8-17 % faster than 8 except with many render filters (equal there; 14-18 %
+// slower on Zen 1, whose 256-bit operations are two halves).
+constexpr int LanesOfWidth(int width) { return width >= 8 ? 16 : width >= 4 ? 4 : 1; }
 
 // Rethrows the cl::Error in flight as OpenCLError (call `what`), or any other exception unchanged.
 [[noreturn]] void RethrowAsVolartError();

@@ -168,8 +168,8 @@ Context::Context(const std::string& selector) : impl_(std::make_unique<Impl>()) 
         impl_->memory_limit = c.info.global_memory;
         impl_->scratch->max_total = impl_->memory_limit / 4;
         const bool cpu = c.info.type == "cpu";
-        impl_->filter_lanes = cpu ? detail::FilterLanesOfWidth(c.info.native_float_width) : 1;
-        impl_->ray_lanes = cpu ? detail::RayLanesOfWidth(c.info.native_float_width) : 1;
+        impl_->filter_lanes = cpu ? detail::LanesOfWidth(c.info.native_float_width) : 1;
+        impl_->ray_lanes = cpu ? detail::LanesOfWidth(c.info.native_float_width) : 1;
         if (const int lanes = LanesFromEnvironment("VOLART_FILTER_LANES")) {
             impl_->filter_lanes = lanes;
             impl_->ray_lanes = lanes;

@@ -123,8 +123,8 @@ class Context {
     // passes); on CPU devices, from the device's native float width: 16 with AVX-512 and with AVX2
     // (measured faster than 8 there, docs/performance.md), 4 with SSE or NEON, where explicit
     // vectors beat PoCL's implicit vectoriser; 1 on other devices (GPUs) and where the width is
-    // under 4. ray_lanes: the rays of the ray caster's packets, the native width itself (8 with
-    // AVX2: as fast as 16 for plain DVR and iso there, faster with many render filters). The
+    // under 4. ray_lanes: the rays of the ray caster's packets, by default the same (16 with
+    // AVX2 too: faster than 8 on a Zen 3, as fast on a Zen 1 but for many render filters). The
     // VOLART_FILTER_LANES environment variable (1, 4, 8 or 16) sets both when the context is made,
     // VOLART_RAY_LANES then the rays' alone. Any of these runs on any CPU device (the tests check
     // each); 1 picks the one-voxel (one-ray) kernels on any device. InvalidArgument for other

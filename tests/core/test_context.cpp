@@ -54,12 +54,12 @@ TEST_CASE(
         ::unsetenv(names[i]);
     }
     {
-        // Unset: from the CPU device's float width (filters 16 with AVX-512 and AVX2, 4 with SSE
-        // or NEON; rays the width itself).
+        // Unset: from the CPU device's float width (filters and rays 16 with AVX-512 and AVX2, 4
+        // with SSE or NEON).
         const Context plain("cpu");
         const int width = plain.device().native_float_width;
         CHECK(plain.filter_lanes() == (width >= 8 ? 16 : width >= 4 ? 4 : 1));
-        CHECK(plain.ray_lanes() == (width >= 16 ? 16 : width >= 8 ? 8 : width >= 4 ? 4 : 1));
+        CHECK(plain.ray_lanes() == plain.filter_lanes());
     }
     for (const char* lanes : {"1", "4", "8", "16"}) {
         ::setenv("VOLART_FILTER_LANES", lanes, 1);
