@@ -18,8 +18,9 @@
 // the scale group's.
 // The chain4 lines give a fused chain of four point-wise filters, and the same unfused, against
 // its first filter alone (vs_one_filter), with the peak device memory of each.
-// --lanes 1 or 16 overrides the filters' lanes (Context::set_filter_lanes; default: the device's).
-// Usage: bench_model [--size N] [--iters N] [--warmup N] [--device SEL] [--lanes 1|16]
+// --lanes 1, 4, 8 or 16 overrides the filters' lanes (Context::set_filter_lanes; default: the
+// device's).
+// Usage: bench_model [--size N] [--iters N] [--warmup N] [--device SEL] [--lanes 1|4|8|16]
 #include <cmath>
 #include <cstdio>
 #include <random>
