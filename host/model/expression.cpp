@@ -1295,7 +1295,7 @@ bool HasColumnParts(const Expression& e) {
     for (std::size_t i = 0; i < nodes.size(); ++i) {
         const Node& n = nodes[i];
         in_rows[i] = n.op == Op::kCoord && n.index != 0 && n.index != 3;  // not x or u
-        calls[i] = n.op == Op::kCall;
+        calls[i] = n.op == Op::kCall && !n.constant;  // a constant call is folded
         for (int a : n.args) {
             in_rows[i] = in_rows[i] || in_rows[std::size_t(a)];
             calls[i] = calls[i] || calls[std::size_t(a)];

@@ -704,6 +704,22 @@ TEST_CASE("multi-variate expressions emit one vector function", "[expression]") 
     CHECK(four.find("float4 four(") != std::string::npos);
 }
 
+TEST_CASE("HasColumnParts finds the calls on world x or u alone", "[expression]") {
+    // FilterShape::rows: a work-item walks rows where such a call can be shared by its rows.
+    const auto has = [](const char* text) {
+        return detail::HasColumnParts(Expression::Parse(text));
+    };
+    CHECK(has("cos(x / 11)"));
+    CHECK(has("0.75 + 0.25 * sin(z / 7) * cos(x / 11)"));
+    CHECK(has("sqrt(u) * z"));
+    CHECK(has("y + noise(x, 0.5, 2)"));
+    CHECK_FALSE(has("sin(x / 7 + y)"));  // the call reads y too
+    CHECK_FALSE(has("sin(z) * x"));      // the product with x holds a call on z
+    CHECK_FALSE(has("x * x + u"));       // no call
+    CHECK_FALSE(has("sin(3) * x"));      // a constant call
+    CHECK_FALSE(has("cos(w) + sin(v)"));
+}
+
 TEST_CASE("noise functions match the reference", "[expression]") {
     VOLART_SEEDED_RNG(rng);
     std::uniform_real_distribution<double> d(-300.0, 300.0), unit(0.0, 1.0), lac(1.5, 3.0),
