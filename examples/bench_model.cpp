@@ -15,15 +15,20 @@
 // ratios use CPU-time medians, steadier when other jobs share the machine. The runs of a filter
 // alternate with those of the copy kernel and of its stored-control run
 // (bench::MeasureInterleaved), so each ratio compares the same stretches of time; the copy line is
-// the scale group's.
+// the scale group's. The copy line with control=vectors copies LANES floats a work-item (the
+// filters' lanes, 4 at least): its of_copy is its bandwidth over the one-float copy's, so a
+// filter's of_copy over it is the filter's bandwidth over a copy in vectors.
 // The chain4 lines give a fused chain of four point-wise filters, and the same unfused, against
 // its first filter alone (vs_one_filter), with the peak device memory of each.
 // --lanes 1, 4, 8 or 16 overrides the filters' lanes (Context::set_filter_lanes; default: the
 // device's).
 // Usage: bench_model [--size N] [--iters N] [--warmup N] [--device SEL] [--lanes 1|4|8|16]
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "examples/bench_common.hpp"
 #include "host/core/cl.hpp"
@@ -47,6 +52,17 @@ __kernel void copy(__global const float* in, __global float* out, int4 size) {
     if (x >= size.x || y >= size.y || z >= size.z) return;
     const size_t i = x + (size_t)size.x * (y + (size_t)size.y * z);
     out[i] = in[i];
+}
+// The same LANES floats a work-item, as the filters' lanes read and write rows: the bandwidth a
+// filter in lanes can reach (the one-float copy above is slower on CPU devices). The last
+// work-item copies the floats after the last whole vector.
+#define CAT_(a, b) a##b
+#define CAT(a, b) CAT_(a, b)
+__kernel void copy_vectors(__global const float* in, __global float* out, int n) {
+    const int i = get_global_id(0);
+    if (i < n / LANES) CAT(vstore, LANES)(CAT(vload, LANES)(i, in), i, out);
+    if (i == n / LANES)
+        for (int k = i * LANES; k < n; ++k) out[k] = in[k];
 }
 )CL";
 
@@ -140,11 +156,18 @@ int main(int argc, char** argv) try {
     // Copy kernel, through the context's OpenCL objects.
     auto& impl = ctx.impl();
     cl::Program copy_program(impl.context, kCopyKernel);
-    copy_program.build({impl.device}, "-cl-std=CL1.2");
+    const int vector_lanes = std::max(ctx.filter_lanes(), 4);  // 4 where filters take 1 (GPUs)
+    copy_program.build({impl.device},
+                       ("-cl-std=CL1.2 -DLANES=" + std::to_string(vector_lanes)).c_str());
     cl::Kernel copy(copy_program, "copy");
     copy.setArg(0, v.channel("geo").impl()->buffer);
     copy.setArg(1, v.channel("out").impl()->buffer);
     copy.setArg(2, detail::Int4(g.size));
+    const std::size_t voxels = v.voxel_count();
+    cl::Kernel copy_vectors(copy_program, "copy_vectors");
+    copy_vectors.setArg(0, v.channel("geo").impl()->buffer);
+    copy_vectors.setArg(1, v.channel("out").impl()->buffer);
+    copy_vectors.setArg(2, cl_int(voxels));
     const auto pad = [](int n, int l) { return std::size_t((n + l - 1) / l * l); };
     const glm::ivec3 group = detail::Kernel::kRowGroup;
     const cl::NDRange global(pad(size, group.x), pad(size, group.y), pad(size, group.z)),
@@ -153,6 +176,15 @@ int main(int argc, char** argv) try {
         impl.queue.enqueueNDRangeKernel(copy, cl::NullRange, global, local);
         ctx.Finish();
     };
+    const std::size_t vector_items = (voxels / std::size_t(vector_lanes) + 1 + 255) / 256 * 256;
+    const auto run_copy_vectors = [&] {
+        impl.queue.enqueueNDRangeKernel(copy_vectors, cl::NullRange, cl::NDRange(vector_items),
+                                        cl::NDRange(256));
+        ctx.Finish();
+    };
+    ctx.Write(v.channel("out"), std::vector<float>(voxels, -1.0f).data(), voxels * sizeof(float));
+    run_copy_vectors();
+    Check("copy vectors", v.Download("out") == x ? 0.0 : 1.0, 0);
     run_copy();
     Check("copy",
           SampledError(v, v.Download("out"), [&](std::size_t at, auto, auto) { return x[at]; }), 0);
@@ -193,11 +225,13 @@ int main(int argc, char** argv) try {
             ctx.Finish();
         };
     };
-    const auto tsc = bench::MeasureInterleaved(warmup, iters,
-                                               {run_copy, scale(factor_stored), scale(factor_expr),
-                                                scale(factor_x_expr), scale(factor_procedure)},
-                                               run_copy);
+    const auto tsc =
+        bench::MeasureInterleaved(warmup, iters,
+                                  {run_copy, scale(factor_stored), scale(factor_expr),
+                                   scale(factor_x_expr), scale(factor_procedure), run_copy_vectors},
+                                  run_copy);
     Print("copy", "none", size, 8, tsc[0], tsc[0], none, iters, ctx);
+    Print("copy", "vectors", size, 8, tsc[5], tsc[0], none, iters, ctx);
     Print("scale", "stored", size, 12, tsc[1], tsc[0], none, iters, ctx);
     Print("scale", "expression", size, 8, tsc[2], tsc[0], tsc[1], iters, ctx);
     Print("scale", "expression_x", size, 8, tsc[3], tsc[0], tsc[1], iters, ctx);
