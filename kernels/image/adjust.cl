@@ -1,5 +1,5 @@
 // Colour adjustments of tones: contrast about mid-grey and brightness, then (colour) saturation
-// about the luminance, then gamma on positive values by pixels_pow and pixels_pow4 (PoCL's pow,
+// about the luminance, then gamma on positive values by pixels_pow and pixels_pow3 (PoCL's pow,
 // and its exp2 and log2 on vectors, are calls), skipped at gamma 1 (the powers take two thirds of
 // the time).
 // CHANNELS (a build option) is 4 for colour, whose R, G and B are tones and A coverage, or 1 for
@@ -17,36 +17,23 @@ __kernel void adjust(__global float* buffer, int pixels, float brightness, float
     if (inv_gamma != 1.0f) c.x = VSELECT(c.x, pixels_pow(c.x, inv_gamma), c.x > 0.0f);
     pixels_store(pixels_floats(c, CHANNELS), buffer, 0, x, CHANNELS, pixels);
 #else
-    // The floats as they lie, each vector's floats every channel of LANES / 4 pixels (at one lane
-    // vector k is channel k): no transposition, and the powers of the alphas discarded.
-    const VFloat4 f = pixels_load(buffer, 0, x, CHANNELS, pixels);
-    VFloat4 t;
-    t.x = (f.x - 0.5f) * contrast + 0.5f + brightness;
-    t.y = (f.y - 0.5f) * contrast + 0.5f + brightness;
-    t.z = (f.z - 0.5f) * contrast + 0.5f + brightness;
-    t.w = (f.w - 0.5f) * contrast + 0.5f + brightness;
-    VFloat4 s;
-#define ADJUST_VECTOR(k, m)                                                                    \
-    {                                                                                          \
-        const vfloat l = 0.2126f * pixels_spread(t, k, 0) + 0.7152f * pixels_spread(t, k, 1) + \
-                         0.0722f * pixels_spread(t, k, 2);                                     \
-        s.m = l + saturation * (t.m - l);                                                      \
-    }
-    ADJUST_VECTOR(0, x)
-    ADJUST_VECTOR(1, y)
-    ADJUST_VECTOR(2, z)
-    ADJUST_VECTOR(3, w)
-#undef ADJUST_VECTOR
+    // The packet's pixels as quads (image/pixels.clh): a vector of each channel, in an order of
+    // the pixels that point-wise work does not mind; the alphas are left as they are.
+    const VFloat4 q = pixels_quads(pixels_load(buffer, 0, x, CHANNELS, pixels));
+    vfloat r = (q.x - 0.5f) * contrast + 0.5f + brightness;
+    vfloat g = (q.y - 0.5f) * contrast + 0.5f + brightness;
+    vfloat b = (q.z - 0.5f) * contrast + 0.5f + brightness;
+    const vfloat l = 0.2126f * r + 0.7152f * g + 0.0722f * b;
+    r = l + saturation * (r - l);
+    g = l + saturation * (g - l);
+    b = l + saturation * (b - l);
     if (inv_gamma != 1.0f) {
-        const PixelsTones4 a = PIXELS_TONES4(s.x, s.y, s.z, s.w);
-        const PixelsTones4 g = a > 0.0f ? pixels_pow4(a, inv_gamma) : a;
-        s = VFLOAT4(pixels_tone4(g, 0), pixels_tone4(g, 1), pixels_tone4(g, 2), pixels_tone4(g, 3));
+        const PixelsTones3 a = PIXELS_TONES3(r, g, b);
+        const PixelsTones3 p = a > 0.0f ? pixels_pow3(a, inv_gamma) : a;
+        r = pixels_tone3(p, 0);
+        g = pixels_tone3(p, 1);
+        b = pixels_tone3(p, 2);
     }
-    VFloat4 out;
-    out.x = VSELECT(s.x, f.x, pixels_is_alpha(0));
-    out.y = VSELECT(s.y, f.y, pixels_is_alpha(1));
-    out.z = VSELECT(s.z, f.z, pixels_is_alpha(2));
-    out.w = VSELECT(s.w, f.w, pixels_is_alpha(3));
-    pixels_store(out, buffer, 0, x, CHANNELS, pixels);
+    pixels_store(pixels_quads(VFLOAT4(r, g, b, q.w)), buffer, 0, x, CHANNELS, pixels);
 #endif
 }
