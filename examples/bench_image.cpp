@@ -1,7 +1,7 @@
 // Image-pass benchmark on one device: each pass of include/volart/image_passes.hpp over a
 // size x size image (1024 by default) against a plain copy of the colour buffer (one float4 read
 // and written per pixel, the bandwidth reference), alternated so that the ratios compare the same
-// stretches of time. Prints one parsable line per pass:
+// stretches of time, each timed run from the same colour. Prints one parsable line per pass:
 //   bench=image pass=... size=WxH median_ms=... min_ms=... cpu_ms=... gb_per_s=... of_copy=...
 //        of_copy_cpu=... iters=... device="..."
 // gb_per_s counts the bytes the pass must move (its buffers read and written once); of_copy is its
@@ -81,17 +81,28 @@ int main(int argc, char** argv) try {
     Buffer copy_out = ctx.Allocate(img.Get(BufferKind::kColor).bytes());
 
     auto& impl = ctx.impl();
+    // Every timed run starts from this colour. The passes below change only the colour, in place:
+    // run after run each would start from the earlier runs' results, which drift (composites
+    // multiply the colours towards zero, adjust's contrast grows without bound), and sobel at 31
+    // runs a pass took twice its time at 21 on what the passes before it had left.
+    // (By the copy kernel: after clEnqueueCopyBuffer PoCL ran the next kernels on one thread.)
+    const Buffer pristine_color = ctx.Allocate(img.Get(BufferKind::kColor).bytes());
     cl::Program program(impl.context, kCopyKernel);
     program.build({impl.device}, "-cl-std=CL1.2");
-    cl::Kernel copy(program, "copy");
-    copy.setArg(0, img.Get(BufferKind::kColor).impl()->buffer);
-    copy.setArg(1, copy_out.impl()->buffer);
-    copy.setArg(2, cl_int(pixels));
-    const auto run_copy = [&] {
-        impl.queue.enqueueNDRangeKernel(copy, cl::NullRange, cl::NDRange((pixels + 63) / 64 * 64),
-                                        cl::NDRange(64));
-        ctx.Finish();
+    const auto copy_kernel = [&](const Buffer& from, const Buffer& to) {
+        cl::Kernel copy(program, "copy");
+        copy.setArg(0, from.impl()->buffer);
+        copy.setArg(1, to.impl()->buffer);
+        copy.setArg(2, cl_int(pixels));
+        return [&impl, &ctx, copy, pixels]() mutable {
+            impl.queue.enqueueNDRangeKernel(copy, cl::NullRange,
+                                            cl::NDRange((pixels + 63) / 64 * 64), cl::NDRange(64));
+            ctx.Finish();
+        };
     };
+    copy_kernel(img.Get(BufferKind::kColor), pristine_color)();
+    const auto run_copy = copy_kernel(img.Get(BufferKind::kColor), copy_out);
+    const auto restore = copy_kernel(pristine_color, img.Get(BufferKind::kColor));
 
     struct Pass {
         const char* name;
@@ -131,10 +142,13 @@ int main(int argc, char** argv) try {
         {"unsharp_sigma1.5", 4.0 * 4 * (2 * 2 + 3), [&] { ApplyUnsharp(img, Unsharp{}); }},
     };
     for (const Pass& p : passes) {
-        const auto t = bench::MeasureInterleaved(warmup, iters, {run_copy, [&] {
-                                                                     p.run();
-                                                                     ctx.Finish();
-                                                                 }});
+        const auto t = bench::MeasureInterleaved(warmup, iters,
+                                                 {run_copy,
+                                                  [&] {
+                                                      p.run();
+                                                      ctx.Finish();
+                                                  }},
+                                                 restore);
         const double copy_bytes = 32.0 * double(pixels), bytes = p.bytes_per_pixel * double(pixels);
         std::printf(
             "bench=image pass=%s size=%dx%d median_ms=%.3f min_ms=%.3f cpu_ms=%.2f "
