@@ -23,9 +23,9 @@ __kernel void depth_curvature_pass(__global const float* depth, int width, int h
     const float z = depth[i];
     const int k = spacing;
     const float w = (float)k * (perspective ? pixel * z : pixel);
-    const size_t row = (size_t)k * (size_t)width;
+    const size_t column = (size_t)k, row = (size_t)k * (size_t)width;
     const float h = x >= k && x + k < width
-                        ? depth_curvature(z, depth[i - (size_t)k], depth[i + (size_t)k], w, max_jump)
+                        ? depth_curvature(z, depth[i - column], depth[i + column], w, max_jump)
                         : 0.0f;
     const float v = y >= k && y + k < height
                         ? depth_curvature(z, depth[i - row], depth[i + row], w, max_jump)

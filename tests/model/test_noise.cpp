@@ -74,8 +74,10 @@ class NoiseProgram {
         REQUIRE_FALSE(source.empty());
         auto& impl = ctx_.impl();
         program_ = cl::Program(impl.context, std::string(source) + kTestKernels);
+        // -w as Context's builds: PoCL on AVX2 warns of every float16 argument (-Wpsabi), and
+        // printed "119 warnings generated." into the test's output.
         const std::string options =
-            "-cl-std=CL1.2 -DPROCEDURE=procedure_noise -DLANES=" + std::to_string(lanes) +
+            "-cl-std=CL1.2 -w -DPROCEDURE=procedure_noise -DLANES=" + std::to_string(lanes) +
             (portable ? " -DVOLART_PORTABLE_PACKETS" : "");
         try {
             program_.build({impl.device}, options.c_str());
