@@ -54,8 +54,10 @@ TEST_CASE("NPR strokes and their ink match the C++ reference", "[kernel]") {
     Context& ctx = test::TestContext();
     VOLART_SEEDED_RNG(rng);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
-    double all_strokes = 0;  // some rounds draw few (a small object, wide spacing): not all
-    for (int round = 0; round < 4; ++round) {
+    // Some rounds draw few strokes (a small object, wide spacing): rounds go on past the fourth
+    // until the rounds together compared a good many (seed 935140200 had 59 in four).
+    double all_strokes = 0;
+    for (int round = 0; round < 4 || (all_strokes <= 80 && round < 16); ++round) {
         const Scene scene = RandomScene(rng);
         Volume v = Volume::FromHost(ctx, HostVolume::FromFloat(scene.geometry, scene.values));
         v.set_transform(scene.transform);
