@@ -19,11 +19,23 @@ export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$root/build/pocl-cache}"
 export ASAN_OPTIONS=detect_leaks=1
 export LSAN_OPTIONS="suppressions=$root/tests/sanitizers/lsan.supp"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$root/tests/sanitizers/ubsan.supp"
+# LeakSanitizer's own stop-the-world tracer sometimes dies at exit while the runtime's worker
+# threads wind down ("Tracer caught signal 11", google/sanitizers#1353): a crash of the checker, not
+# a leak report. Such a run is made again, at most twice, so the leak check still runs to the end.
+run_suite() {
+    tries=0
+    while :; do
+        (cd build-fuzz/tests && "./$1" "~[slow]" >"$root/$2" 2>&1) && return 0
+        grep -q "^Tracer caught signal" "$2" && [ "$tries" -lt 2 ] || return 1
+        tries=$((tries + 1))
+        echo "sanitized $(basename "$1"): LeakSanitizer's tracer crashed at exit; again ($tries)"
+    done
+}
 status=0
 for s in $suites; do
     log="build-fuzz/sanitized-$(basename "$s").log"
     start=$(date +%s)
-    if (cd build-fuzz/tests && "./$s" "~[slow]" >"$root/$log" 2>&1) &&
+    if run_suite "$s" "$log" &&
         ! grep -qE "runtime error:|ERROR: (Address|Leak)Sanitizer" "$log"; then
         echo "sanitized $(basename "$s"): $(grep -E "test cases" "$log" | tail -n 1) ($(($(date +%s) - start)) s)"
     else
