@@ -166,6 +166,40 @@ inline bool edt_lines(int tile_extent, int n_other, ulong tile_stride, ulong oth
     return true;
 }
 
+// One past the last voxel (index units, of a line of n) of parabola j of an envelope whose
+// parabolas' left boundaries are zb.
+inline int edt_range_end(const float* zb, int j, int n) {
+    return zb[j + 1] < (float)n ? (int)ceil(zb[j + 1]) : n;
+}
+
+// Gathers the work-item's `width` lines of `src` into the private `tile` (element i of line t
+// at [i * TILE + t]): one cache line per element across the tile when the lines sit side by
+// side (tile_stride 1), else line by line (contiguous lines along x). Sets `any` when PRESENT
+// (an expression of `value`, of `type`) holds for one element. A macro: the voxel passes gather
+// floats, the surface passes seeds.
+#define EDT_GATHER(type, src, tile, any, PRESENT)                            \
+    do {                                                                     \
+        if (tile_stride == 1) {                                              \
+            for (int i = 0; i < n; ++i) {                                    \
+                const size_t row = base + (size_t)i * line_stride;           \
+                for (int t = 0; t < width; ++t) {                            \
+                    const type value = src[row + t];                         \
+                    tile[i * TILE + t] = value;                              \
+                    any |= PRESENT;                                          \
+                }                                                            \
+            }                                                                \
+        } else {                                                             \
+            for (int t = 0; t < width; ++t) {                                \
+                const size_t start = base + (size_t)t * tile_stride;         \
+                for (int i = 0; i < n; ++i) {                                \
+                    const type value = src[start + (size_t)i * line_stride]; \
+                    tile[i * TILE + t] = value;                              \
+                    any |= PRESENT;                                          \
+                }                                                            \
+            }                                                                \
+        }                                                                    \
+    } while (0)
+
 // Voxel mode, first pass (lines side by side: tile_stride 1): along each line, the squared
 // distance (h * index distance)^2 to the nearest voxel of the mask X >= iso (of its complement
 // when `invert`, the second half of the signed mode), INFINITY when the line has none. The
@@ -238,31 +272,11 @@ __kernel void edt_envelope(__global float* f,
     float zb[LINE_CAP + 1];       // left boundary of each parabola (index units)
     float inverse[LINE_CAP];      // 1 / d, so that the inner loop does not divide
 
-    // Gather the lines: one cache line per element across the tile when the lines sit side by
-    // side (tile_stride 1), else line by line (contiguous lines along x).
     bool any = false;
     for (int t = width; t < TILE; ++t) {
         for (int i = 0; i < n; ++i) tile[i * TILE + t] = INFINITY;
     }
-    if (tile_stride == 1) {
-        for (int i = 0; i < n; ++i) {
-            const size_t row = base + (size_t)i * line_stride;
-            for (int t = 0; t < width; ++t) {
-                const float value = f[row + t];
-                tile[i * TILE + t] = value;
-                any |= value < INFINITY;
-            }
-        }
-    } else {
-        for (int t = 0; t < width; ++t) {
-            const size_t start = base + (size_t)t * tile_stride;
-            for (int i = 0; i < n; ++i) {
-                const float value = f[start + (size_t)i * line_stride];
-                tile[i * TILE + t] = value;
-                any |= value < INFINITY;
-            }
-        }
-    }
+    EDT_GATHER(float, f, tile, any, value < INFINITY);
 #if FINAL != 2
     // Nothing to propagate: INFINITY stays INFINITY (and sqrt(INFINITY) = INFINITY).
     if (!any) return;
@@ -309,7 +323,7 @@ __kernel void edt_envelope(__global float* f,
         zb[k + 1] = INFINITY;
         int p = 0;
         for (int j = 0; j <= k && p < n; ++j) {
-            const int end = zb[j + 1] < (float)n ? (int)ceil(zb[j + 1]) : n;
+            const int end = edt_range_end(zb, j, n);
             const int vj = v[j];
             const float fj = fv[j];
             for (; p < end; ++p) {
@@ -361,18 +375,10 @@ __kernel void edt_feature_envelope(__global uint* feature, __global const half* 
     float apex[LINE_CAP];  // sites: apex along the line (index units), offset, seed
     float offset[LINE_CAP];
     uint seed[LINE_CAP];
-    float zb[LINE_CAP];  // left boundary of each parabola of the envelope (index units)
+    float zb[LINE_CAP + 1];  // left boundary of each parabola of the envelope (index units)
 
     bool any = false;
-    for (int i = 0; i < n; ++i) {
-        for (int t = 0; t < TILE; ++t) {
-            const uint value =
-                t < width ? feature[base + (size_t)i * line_stride + (size_t)t * tile_stride]
-                          : EDT_NONE;
-            tile[i * TILE + t] = value;
-            any |= value != EDT_NONE;
-        }
-    }
+    EDT_GATHER(uint, feature, tile, any, value != EDT_NONE);
     if (!any) return;
 
     const float h = axis == 0 ? spacing.x : axis == 1 ? spacing.y : spacing.z;
@@ -409,39 +415,55 @@ __kernel void edt_feature_envelope(__global uint* feature, __global const half* 
             ++m;
         }
         if (m == 0) continue;
-        // Lower envelope, in place over the sorted sites: entries 0..k are the envelope.
+        // Lower envelope, in place over the sorted sites: entries 0..k are the envelope, its top
+        // (apex at, offset gt, seed st, left boundary zt) in registers, as in edt_envelope.
         int k = 0;
-        zb[0] = -INFINITY;
+        float at = apex[0], gt = offset[0], zt = -INFINITY;
+        uint st = seed[0];
         for (int q = 1; q < m; ++q) {
             const float aq = apex[q], gq = offset[q];
             float s = -INFINITY;
             bool keep = true;
             while (k >= 0) {
-                const float dv = aq - apex[k];
+                const float dv = aq - at;
                 if (dv <= 0.0f) {
-                    // Same apex: only the lower parabola can be part of the envelope.
-                    if (gq >= offset[k]) {
+                    // Same apex (the sites are sorted, so only the top's can be): only the lower
+                    // parabola can be part of the envelope.
+                    if (gq >= gt) {
                         keep = false;
                         break;
                     }
-                    --k;
-                    continue;
+                } else {
+                    s = 0.5f * ((gq - gt) * inv_h2 / dv + (aq + at));
+                    if (s > zt) break;
                 }
-                s = 0.5f * ((gq - offset[k]) * inv_h2 / dv + (aq + apex[k]));
-                if (s > zb[k]) break;
-                --k;
+                if (--k >= 0) {
+                    at = apex[k];
+                    gt = offset[k];
+                    st = seed[k];
+                    zt = zb[k];
+                }
             }
             if (!keep) continue;
+            if (k >= 0) {
+                apex[k] = at;
+                offset[k] = gt;
+                seed[k] = st;
+                zb[k] = zt;
+            }
             ++k;
-            apex[k] = aq;
-            offset[k] = gq;
-            seed[k] = seed[q];
-            zb[k] = k == 0 ? -INFINITY : s;
+            at = aq;
+            gt = gq;
+            st = seed[q];
+            zt = k == 0 ? -INFINITY : s;
         }
-        int j = 0;
-        for (int p = 0; p < n; ++p) {
-            while (j < k && zb[j + 1] <= (float)p) ++j;
-            tile[p * TILE + t] = seed[j];
+        seed[k] = st;
+        zb[k] = zt;
+        zb[k + 1] = INFINITY;
+        // Each voxel of the line gets the seed of its parabola of the envelope.
+        for (int j = 0, p = 0; j <= k && p < n; ++j) {
+            const uint sj = seed[j];
+            for (const int end = edt_range_end(zb, j, n); p < end; ++p) tile[p * TILE + t] = sj;
         }
     }
 
