@@ -128,13 +128,26 @@ std::vector<std::string> Volume::ChannelNames() const {
 }
 
 std::vector<float> Volume::Download(const std::string& name) const {
+    const Buffer& source = channel(name);
+    context_->Finish();  // before the host memory is touched (DownloadHost says why)
     std::vector<float> out(voxel_count());
-    context_->Download(channel(name), out.data(), out.size() * sizeof(float));
+    context_->Download(source, out.data(), out.size() * sizeof(float));
     return out;
 }
 
 HostVolume Volume::DownloadHost(const std::string& name) const {
-    return HostVolume::FromFloat(geometry_, Download(name));
+    // Straight into the host volume's bytes: through a float vector, a large volume would be
+    // held twice for a moment (1 GiB more at the peak of a 512^3 download). The queue is finished
+    // before the host memory is touched, so that device buffers released while their commands
+    // ran are gone by then (on a CPU device they are host memory too).
+    const Buffer& source = channel(name);
+    context_->Finish();
+    HostVolume host;
+    host.geometry = geometry_;
+    host.type = VoxelType::kFloat;
+    host.data.resize(voxel_count() * sizeof(float));
+    context_->Download(source, host.data.data(), host.data.size());
+    return host;
 }
 
 }  // namespace volart
