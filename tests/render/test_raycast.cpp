@@ -1,13 +1,14 @@
 // The ray caster against the CPU ray marcher (tests/reference/raycast_ref.hpp) on random volumes,
 // and direct surface rendering against analytic ray-sphere intersections.
+#include <algorithm>
 #include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
 #include <limits>
 #include <numeric>
 #include <utility>
 
-#include "tests/render/raycast_fixtures.hpp"
 #include "tests/reference/raycast_ref.hpp"
+#include "tests/render/raycast_fixtures.hpp"
 #include "tests/support/compare.hpp"
 #include "tests/support/fixtures.hpp"
 #include "volart/error.hpp"
@@ -67,6 +68,9 @@ TEST_CASE("CPU ray packets render what the one-ray kernel renders", "[kernel]") 
                     for (int x = 0; x < sc.geometry.size.x; ++x, ++i)
                         sc.values[i] += 700.0f + 20.0f * float(x + y);
         }
+        // The iso-values below stay under the field's top (seed 1740114080 drew bumps that all
+        // stayed under 2100, so the highest iso-value had no surface to compare).
+        const float top = *std::max_element(sc.values.begin(), sc.values.end());
         Volume v = Volume::FromHost(ctx, HostVolume::FromFloat(sc.geometry, sc.values));
         v.set_transform(sc.transform);
         DeviceTransferFunction table(ctx, RandomTf(rng));
@@ -81,7 +85,7 @@ TEST_CASE("CPU ray packets render what the one-ray kernel renders", "[kernel]") 
                 s.mode = mode;
                 // Scene 1 rises to 2200 at its faces' far corner: rays can start inside the
                 // surface.
-                s.iso = 1200.0f + 300.0f * variant;
+                s.iso = std::min(1200.0f + 300.0f * variant, 0.8f * top);
                 s.width = 37 + scene * 6;  // not multiples of the packets' tiles
                 s.shading = variant != 1;
                 s.jitter = variant >= 2;
