@@ -175,8 +175,9 @@ inline int edt_range_end(const float* zb, int j, int n) {
 // Gathers the work-item's `width` lines of `src` into the private `tile` (element i of line t
 // at [i * TILE + t]): one cache line per element across the tile when the lines sit side by
 // side (tile_stride 1), else line by line (contiguous lines along x). Sets `any` when PRESENT
-// (an expression of `value`, of `type`) holds for one element. A macro: the voxel passes gather
-// floats, the surface passes seeds.
+// (an expression of `value`, of `type`) holds for one element. A macro, as the voxel passes
+// gather floats and the surface passes seeds; it reads the kernel's n, base, width,
+// line_stride and tile_stride.
 #define EDT_GATHER(type, src, tile, any, PRESENT)                            \
     do {                                                                     \
         if (tile_stride == 1) {                                              \
