@@ -135,6 +135,34 @@ TEST_CASE("expression control volumes are evaluated where they are read", "[kern
     }
 }
 
+TEST_CASE("the expression reference flags points near jumps, not near kinks", "[kernel]") {
+    // Its rule decides which voxels the filter tests compare: a jump missed would fail them at
+    // random, a kink flagged could leave a whole slab uncompared.
+    VOLART_SEEDED_RNG(rng);
+    std::uniform_real_distribution<double> off(-6e-5, 6e-5), far(3e-4, 1e-2), sign(-1.0, 1.0);
+    const auto list = Expression::ParseList(
+        {"fract(y / 3) * 2", "0.5 + (x < 1 ? 0.1 : 0.3)", "step(2, z) * 1e-3", "floor(x)",
+         "max(abs(z), 1) ^ 0.5", "abs(x - 1) * 3", "max(y, 3) - 2 * min(y, 3)"});
+    // Each expression's one jump or kink, along its axis.
+    const std::vector<std::pair<int, double>> where{{1, 3.0}, {0, 1.0}, {2, 2.0}, {0, 1.0},
+                                                    {2, 1.0}, {0, 1.0}, {1, 3.0}};
+    for (std::size_t k = 0; k < list.size(); ++k) {
+        const bool is_jump = k < 4;
+        INFO(k << (is_jump ? " (a jump)" : " (a kink)"));
+        for (int trial = 0; trial < 20; ++trial) {
+            glm::dvec3 p(0.37, 0.61, -0.23);
+            const auto [axis, at] = where[k];
+            bool near = false, away = false;
+            p[axis] = at + off(rng);
+            ref::ExpressionAt(list[k], p, glm::dvec3(0.5), &near);
+            p[axis] = at + (sign(rng) < 0 ? -1 : 1) * far(rng);
+            ref::ExpressionAt(list[k], p, glm::dvec3(0.5), &away);
+            CHECK(near == is_jump);
+            CHECK(!away);
+        }
+    }
+}
+
 TEST_CASE("procedure control volumes match their formulas, every kind", "[kernel]") {
     VOLART_SEEDED_RNG(rng);
     std::uniform_real_distribution<float> u(-3.0f, 3.0f), r(1.0f, 4.0f);

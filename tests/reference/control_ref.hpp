@@ -108,22 +108,35 @@ inline double ProcedureAt(const Procedure& p, glm::dvec3 q, bool* ambiguous) {
 // Expression e at world point p and normalised point uvw, in double. `*ambiguous` is set near a
 // jump (fract, mod, floor, step, a condition): the device computes p and uvw in float, and a
 // point within rounding of the jump may land on its other side. A jump shows as a second
-// difference over a tiny step far beyond any smooth term's; a kink within the step sets it too,
-// harmlessly, but the step is small enough that a grid's whole slab rarely lies that close to
-// one (at 1e-3, the slab at z = 0.99936 of max(abs(z), 1) did: seed 663074767).
+// difference over a tiny step far beyond any smooth term's, and as the same one over twice the
+// step. A kink (abs, max) within the step shows too, but grows at least twofold with the step (a
+// smooth term's fourfold), so it is told apart: the device's value there differs from the
+// reference's only by the slope times the rounding. (Flagging kinks as well left a grid's whole
+// slab ambiguous when it lay that close to one: z = 0.99936 of max(abs(z), 1) at seed 663074767
+// with a step of 1e-3, and again at seed 2692500396 with 1e-4.)
 inline double ExpressionAt(const Expression& e, glm::dvec3 p, glm::dvec3 uvw, bool* ambiguous) {
     const double v = e.Evaluate(p, uvw);
     // Steps ten times the float rounding of points ~30 units out (~1e-5) and of uvw; a smooth
     // term's second difference (f'' h^2) stays far under kJump, and a jump under it moves a
     // value by less than the tests' tolerances.
     constexpr double kWorldStep = 1e-4, kUvwStep = 1e-5, kJump = 1e-5;
+    const auto jump = [&](auto at, double step) {
+        const double near = at(step) - 2 * v + at(-step),
+                     wide = at(2 * step) - 2 * v + at(-2 * step);
+        return !(std::abs(near) <= kJump) && !(std::abs(wide) >= 1.5 * std::abs(near));
+    };
     for (int a = 0; a < 3; ++a) {
-        glm::dvec3 dp(0.0), du(0.0);
-        dp[a] = kWorldStep;
-        du[a] = kUvwStep;
-        const double across_p = e.Evaluate(p + dp, uvw) - 2 * v + e.Evaluate(p - dp, uvw);
-        const double across_u = e.Evaluate(p, uvw + du) - 2 * v + e.Evaluate(p, uvw - du);
-        if (!(std::abs(across_p) <= kJump && std::abs(across_u) <= kJump)) *ambiguous = true;
+        const auto along_p = [&](double d) {
+            glm::dvec3 q = p;
+            q[a] += d;
+            return e.Evaluate(q, uvw);
+        };
+        const auto along_u = [&](double d) {
+            glm::dvec3 q = uvw;
+            q[a] += d;
+            return e.Evaluate(p, q);
+        };
+        if (jump(along_p, kWorldStep) || jump(along_u, kUvwStep)) *ambiguous = true;
     }
     return v;
 }
