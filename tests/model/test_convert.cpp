@@ -82,4 +82,7 @@ TEST_CASE("a missing channel names the channels there are", "[error]") {
     v.AddChannel("geo");
     REQUIRE_THROWS_WITH(v.channel("opacity"),
                         Catch::Matchers::Contains("no channel 'opacity' (channels: geo)"));
+    // The downloads look the channel up before they allocate host memory.
+    CHECK_THROWS_WITH(v.Download("opacity"), Catch::Matchers::Contains("no channel 'opacity'"));
+    CHECK_THROWS_WITH(v.DownloadHost("opacity"), Catch::Matchers::Contains("no channel 'opacity'"));
 }
