@@ -98,14 +98,17 @@ void Volume::DropDerived(const std::string& channel) {
     }
 }
 
-const Buffer* Volume::FindDerived(const std::string& channel, const std::string& key) const {
+const Buffer* Volume::FindDerived(const std::string& channel, const std::string& key,
+                                  const std::string& tag) const {
     auto it = derived_.find(channel + '\n' + key);
-    return it == derived_.end() ? nullptr : &it->second;
+    return it == derived_.end() || it->second.tag != tag ? nullptr : &it->second.buffer;
 }
 
 const Buffer& Volume::StoreDerived(const std::string& channel, const std::string& key,
-                                   Buffer buffer) const {
-    return derived_.insert_or_assign(channel + '\n' + key, std::move(buffer)).first->second;
+                                   Buffer buffer, std::string tag) const {
+    return derived_
+        .insert_or_assign(channel + '\n' + key, Derived{std::move(buffer), std::move(tag)})
+        .first->second.buffer;
 }
 
 Buffer& Volume::AddChannel(const std::string& name) {

@@ -95,6 +95,14 @@ DeviceTransferFunction::DeviceTransferFunction(Context& context, const TransferF
         nonzero_before[i + 1] = nonzero_before[i] + (table[i].a > 0.0f ? 1 : 0);
     nonzero_before_ =
         context.Upload(nonzero_before.data(), nonzero_before.size() * sizeof(std::int32_t));
+    occupancy_key_.assign(reinterpret_cast<const char*>(&lo_), sizeof(lo_));
+    occupancy_key_.append(reinterpret_cast<const char*>(&inv_range_), sizeof(inv_range_));
+    static_assert(kTableSize % 8 == 0);
+    for (int i = 0; i < kTableSize; i += 8) {
+        char bits = 0;
+        for (int k = 0; k < 8; ++k) bits = char(bits | (table[i + k].a > 0.0f ? 1 << k : 0));
+        occupancy_key_ += bits;
+    }
 }
 
 }  // namespace volart

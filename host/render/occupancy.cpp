@@ -36,6 +36,12 @@ Buffer SkipMap(const Volume& volume, Buffer occupancy) {
     return occupancy;
 }
 
+const Buffer& CachedSkipMap(const Volume& volume, const std::string& channel,
+                            const std::string& tag, const std::function<Buffer()>& occupancy) {
+    if (const Buffer* cached = volume.FindDerived(channel, "skip_map", tag)) return *cached;
+    return volume.StoreDerived(channel, "skip_map", SkipMap(volume, occupancy()), tag);
+}
+
 glm::ivec3 BrickCounts(glm::ivec3 size) { return (size + kBrickSize - 1) / kBrickSize; }
 
 const Buffer& BrickMinMax(const Volume& volume, const std::string& channel) {

@@ -1,6 +1,7 @@
 // Internal: the empty-space-skipping structures of the ray caster (kernels/render/occupancy.cl).
 #pragma once
 
+#include <functional>
 #include <glm/glm.hpp>
 #include <string>
 
@@ -33,5 +34,10 @@ Buffer UniteOccupancy(const Volume& volume, const Buffer& a, const Buffer& b);
 // The skip map of an occupancy map: 0 where the brick can contribute, else k >= 1 such that every
 // brick within k - 1 of it (Chebyshev distance) is empty too; k is capped at kSkipCap.
 Buffer SkipMap(const Volume& volume, Buffer occupancy);
+// The skip map of `occupancy()`, an occupancy map of `channel` that `tag` names (what else made
+// it: a table's occupancy key, an iso-value), cached with the volume: renders that repeat it (the
+// frames of an animation, a benchmark) skip its four passes. One is kept per channel.
+const Buffer& CachedSkipMap(const Volume& volume, const std::string& channel,
+                            const std::string& tag, const std::function<Buffer()>& occupancy);
 
 }  // namespace volart::detail

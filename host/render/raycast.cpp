@@ -458,34 +458,45 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     ImageBuffers out = MakeImage(context, s, &slots);
     const bool pre = s.mode == RenderMode::kDvr && s.classification == Classification::kPre;
     // Which bricks can contribute: from the transfer function (DVR), the iso-value, or the
-    // classified opacity, and where filters make opacity; MIP reads the brick maxima directly.
-    Buffer occupancy;
+    // classified opacity (the volume's own occupancy, whose skip map is cached), and where
+    // filters make opacity; MIP reads the brick maxima directly.
+    std::function<Buffer()> occupancy;
+    std::string occupancy_channel = "geo", occupancy_tag;
     if (filters.no_skip) {
         // nothing is skipped
     } else if (s.mode == RenderMode::kDvr && pre) {
-        occupancy = detail::OccupancyFromRange(volume, "opacity", std::numeric_limits<float>::min(),
-                                               std::numeric_limits<float>::infinity());
+        occupancy_channel = "opacity";
+        occupancy_tag = "opacity > 0";
+        occupancy = [&] {
+            return detail::OccupancyFromRange(volume, "opacity", std::numeric_limits<float>::min(),
+                                              std::numeric_limits<float>::infinity());
+        };
     } else if (s.mode == RenderMode::kDvr) {
-        occupancy = detail::OccupancyFromTable(volume, "geo", *tf);
+        occupancy_tag = "table " + tf->occupancy_key();
+        occupancy = [&] { return detail::OccupancyFromTable(volume, "geo", *tf); };
     } else if (s.mode == RenderMode::kIso) {
-        occupancy = detail::OccupancyFromRange(volume, "geo", s.iso, s.iso);
+        occupancy_tag = "iso " + std::string(reinterpret_cast<const char*>(&s.iso), sizeof(s.iso));
+        occupancy = [&] { return detail::OccupancyFromRange(volume, "geo", s.iso, s.iso); };
     }
+    const Buffer* own_skip =
+        occupancy ? &detail::CachedSkipMap(volume, occupancy_channel, occupancy_tag, occupancy)
+                  : nullptr;
     // With filters that make opacity, the march visits their regions too (`marched`); where only
     // they can contribute, the volume's own skip map (`volume_skip`) lets it leap what they say is
     // clear.
-    Buffer marched;
+    Buffer own, marched;
     for (const detail::MarchedNear& m : filters.near) {
-        if (occupancy.empty()) break;
+        if (!occupancy) break;
+        if (own.empty()) own = occupancy();
         Buffer near = detail::OccupancyFromRange(
             volume, m.channel, -std::numeric_limits<float>::infinity(), m.below);
         if (m.sweep != glm::vec3(0.0f)) near = detail::SweepOccupancy(volume, near, lin * m.sweep);
-        marched = detail::UniteOccupancy(volume, marched.empty() ? occupancy : marched, near);
+        marched = detail::UniteOccupancy(volume, marched.empty() ? own : marched, near);
     }
     const bool two_maps = !marched.empty();
-    const Buffer skip = two_maps            ? detail::SkipMap(volume, std::move(marched))
-                        : occupancy.empty() ? Buffer()
-                                            : detail::SkipMap(volume, std::move(occupancy));
-    const Buffer volume_skip = two_maps ? detail::SkipMap(volume, std::move(occupancy)) : Buffer();
+    const Buffer marched_skip = two_maps ? detail::SkipMap(volume, std::move(marched)) : Buffer();
+    const Buffer* skip = two_maps ? &marched_skip : own_skip;
+    const Buffer* volume_skip = two_maps ? own_skip : nullptr;
     const Buffer& minmax = detail::BrickMinMax(volume, "geo");
 
     Plan plan;
@@ -547,8 +558,8 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     const Buffer& blue = pre ? volume.channel("blue") : geo;
     const Buffer& table = !step_table.empty() ? step_table : tf ? tf->table() : geo;
     Launch(context, s, npr ? &*npr : nullptr, plan, p,
-           {&geo, &opacity, &red, &green, &blue, &table, skip.empty() ? &minmax : &skip,
-            volume_skip.empty() ? &minmax : &volume_skip, &minmax, &gradients,
+           {&geo, &opacity, &red, &green, &blue, &table, skip ? skip : &minmax,
+            volume_skip ? volume_skip : &minmax, &minmax, &gradients,
             &volume.channel(s.normal_channel), &geo, &plane_points},
            out, slots, filters, {}, {});
     return out;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <glm/glm.hpp>
+#include <string>
 #include <vector>
 
 #include "volart/context.hpp"
@@ -62,6 +63,10 @@ class DeviceTransferFunction {
     // kTableSize + 1 ints: entry i counts the table entries below i with opacity > 0 (the renderer
     // uses it to find bricks the function leaves empty).
     const Buffer& nonzero_before() const { return nonzero_before_; }
+    // What decides which values the function leaves transparent: the table's range and which of
+    // its entries have opacity > 0, as bytes. Functions with equal keys make the same bricks empty
+    // (the renderer caches a skip map under it).
+    const std::string& occupancy_key() const { return occupancy_key_; }
     float lo() const { return lo_; }
     float inv_range() const { return inv_range_; }
 
@@ -70,6 +75,7 @@ class DeviceTransferFunction {
     Buffer table_;  // kTableSize float4 (r, g, b, opacity)
     Buffer entry_pairs_;
     Buffer nonzero_before_;
+    std::string occupancy_key_;
     float lo_ = 0.0f;
     float inv_range_ = 0.0f;
 };

@@ -66,11 +66,14 @@ class Volume {
     std::vector<std::string> ChannelNames() const;
 
     // Device data derived from channel `channel` and cached with the volume (for example the
-    // renderer's brick min/max for empty-space skipping), under `key`. Null when absent or dropped
-    // because the channel may have been written since.
-    const Buffer* FindDerived(const std::string& channel, const std::string& key) const;
-    const Buffer& StoreDerived(const std::string& channel, const std::string& key,
-                               Buffer buffer) const;
+    // renderer's brick min/max for empty-space skipping), under `key`, with `tag` naming what
+    // else it was derived from (the renderer's skip map: a transfer function, an iso-value). Null
+    // when absent, stored with another tag, or dropped because the channel may have been written
+    // since. A store replaces the key's buffer whatever its tag, so a key holds one buffer.
+    const Buffer* FindDerived(const std::string& channel, const std::string& key,
+                              const std::string& tag = {}) const;
+    const Buffer& StoreDerived(const std::string& channel, const std::string& key, Buffer buffer,
+                               std::string tag = {}) const;
 
     // Whether channel `name` is known to hold NaN voxels, which the renderer then fills
     // (docs/reliability.md): FromHost records it from the host data, and a write of the channel
@@ -88,8 +91,12 @@ class Volume {
     VolumeGeometry geometry_;
     glm::mat4 transform_{1.0f};
     std::map<std::string, Buffer> channels_;
-    mutable std::map<std::string, Buffer> derived_;  // key: channel + '\n' + key
-    std::set<std::string> nan_channels_;             // holds_nan
+    struct Derived {
+        Buffer buffer;
+        std::string tag;
+    };
+    mutable std::map<std::string, Derived> derived_;  // key: channel + '\n' + key
+    std::set<std::string> nan_channels_;              // holds_nan
     void DropDerived(const std::string& channel);
 };
 

@@ -77,6 +77,69 @@ TEST_CASE("brick value ranges, occupancy and skip maps match brute force", "[ker
     }
 }
 
+TEST_CASE(
+    "the skip map is cached for its table or iso-value and remade when they or the data change",
+    "[kernel]") {
+    VOLART_SEEDED_RNG(rng);
+    Context& ctx = test::TestContext();
+    VolumeGeometry g;
+    g.size = {40, 21, 19};
+    // A ramp along x with noise: bricks at small x hold only low values, which one table shows
+    // and the other leaves empty, so a stale skip map would cut them out.
+    std::uniform_real_distribution<float> u(-0.03f, 0.03f);
+    std::vector<float> values(g.VoxelCount()), other(g.VoxelCount());
+    for (std::size_t i = 0; i < values.size(); ++i) {
+        values[i] = float(i % std::size_t(g.size.x)) / float(g.size.x - 1) + u(rng);
+        other[i] = 1.0f - values[i];
+    }
+    const auto table = [&](float lo, float hi, glm::vec3 color) {
+        return DeviceTransferFunction(
+            ctx, TransferFunction(
+                     {{0, color}, {1, color}},
+                     {{0, 0}, {lo, 0}, {lo + 0.01f, 0.3f}, {hi, 0.3f}, {hi + 0.01f, 0}, {1, 0}}));
+    };
+    const DeviceTransferFunction high = table(0.8f, 0.95f, {1, 0.5f, 0.2f}),
+                                 low = table(0.1f, 0.3f, {0.2f, 0.5f, 1}),
+                                 high_blue = table(0.8f, 0.95f, {0.2f, 0.5f, 1});
+    RenderSettings s;
+    s.width = s.height = 32;
+    Volume v = Volume::FromHost(ctx, HostVolume::FromFloat(g, values));
+    const Camera cam = Camera::Framing(v.WorldBounds(), 30, 25);
+    // The colour of a render of `values` on a volume made for it (nothing cached), and the
+    // kernels a render of v launches.
+    const auto fresh = [&](const std::vector<float>& data, const DeviceTransferFunction* tf,
+                           const RenderSettings& rs) {
+        Volume w = Volume::FromHost(ctx, HostVolume::FromFloat(g, data));
+        return Render(w, tf, cam, rs).Download(BufferKind::kColor);
+    };
+    std::vector<float> got;
+    const auto launches = [&](const DeviceTransferFunction* tf, const RenderSettings& rs) {
+        const std::uint64_t before = ctx.stats().kernel_launches;
+        got = Render(v, tf, cam, rs).Download(BufferKind::kColor);
+        return ctx.stats().kernel_launches - before;
+    };
+    launches(&high, s);  // the brick ranges and the gradient volume are made once
+    const std::uint64_t hit = launches(&high, s);
+    CHECK(launches(&high_blue, s) == hit);  // another table, the same transparent values
+    CHECK(got == fresh(values, &high_blue, s));
+    const std::uint64_t miss = launches(&low, s);
+    CHECK(miss == hit + 4);  // the occupancy and the skip map's three passes
+    CHECK(got == fresh(values, &low, s));
+    CHECK(launches(&high, s) == miss);  // one skip map is kept a channel: low's replaced it
+    // Writing the channel drops what was derived from it.
+    ctx.Write(v.channel("geo"), other.data(), other.size() * sizeof(float));
+    CHECK(launches(&high, s) > hit);
+    CHECK(got == fresh(other, &high, s));
+
+    s.mode = RenderMode::kIso;
+    s.iso = 0.5f;
+    launches(nullptr, s);
+    const std::uint64_t iso_hit = launches(nullptr, s);
+    s.iso = 0.9f;
+    CHECK(launches(nullptr, s) == iso_hit + 4);
+    CHECK(got == fresh(other, nullptr, s));
+}
+
 TEST_CASE("the gradient volume holds central differences and renders like the direct path",
           "[kernel]") {
     VOLART_SEEDED_RNG(rng);
