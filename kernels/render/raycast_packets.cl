@@ -72,16 +72,12 @@ VOLART_INLINE pkf pk_power(pkf x, float w, float cut) {
 
 // The gradient volume's xyz, interpolated like sample_trilinear4.
 VOLART_INLINE Pk3 pk_gradient(__global const float4* gradients, const PkCell* c) {
-    __global const float* gv = (__global const float*)gradients;
-    // x and y of a voxel as one 64-bit element: 2 gathers of half the lanes read what 2 of all
-    // the lanes read.
     pkf x[8], y[8], z[8];
     for (int k = 0; k < 8; ++k) {
-        const pki i = c->corner[k];
-        const pkf lo = PK_GATHER_PAIRS(gv, (2 * i).lo), hi = PK_GATHER_PAIRS(gv, (2 * i).hi);
-        x[k] = PK_EVEN(lo, hi);
-        y[k] = PK_ODD(lo, hi);
-        z[k] = PK_GATHER(gv, 4 * i + 2);
+        const Pk3 g = pk_gather_xyz(gradients, c->corner[k]);
+        x[k] = g.x;
+        y[k] = g.y;
+        z[k] = g.z;
     }
     return pk3(pk_lerp8(x, c), pk_lerp8(y, c), pk_lerp8(z, c));
 }
