@@ -74,10 +74,8 @@ VOLART_INLINE pkf pk_power(pkf x, float w, float cut) {
 VOLART_INLINE Pk3 pk_gradient(__global const float4* gradients, const PkCell* c) {
     pkf x[8], y[8], z[8];
     for (int k = 0; k < 8; ++k) {
-        const Pk3 g = pk_gather_xyz(gradients, c->corner[k]);
-        x[k] = g.x;
-        y[k] = g.y;
-        z[k] = g.z;
+        pkf unused;
+        pk_gather4(gradients, c->corner[k], &x[k], &y[k], &z[k], &unused);
     }
     return pk3(pk_lerp8(x, c), pk_lerp8(y, c), pk_lerp8(z, c));
 }
@@ -94,17 +92,17 @@ VOLART_INLINE pki pk_entry(const RenderParams* P, pkf value, pkf* f, pki* transp
     return i;
 }
 
-// Components comp and comp + 1 of the table at entries i (fraction f towards i + 1), as tf_lookup
-// interpolates them.
-VOLART_INLINE void pk_table2(__global const float4* lut, pki i, pkf f, int comp, pkf* a, pkf* b) {
-    __global const float* table = (__global const float*)lut;
-    const pki at = 4 * i + comp;
-    const pkf lo0 = PK_GATHER_PAIRS4(table, at.lo), hi0 = PK_GATHER_PAIRS4(table, at.hi);
-    const pkf lo1 = PK_GATHER_PAIRS4(table, at.lo + 4), hi1 = PK_GATHER_PAIRS4(table, at.hi + 4);
-    const pkf a0 = PK_EVEN(lo0, hi0), a1 = PK_EVEN(lo1, hi1);
-    const pkf b0 = PK_ODD(lo0, hi0), b1 = PK_ODD(lo1, hi1);
-    *a = a0 + (a1 - a0) * f;
+// The table's colour and opacity at entries i (fraction f towards i + 1), as tf_lookup
+// interpolates them: each entry's float4 one load a lane.
+VOLART_INLINE void pk_table4(__global const float4* lut, pki i, pkf f, pkf* r, pkf* g, pkf* b,
+                             pkf* a) {
+    pkf r0, g0, b0, a0, r1, g1, b1, a1;
+    pk_gather4(lut, i, &r0, &g0, &b0, &a0);
+    pk_gather4(lut, i + 1, &r1, &g1, &b1, &a1);
+    *r = r0 + (r1 - r0) * f;
+    *g = g0 + (g1 - g0) * f;
     *b = b0 + (b1 - b0) * f;
+    *a = a0 + (a1 - a0) * f;
 }
 
 // beyond_grid for a packet of points.
@@ -442,8 +440,8 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
         pki transparent;
         const pkf value = pk_value(geo, &cell);
         const pki e = pk_entry(P, value, &f, &transparent);
-        pkf bl, cw;
-        pk_table2(lut, e, f, 2, &bl, &cw);
+        pkf r, g, bl, cw;
+        pk_table4(lut, e, f, &r, &g, &bl, &cw);
 #if GROWN_BOX
         transparent |= pk_beyond(P, p);  // no data beyond the grid: NaN reads as nothing
 #endif
@@ -455,8 +453,6 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
         // are all transparent skip them, and their gradients.
         Sample S;
         if (pk_any(MAKES_OPACITY ? sample : sample & (cw > 0.0f))) {
-            pkf r, g;
-            pk_table2(lut, e, f, 0, &r, &g);
             S.t = ts;
             S.x = pk_along(R.origin, ts, R.dir);
             S.p = p;
@@ -497,11 +493,10 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
             const pki crossing =
                 contributes & isinf(depth) & (acc_a + (1.0f - acc_a) * a >= P->depth_threshold);
 #if PACKET_FILTERS
-            pkf r = S.r, g = S.g;
+            r = S.r;
+            g = S.g;
             bl = S.b;
 #else
-            pkf r, g;
-            pk_table2(lut, e, f, 0, &r, &g);
             r = select(r, (pkf)0.0f, transparent);
             g = select(g, (pkf)0.0f, transparent);
             bl = select(bl, (pkf)0.0f, transparent);
@@ -629,8 +624,7 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
         pki transparent;
         const pki e = pk_entry(P, pk_value(geo, &cell), &f, &transparent);
         pkf r, g, bl, unused;
-        pk_table2(lut, e, f, 0, &r, &g);
-        pk_table2(lut, e, f, 2, &bl, &unused);
+        pk_table4(lut, e, f, &r, &g, &bl, &unused);
         r = select(r, (pkf)0.0f, transparent);
         g = select(g, (pkf)0.0f, transparent);
         bl = select(bl, (pkf)0.0f, transparent);
