@@ -531,16 +531,16 @@ ImageBuffers Render(const Volume& volume, const DeviceTransferFunction* tf, cons
     const Buffer& gradients =
         plan.gradient_volume ? detail::GradientVolume(volume, s.normal_channel) : minmax;
 
-    // Packets of Context::ray_lanes rays on CPU devices (raycast_packets.cl says why)
-    // for post-classified DVR (with filters that have a lane form) and filter-free iso, over pixel
-    // ray sets, where the corner indices of the gradient volume's floats fit their 32-bit gathers
-    // and x has two voxels (pairs along x are read as one element). Their hooks are then generated
-    // at those lanes.
+    // Packets of Context::ray_lanes rays on CPU devices (raycast_packets.cl says why) for DVR,
+    // post- or pre-classified (with filters that have a lane form), and filter-free iso, over
+    // pixel ray sets, where the corner indices of the gradient volume's floats fit their 32-bit
+    // gathers and x has two voxels (pairs along x are read as one element). Their hooks are then
+    // generated at those lanes.
     const glm::ivec3 n = volume.geometry().size;
     const int lanes = context.ray_lanes();
     const bool packets =
         s.ray_packets && context.device().type == "cpu" && lanes > 1 &&
-        ((s.mode == RenderMode::kDvr && !pre && tf && filters.lane_form && !filters.no_skip) ||
+        ((s.mode == RenderMode::kDvr && (pre || tf) && filters.lane_form && !filters.no_skip) ||
          (s.mode == RenderMode::kIso && s.filters.empty())) &&
         s.rays.kind != RaySet::Kind::kRandomPoints && !plan.writes_curvature && !plan.bspline &&
         (plan.gradient_volume || !wants_gradients) && n.x >= 2 &&

@@ -1,9 +1,9 @@
-// CPU fast path of post-classified DVR and of iso-surfaces (the CT head benchmark's modes), a
-// schedule of the same stages as raycast.cl for LANES rays at once (the CPU device's float width):
+// CPU fast path of DVR (post- and pre-classified) and of iso-surfaces (the CT head benchmark's
+// modes), a schedule of the same stages as raycast.cl for LANES rays at once (the device's width):
 // each work-item marches a packet of PK_TILE_X x PK_TILE_Y neighbouring rays (4 x 4 at 16 lanes,
 // 4 x 2 at 8, 2 x 2 at 4) in the lanes of vector values, with per-lane masks, and reads the volume,
-// the table, the gradient volume, the skip map and the brick minima through gathers
-// (common/packet.clh); its results go through the same write stage (result.clh). It exists
+// the skip map and the brick minima through gathers, the table and the gradient volume a float4
+// a lane (common/packet.clh); its results go through the same write stage (result.clh). It exists
 // because PoCL runs the one-ray kernel one ray at a time in scalar code (its vectoriser needs a
 // straight-line work-item body, which a data-dependent march is not; docs/performance.md), at
 // about 230 cycles a sample; the packets take about 70. Each lane does exactly what the one-ray
@@ -103,6 +103,13 @@ VOLART_INLINE void pk_table4(__global const float4* lut, pki i, pkf f, pkf* r, p
     *g = g0 + (g1 - g0) * f;
     *b = b0 + (b1 - b0) * f;
     *a = a0 + (a1 - a0) * f;
+}
+
+// step_opacity (render/march.clh) for a packet: the opacity of one step from the opacity per
+// voxel, by vpow where the one-ray march takes native exp2 and log2.
+VOLART_INLINE pkf pk_step_opacity(const RenderParams* P, pkf opacity) {
+    const pkf a = fmin(opacity, 1.0f);
+    return select((pkf)0.0f, 1.0f - vpow(fmax(1.0f - a, 1e-30f), P->opacity_exponent), a > 0.0f);
 }
 
 // beyond_grid for a packet of points.
@@ -436,12 +443,26 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
             }
         }
 #endif
-        pkf f;
         pki transparent;
+#if PRE_CLASSIFIED
+        // classify_sample's classified channels: the opacity, then the colour where a lane may
+        // contribute (NaN opacity counts, as step_opacity makes it 1); geo's value for the
+        // filters alone, as take_sample reads it.
+        const pkf value = PACKET_FILTERS ? pk_value(geo, &cell) : (pkf)0.0f;
+        transparent = 0;
+        pkf r = 0.0f, g = 0.0f, bl = 0.0f, cw = pk_value(opacity, &cell);
+        if (pk_any(MAKES_OPACITY ? sample : sample & ~(cw <= 0.0f))) {
+            r = pk_value(red, &cell);
+            g = pk_value(green, &cell);
+            bl = pk_value(blue, &cell);
+        }
+#else
+        pkf f;
         const pkf value = pk_value(geo, &cell);
         const pki e = pk_entry(P, value, &f, &transparent);
         pkf r, g, bl, cw;
         pk_table4(lut, e, f, &r, &g, &bl, &cw);
+#endif
 #if GROWN_BOX
         transparent |= pk_beyond(P, p);  // no data beyond the grid: NaN reads as nothing
 #endif
@@ -452,7 +473,7 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
         // that make it where the table has none have no lane form), so packets whose samples
         // are all transparent skip them, and their gradients.
         Sample S;
-        if (pk_any(MAKES_OPACITY ? sample : sample & (cw > 0.0f))) {
+        if (pk_any(MAKES_OPACITY ? sample : sample & ~(cw <= 0.0f))) {
             S.t = ts;
             S.x = pk_along(R.origin, ts, R.dir);
             S.p = p;
@@ -480,11 +501,11 @@ __kernel void raycast_packets(MARCH_PARAMS, OUTPUT_PARAMS, __global float* recor
 #if TABLE_CORRECTED
             cw = S.a;
 #else
-            const pkf a = fmin(S.a, 1.0f);
-            cw = select((pkf)0.0f, 1.0f - vpow(fmax(1.0f - a, 1e-30f), P->opacity_exponent),
-                        a > 0.0f);
+            cw = pk_step_opacity(P, S.a);
 #endif
         }
+#elif !TABLE_CORRECTED
+        cw = pk_step_opacity(P, cw);  // the classified opacity, per voxel
 #endif
         const pki contributes = sample & (cw > 0.0f);
         pki opaque = 0;

@@ -5,6 +5,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <limits>
 #include <numeric>
+#include <tuple>
 #include <utility>
 
 #include "tests/reference/raycast_ref.hpp"
@@ -50,7 +51,8 @@ TEST_CASE("DVR with per-sample classification matches the CPU ray marcher", "[ke
 }
 
 TEST_CASE("CPU ray packets render what the one-ray kernel renders", "[kernel]") {
-    // Render marches post-classified DVR and iso-surfaces in packets of rays on CPU devices; the
+    // Render marches DVR (post- and pre-classified) and iso-surfaces in packets of rays on CPU
+    // devices; the
     // test context is the CPU device, so the other DVR and iso tests check the packets against the
     // reference and this one against the scalar kernel, where both run float arithmetic and should
     // agree to rounding.
@@ -74,15 +76,19 @@ TEST_CASE("CPU ray packets render what the one-ray kernel renders", "[kernel]") 
         Volume v = Volume::FromHost(ctx, HostVolume::FromFloat(sc.geometry, sc.values));
         v.set_transform(sc.transform);
         DeviceTransferFunction table(ctx, RandomTf(rng));
-        for (auto [projection, mode] :
-             {std::pair{Camera::Projection::kPerspective, RenderMode::kDvr},
-              std::pair{Camera::Projection::kOrthographic, RenderMode::kDvr},
-              std::pair{Camera::Projection::kPerspective, RenderMode::kIso},
-              std::pair{Camera::Projection::kOrthographic, RenderMode::kIso}}) {
+        Classify(v, table);  // the channels of pre-classified DVR
+        for (auto [projection, mode, pre] :
+             {std::tuple{Camera::Projection::kPerspective, RenderMode::kDvr, false},
+              std::tuple{Camera::Projection::kOrthographic, RenderMode::kDvr, false},
+              std::tuple{Camera::Projection::kPerspective, RenderMode::kDvr, true},
+              std::tuple{Camera::Projection::kOrthographic, RenderMode::kDvr, true},
+              std::tuple{Camera::Projection::kPerspective, RenderMode::kIso, false},
+              std::tuple{Camera::Projection::kOrthographic, RenderMode::kIso, false}}) {
             for (int variant = 0; variant < 4; ++variant) {
                 const bool iso = mode == RenderMode::kIso;
                 RenderSettings s = SmallSettings();
                 s.mode = mode;
+                if (pre) s.classification = Classification::kPre;
                 // Scene 1 rises to 2200 at its faces' far corner: rays can start inside the
                 // surface.
                 s.iso = std::min(1200.0f + 300.0f * variant, 0.8f * top);
@@ -99,9 +105,9 @@ TEST_CASE("CPU ray packets render what the one-ray kernel renders", "[kernel]") 
                     Camera::Framing(v.WorldBounds(), 360.0f * (rng() % 1000) / 1000.0f, 20.0f);
                 cam.projection = projection;
                 INFO("scene " << scene << " projection " << int(projection) << " mode " << int(mode)
-                              << " variant " << variant);
+                              << " pre " << pre << " variant " << variant);
                 // Iso-surfaces take their colour from the table or, without one, the surface's.
-                const DeviceTransferFunction* tf = iso && variant == 3 ? nullptr : &table;
+                const DeviceTransferFunction* tf = (iso && variant == 3) || pre ? nullptr : &table;
                 const ImageBuffers packets = Render(v, tf, cam, s);
                 s.ray_packets = false;
                 const ImageBuffers scalar = Render(v, tf, cam, s);
@@ -114,6 +120,12 @@ TEST_CASE("CPU ray packets render what the one-ray kernel renders", "[kernel]") 
                 CHECK(samples.bad <= count.size() / 200);
                 VOLART_CHECK_CLOSE(packets.Download(BufferKind::kMask),
                                    scalar.Download(BufferKind::kMask), test::Tolerance{});
+                // The packets take a step's opacity by vpow, the one-ray march by native exp2 and
+                // log2, so pre-classified colours differ in their last bits where the packets ran
+                // (at more than one ray lane).
+                if (pre && ctx.ray_lanes() > 1)
+                    CHECK(packets.Download(BufferKind::kColor) !=
+                          scalar.Download(BufferKind::kColor));
                 // An iso-surface's colour is taken at its hit, which rounding can move by a halving
                 // of the bisection: it agrees where the hit does (like depth below).
                 const auto color = test::CompareArrays(
